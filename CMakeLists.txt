@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.25)
+project(rispa
+  VERSION 0.1.0
+  DESCRIPTION "Real-time FH-SDRE controller firmware for the RiSPA soft gastric simulator"
+  LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(RISPA_BUILD_TESTS "Build the Catch2 tests and benchmarks" ON)
+option(RISPA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+
+# ---- Dependencies: Debian 12 packages only (see README "Dependencies") ----
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus>=3.3)
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod>=1.6 libgpiodcxx>=1.6)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd>=252)
+find_package(CLI11 2.1 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_library(I2C_LIBRARY NAMES i2c REQUIRED)
+find_path(I2C_INCLUDE_DIR NAMES i2c/smbus.h REQUIRED)
+add_library(rispa_i2c INTERFACE)
+target_link_libraries(rispa_i2c INTERFACE ${I2C_LIBRARY})
+target_include_directories(rispa_i2c SYSTEM INTERFACE ${I2C_INCLUDE_DIR})
+find_package(Threads REQUIRED)
+
+# ---- Project-wide compile options (project code only, not dependencies) ----
+add_library(rispa_warnings INTERFACE)
+target_compile_options(rispa_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Werror -Wconversion -Wsign-conversion -Wshadow
+  -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wdouble-promotion)
+if(RISPA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(model)
+add_subdirectory(control)
+add_subdirectory(drivers)
+add_subdirectory(firmware)
+add_subdirectory(config)
+
+if(RISPA_BUILD_TESTS)
+  find_package(Catch2 2.13 REQUIRED)
+  include(CTest)
+  include(Catch)
+  add_subdirectory(tests)
+endif()
+
+# ---- Debian package for the board (cpack -G DEB) ----
+set(CPACK_PACKAGE_NAME rispa)
+set(CPACK_PACKAGE_CONTACT "RiSPA firmware maintainers <rispa@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION misc)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA "${CMAKE_CURRENT_SOURCE_DIR}/config/debian/postinst;${CMAKE_CURRENT_SOURCE_DIR}/config/debian/conffiles")
+include(CPack)

@@ -1,0 +1,2 @@
+add_subdirectory(design)
+add_subdirectory(rispad)

@@ -1,0 +1,23 @@
+# One Catch2 main, compiled once and shared by every test executable.
+add_library(rispa_catch_main STATIC support/catch_main.cpp)
+target_link_libraries(rispa_catch_main PUBLIC Catch2::Catch2)
+
+# rispa_add_test(NAME <exe> LABEL <label> SOURCES ... LIBS ...)
+# Builds a Catch2 executable and registers each TEST_CASE with ctest, labelled for subsets
+# (ctest -L unit|sim|drivers|firmware|kernel|bench).
+function(rispa_add_test)
+  cmake_parse_arguments(ARG "" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE rispa_catch_main ${ARG_LIBS} rispa_warnings)
+  target_compile_definitions(${ARG_NAME} PRIVATE RISPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  catch_discover_tests(${ARG_NAME}
+    TEST_PREFIX "${ARG_LABEL}:"
+    PROPERTIES LABELS ${ARG_LABEL} SKIP_RETURN_CODE 4
+    EXTRA_ARGS --warn NoAssertions)
+endfunction()
+
+add_subdirectory(model)
+add_subdirectory(control)
+add_subdirectory(drivers)
+add_subdirectory(firmware)
+add_subdirectory(bench)

@@ -1,0 +1,1 @@
+# Tests for bench/ are added by its issue.

@@ -1,0 +1,1 @@
+# Tests for control/ are added by its issue.

@@ -1,0 +1,1 @@
+# Tests for drivers/ are added by its issue.

@@ -1,0 +1,1 @@
+# Tests for firmware/ are added by its issue.
