@@ -1,2 +1,4 @@
-add_subdirectory(design)
+add_subdirectory(service)
 add_subdirectory(rispad)
+add_subdirectory(rispactl)
+add_subdirectory(design)

@@ -1,1 +1,2 @@
-# Tests for firmware/ are added by its issue.
+add_subdirectory(service)
+add_subdirectory(daemon)

@@ -1,0 +1,1 @@
+# rispactl: the command-socket client.

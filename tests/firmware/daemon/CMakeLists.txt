@@ -1,0 +1,1 @@
+# Tests of rispad (config, loop, state machine, faults, end to end).
