@@ -1,0 +1,61 @@
+#pragma once
+// Parameters of N rings × kHcsPerRing HCS, and the imperfections the simulated plant adds on top of the model.
+// HCS index i = ring · kHcsPerRing + sector (ring-major); sector 0..kHcsPerRing-1 round the ring.
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "rispa/model/hcs_parameters.hpp"
+#include "rispa/model/sensor_curve.hpp"
+
+namespace rispa::model {
+
+inline constexpr std::size_t kHcsPerRing = 5;
+
+struct RingParameters {
+  std::size_t ring_count = 1;
+  std::vector<HcsParameters> hcs;  // kHcsPerRing * ring_count entries
+
+  [[nodiscard]] std::size_t hcs_count() const noexcept { return hcs.size(); }
+  // model.md's table for every HCS.
+  [[nodiscard]] static RingParameters defaults(std::size_t ring_count = 1);
+
+  bool operator==(const RingParameters&) const = default;
+};
+
+// validate() of every HCS plus hcs.size() == kHcsPerRing * ring_count >= 1. The index says which HCS failed
+// (nullopt for a size error).
+struct RingParameterError {
+  std::optional<std::size_t> hcs_index;
+  ParameterError error;
+};
+std::optional<RingParameterError> validate(const RingParameters& parameters);
+
+// What a real rig adds that the controller's model does not know (model.md §2, "Plant realism").
+struct PlantRealism {
+  // First-order lag of the proportional pressure regulator between its set-point and the bellows pressure
+  // (0: the bellows pressure follows the DAC output instantly).
+  double regulator_time_constant_s = 0.05;
+  // The DAC codes 0..2^dac_bits-1 span 0..dac_full_scale_pa; set-points are clamped to that range, then
+  // rounded to the nearest code.
+  double dac_full_scale_pa = 100e3;
+  int dac_bits = 16;
+  SensorCurveParameters sensor{};
+  // Standard deviation of the Gaussian noise added to the ideal counts before rounding and saturation.
+  double sensor_noise_counts = 5.0;
+  // Seeds every random stream of the plant (one per sensor).
+  std::uint64_t seed = 1;
+  // Longest substep of the plant integrator (see SimulatedPlant). The stiff linear part is integrated
+  // exactly at any step; this step sets the accuracy of the nonlinear coupling only.
+  double integration_step_s = 1e-3;
+
+  bool operator==(const PlantRealism&) const = default;
+};
+
+// Names the offending member (also its configuration key) of PlantRealism or of its sensor curve
+// ("sensor.offset_m").
+std::optional<ParameterError> validate(const PlantRealism& realism);
+
+}  // namespace rispa::model
