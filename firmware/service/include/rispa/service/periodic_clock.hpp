@@ -12,7 +12,7 @@ struct TickInfo {
   uint64_t index = 0;          // period slot since the clock (re)started: scheduled_ns = start + index * period
   int64_t scheduled_ns = 0;    // deadline of this tick (CLOCK_MONOTONIC or virtual time)
   int64_t wake_ns = 0;         // when the thread actually ran
-  int64_t latency_ns = 0;      // wake_ns - scheduled_ns (0 for the virtual clock)
+  int64_t latency_ns = 0;      // wake_ns - scheduled_ns (0 for the virtual clock unless advanced)
   uint64_t missed_periods = 0; // slots skipped before this tick because the previous one ran late
 };
 
@@ -29,7 +29,7 @@ class PeriodicClock {
 };
 
 // Pure scheduling step shared by both clocks. Given the deadline just reached and the current
-// time, returns the next deadline and how many whole periods were skipped (deadline > now always).
+// time, returns the next deadline (always > now_ns) and how many period slots were skipped.
 struct NextDeadline {
   int64_t deadline_ns;
   uint64_t missed_periods;
@@ -46,7 +46,6 @@ class RealClock final : public PeriodicClock {
 
  private:
   int64_t period_ns_;
-  int64_t start_ns_ = 0;
   int64_t next_deadline_ns_ = 0;
   uint64_t next_index_ = 1;
 };
@@ -64,7 +63,6 @@ class VirtualClock final : public PeriodicClock {
  private:
   int64_t period_ns_;
   int64_t now_ns_;
-  int64_t start_ns_ = 0;
   int64_t next_deadline_ns_ = 0;
   uint64_t next_index_ = 1;
 };
