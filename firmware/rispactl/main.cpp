@@ -1,0 +1,96 @@
+// rispactl: sends one command to rispad over its Unix socket and prints the JSON reply.
+// Exit status: 0 the reply says ok, 1 an error reply, 2 a usage or connection problem.
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "requests.hpp"
+#include "rispa/service/command_client.hpp"
+
+namespace {
+
+constexpr int kOk = 0;
+constexpr int kErrorReply = 1;
+constexpr int kUsageOrConnection = 2;
+
+bool reply_ok(const nlohmann::json& reply) {
+  const auto ok = reply.find("ok");
+  return ok != reply.end() && ok->is_boolean() && ok->get<bool>();
+}
+
+int print_reply(const nlohmann::json& reply) {
+  std::cout << reply.dump(2) << std::endl;
+  return reply_ok(reply) ? kOk : kErrorReply;
+}
+
+// `rispactl stream` without values: one request per input line, a reply printed for each.
+int stream_stdin(rispa::service::CommandClient& client) {
+  int status = kOk;
+  std::string line;
+  while (std::getline(std::cin, line)) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (print_reply(client.request(rispa::ctl::stream_request_from_line(line))) != kOk) status = kErrorReply;
+  }
+  return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rispactl: control the RiSPA daemon (rispad) through its command socket"};
+  std::string socket_path = "/run/rispa/rispad.sock";
+  int timeout_ms = 5000;
+  app.add_option("--socket", socket_path, "command socket of rispad")->capture_default_str();
+  app.add_option("--timeout-ms", timeout_ms, "how long to wait for a reply")->check(CLI::PositiveNumber)->capture_default_str();
+  app.require_subcommand(1);
+  for (const char* name : {"status", "stats", "arm", "disarm", "stop", "reset"}) app.add_subcommand(name);
+  app.get_subcommand("status")->description("state, faults, real-time report");
+  app.get_subcommand("stats")->description("timing statistics (latency and execution histograms)");
+  app.get_subcommand("arm")->description("start controlling from the measured state");
+  app.get_subcommand("disarm")->description("vent and stop controlling");
+  app.get_subcommand("stop")->description("stop the running program (hold the last reference)");
+  app.get_subcommand("reset")->description("clear a latched trip");
+  std::vector<std::string> program_args;
+  app.add_subcommand("program", "load a motility program: TYPE key=value... or a JSON object")
+      ->add_option("args", program_args, "e.g. peristalsis frequency_hz=0.05 amplitude_mm=15")
+      ->required();
+  std::vector<std::string> stream_args;
+  app.add_subcommand("stream", "send reference values (key=value... or lines from stdin)")
+      ->add_option("args", stream_args, "e.g. z_mm=1,2,3,4,5");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app.exit(error);
+    return code == 0 ? kOk : kUsageOrConnection;  // --help is not an error
+  }
+
+  const std::string cmd = app.get_subcommands().front()->get_name();
+  try {
+    nlohmann::json request;
+    const bool from_stdin = cmd == "stream" && stream_args.empty();
+    if (cmd == "program") {
+      request = rispa::ctl::program_request(program_args);
+    } else if (cmd == "stream" && !from_stdin) {
+      request = rispa::ctl::stream_request(stream_args);
+    } else {
+      request = rispa::ctl::simple_request(cmd);
+    }
+    rispa::service::CommandClient client(socket_path, std::chrono::milliseconds(timeout_ms));
+    return from_stdin ? stream_stdin(client) : print_reply(client.request(request));
+  } catch (const rispa::ctl::UsageError& error) {
+    std::fprintf(stderr, "rispactl %s: %s\n", cmd.c_str(), error.what());
+  } catch (const std::system_error& error) {
+    std::fprintf(stderr, "rispactl: %s (is rispad running, and may this user use %s?)\n", error.what(),
+                 socket_path.c_str());
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "rispactl: %s\n", error.what());
+  }
+  return kUsageOrConnection;
+}

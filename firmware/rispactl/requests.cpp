@@ -1,0 +1,117 @@
+#include "requests.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace rispa::ctl {
+namespace {
+
+// A whole-string number, or nothing. Integers stay integers so counts and ids are not 15.0.
+bool parse_number(const std::string& text, nlohmann::json& out) {
+  if (text.empty()) return false;
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  if (text.find_first_of(".eEnN") == std::string::npos) {
+    const long long integer = std::strtoll(begin, &end, 10);
+    if (errno == 0 && *end == '\0') {
+      out = static_cast<int64_t>(integer);
+      return true;
+    }
+  }
+  errno = 0;
+  const double value = std::strtod(begin, &end);
+  if (errno != 0 || *end != '\0' || !std::isfinite(value)) return false;  // rejects nan, inf, 1.5x
+  out = value;
+  return true;
+}
+
+nlohmann::json parse_object(const std::string& text) {
+  nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
+  if (value.is_discarded() || !value.is_object()) throw UsageError("not a JSON object: " + text);
+  return value;
+}
+
+}  // namespace
+
+nlohmann::json parse_value(const std::string& text) {
+  if (text == "true") return true;
+  if (text == "false") return false;
+  if (!text.empty() && (text.front() == '[' || text.front() == '{')) {
+    nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
+    if (value.is_discarded()) throw UsageError("not valid JSON: " + text);
+    return value;
+  }
+  if (text.find(',') != std::string::npos) {
+    nlohmann::json list = nlohmann::json::array();
+    std::stringstream items(text);
+    std::string item;
+    while (std::getline(items, item, ',')) list.push_back(parse_value(item));
+    if (text.back() == ',') throw UsageError("empty list element in '" + text + "'");
+    return list;
+  }
+  nlohmann::json number;
+  if (parse_number(text, number)) return number;
+  return text;
+}
+
+void add_assignments(nlohmann::json& request, const std::vector<std::string>& assignments) {
+  for (const auto& assignment : assignments) {
+    const auto equals = assignment.find('=');
+    if (equals == std::string::npos || equals == 0) {
+      throw UsageError("expected key=value, got '" + assignment + "'");
+    }
+    const std::string key = assignment.substr(0, equals);
+    if (key == "cmd") throw UsageError("'cmd' is set by the subcommand");
+    request[key] = parse_value(assignment.substr(equals + 1));
+  }
+}
+
+nlohmann::json simple_request(const std::string& cmd) { return {{"cmd", cmd}}; }
+
+nlohmann::json program_request(const std::vector<std::string>& args) {
+  if (args.empty()) throw UsageError("program needs a type (peristalsis, preset, regulation, trajectory) or a JSON object");
+  nlohmann::json request;
+  if (args.size() == 1 && args.front().starts_with('{')) {
+    request = parse_object(args.front());
+  } else if (args.front().find('=') == std::string::npos) {
+    request = {{"type", args.front()}};
+    add_assignments(request, {args.begin() + 1, args.end()});
+  } else {
+    request = nlohmann::json::object();
+    add_assignments(request, args);
+  }
+  if (!request.contains("type")) throw UsageError("program needs a type");
+  request["cmd"] = "program";
+  return request;
+}
+
+nlohmann::json stream_request(const std::vector<std::string>& args) {
+  if (args.size() == 1 && args.front().starts_with('{')) {
+    nlohmann::json request = parse_object(args.front());
+    request["cmd"] = "stream";
+    return request;
+  }
+  if (args.empty()) throw UsageError("stream needs values, e.g. z_mm=1,2,3,4,5");
+  nlohmann::json request = nlohmann::json::object();
+  add_assignments(request, args);
+  request["cmd"] = "stream";
+  return request;
+}
+
+nlohmann::json stream_request_from_line(const std::string& line) {
+  std::stringstream words(line);
+  std::vector<std::string> args;
+  std::string word;
+  const auto first = line.find_first_not_of(" \t");
+  if (first != std::string::npos && line[first] == '{') {
+    args.push_back(line.substr(first));
+  } else {
+    while (words >> word) args.push_back(word);
+  }
+  return stream_request(args);
+}
+
+}  // namespace rispa::ctl
