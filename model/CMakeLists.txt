@@ -1,7 +1,16 @@
 add_library(rispa_model
   src/hcs_dynamics.cpp
   src/hcs_parameters.cpp
+  src/irregular_peristalsis_reference.cpp
+  src/params_config.cpp
+  src/peristalsis_reference.cpp
+  src/presets.cpp
+  src/regulation_reference.cpp
+  src/ring_parameters.cpp
   src/section_reader.cpp
+  src/sensor_curve.cpp
+  src/simulated_plant.cpp
+  src/trajectory_reference.cpp
 )
 add_library(rispa::model ALIAS rispa_model)
 target_include_directories(rispa_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -9,8 +9,8 @@
 // regulator subsystems exactly, the θ subsystem at the inertia of mid-stroke) and the nonlinear remainder
 // N(x) (centrifugal term, I(r) variation, Coriolis term). An integrating-factor (Lawson) RK4 step
 // propagates L exactly with e^{hL} and e^{hL/2}, so the stiff modes (−6000 and −850 s⁻¹) impose no step
-// limit, and the method is 4th order in the remainder. The exponentials are computed at construction and
-// again only when advance() is called with a different dt.
+// limit, and the method is 4th order in the remainder. e^{hL/2} is computed at construction and again only
+// when advance() needs a different substep (advance(dt) takes ceil(dt / integration_step_s) equal substeps).
 //
 // After construction nothing allocates: set_pressure_setpoints_pa(), advance() and sensor_counts() are
 // meant for a real-time loop. Deterministic: the same parameters, seed and call sequence give the same
@@ -66,27 +66,28 @@ class SimulatedPlant {
   // Back to rest: zero state, vented, t = 0, noise streams re-seeded.
   void reset() noexcept;
 
-  // Implementation types (public so that the integrator's free functions can name them).
+ private:
   static constexpr int kExtendedSize = 6;  // [r, ṙ, θ, θ̇, p, p_set]
   using Extended = Eigen::Matrix<double, kExtendedSize, 1>;
   using ExtendedMatrix = Eigen::Matrix<double, kExtendedSize, kExtendedSize>;
+  using Remainder = Eigen::Vector2d;  // the nonlinear remainder's non-zero entries, in r̈ and θ̈
+  using RemainderMap = Eigen::Matrix<double, kExtendedSize, 2>;
 
- private:
   struct Hcs {
     HcsDynamics dynamics;
     HcsState state = HcsState::Zero();
     double dac_pa = 0.0;
     double pressure_pa = 0.0;
-    ExtendedMatrix linear;       // L
-    ExtendedMatrix exp_half;     // e^{hL/2}
-    ExtendedMatrix exp_full;     // e^{hL}
-    double reference_inertia;    // I used in L
+    double inverse_reference_inertia = 0.0;  // 1 / I used in L
+    ExtendedMatrix linear = ExtendedMatrix::Zero();         // L
+    ExtendedMatrix exp_half = ExtendedMatrix::Zero();       // e^{hL/2}
+    RemainderMap exp_half_remainder = RemainderMap::Zero();  // its columns r̈ and θ̈
     Random noise{0};
   };
 
   void prepare_step(double h_s) noexcept;
-  [[nodiscard]] Extended remainder(const Hcs& hcs, const Extended& x) const noexcept;
-  void step(Hcs& hcs) const noexcept;
+  [[nodiscard]] static Remainder remainder(const Hcs& hcs, const Extended& x) noexcept;
+  [[nodiscard]] static Extended lawson_step(const Hcs& hcs, const Extended& x, double h_s) noexcept;
 
   RingParameters parameters_;
   PlantRealism realism_;

@@ -1,0 +1,85 @@
+// Motility presets (model.md §3; the paper's introduction for the pathologies).
+//
+// normal         0.05 Hz, 15 mm, travelling: the antral contraction wave of a healthy stomach, 3 per minute,
+//                the paper's base frequency; 15 mm is its contraction depth (its regulation target), inside
+//                the 20 mm stroke. A 5 s ramp starts the wave from rest.
+// dumping        0.5 Hz, 15 mm: dumping syndrome accelerates motility and empties the stomach too fast. 0.5 Hz
+//                (30 per minute) is the paper's "rapid" wave and the top of the 3–30 per minute range it
+//                reports; the depth stays normal (the contractions are vigorous, not weak). Tracking it
+//                needs at most ≈ 40 kPa on the model, inside the 50 kPa bound. Ramp: one period.
+// gastroparesis  0.025 Hz, 6 mm, starting 20 s late with a 20 s ramp: the partly paralysed stomach (vagus
+//                damage) contracts late, slowly (1.5 per minute, bradygastric) and weakly (40 % depth).
+// dyspepsia      the normal wave with irregular timing and depth: each cycle's frequency is drawn in
+//                ±50 % of 0.05 Hz (periods 13–40 s) and its depth in 20–100 % of 15 mm, from the seed:
+//                functional dyspepsia disturbs peristalsis with abnormal, irregular antral contractions.
+
+#include <array>
+
+#include "rispa/model/reference.hpp"
+
+namespace rispa::model {
+namespace {
+
+constexpr double kNormalFrequencyHz = 0.05;
+constexpr double kNormalDepthM = 0.015;
+
+constexpr std::array<std::pair<Preset, std::string_view>, 4> kNames{{
+    {Preset::normal, "normal"},
+    {Preset::dumping, "dumping"},
+    {Preset::gastroparesis, "gastroparesis"},
+    {Preset::dyspepsia, "dyspepsia"},
+}};
+
+PeristalsisSettings normal_wave() {
+  PeristalsisSettings s;
+  s.frequency_hz = kNormalFrequencyHz;
+  s.amplitude_m = kNormalDepthM;
+  s.pattern = WavePattern::travelling;
+  s.ramp_s = 5.0;
+  return s;
+}
+
+}  // namespace
+
+std::unique_ptr<Reference> make_preset(Preset preset, std::size_t hcs_count, std::uint64_t seed) {
+  PeristalsisSettings wave = normal_wave();
+  switch (preset) {
+    case Preset::normal:
+      break;
+    case Preset::dumping:
+      wave.frequency_hz = 0.5;
+      wave.ramp_s = 2.0;
+      break;
+    case Preset::gastroparesis:
+      wave.frequency_hz = 0.025;
+      wave.amplitude_m = 0.4 * kNormalDepthM;
+      wave.start_s = 20.0;
+      wave.ramp_s = 20.0;
+      break;
+    case Preset::dyspepsia: {
+      IrregularPeristalsisSettings irregular;
+      irregular.nominal = wave;
+      irregular.frequency_spread = 0.5;
+      irregular.amplitude_min_fraction = 0.2;
+      irregular.seed = seed;
+      return std::make_unique<IrregularPeristalsisReference>(hcs_count, irregular);
+    }
+  }
+  return std::make_unique<PeristalsisReference>(hcs_count, wave);
+}
+
+std::optional<Preset> preset_from_name(std::string_view name) {
+  for (const auto& [preset, preset_name] : kNames) {
+    if (preset_name == name) return preset;
+  }
+  return std::nullopt;
+}
+
+std::string_view preset_name(Preset preset) noexcept {
+  for (const auto& [candidate, name] : kNames) {
+    if (candidate == preset) return name;
+  }
+  return "unknown";
+}
+
+}  // namespace rispa::model
