@@ -1,0 +1,385 @@
+#include "rispa/control/program_plan.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "rispa/control/riccati.hpp"
+#include "rispa/model/hcs_dynamics.hpp"
+#include "rispa/model/reference.hpp"
+#include "rispa/model/ring_parameters.hpp"
+
+namespace rispa::control {
+namespace {
+
+constexpr double kMinLagS = 1e-4;  // lag_s = 0 is modelled as a 0.1 ms lag (e^{-dt/lag} ~ 0 at 50 Hz)
+
+double effective_lag(double lag_s) { return std::max(lag_s, kMinLagS); }
+
+DesignMatrix weight_q(const ControllerConfig& c) {
+  DesignVector d;
+  d << c.q_r, c.q_v, c.q_theta, c.q_omega, 0.0;
+  return d.asDiagonal();
+}
+
+DesignMatrix weight_f(const ControllerConfig& c) {
+  DesignVector d;
+  d << c.f, c.f_v, c.q_theta, c.q_omega, 0.0;
+  return d.asDiagonal();
+}
+
+// Reference state a = [z, z', theta_ss(p_ref), 0, p_ref] and input b (controller units) from model inversion.
+struct RefPoint {
+  DesignVector a = DesignVector::Zero();
+  double b = 0.0;
+  double z_mm = 0.0;
+};
+
+double pressure_for(const model::HcsParameters& h, const model::ReferenceSample& s) {
+  return (h.mass_kg * s.z_ddot_m_s2 + h.damping_n_s_per_m * s.z_dot_m_s + h.stiffness_n_per_m * s.z_m) /
+         h.bellows_area_m2;  // Pa
+}
+
+}  // namespace
+
+DesignModel design_model(const model::HcsParameters& hcs, double r_m, double theta_dot_rad_s, double lag_s) {
+  const model::HcsDynamics dyn(hcs);
+  model::HcsState x = model::HcsState::Zero();
+  x(model::kRadial) = r_m;
+  x(model::kAngleRate) = theta_dot_rad_s;
+  const model::HcsMatrix a_si = dyn.sdc_a(x);
+  const model::HcsInputVector b_si = dyn.sdc_b(x);
+  // x_c = S x with S = diag(1e3, 1e3, 1, 1); u_c = 1e-3 u.
+  Eigen::Vector4d s(1e3, 1e3, 1.0, 1.0);
+  DesignModel m;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) m.a(i, j) = s(i) * a_si(i, j) / s(j);
+    m.a(i, 4) = s(i) * b_si(i) * 1e3;
+  }
+  const double lag = effective_lag(lag_s);
+  m.a(4, 4) = -1.0 / lag;
+  m.b(4) = 1.0 / lag;
+  return m;
+}
+
+namespace {
+
+struct Discrete {
+  DesignMatrix a;
+  DesignVector b;
+};
+
+Discrete discretise(const model::HcsParameters& hcs, double r_m, double theta_dot, const ControllerConfig& c) {
+  const DesignModel m = design_model(hcs, r_m, theta_dot, c.regulator_lag_s);
+  Discrete d;
+  Eigen::Matrix<double, kDesignStates, 1> bd;
+  zoh_discretise<kDesignStates, 1>(m.a, m.b, c.sample_period_s, d.a, bd);
+  d.b = bd;
+  return d;
+}
+
+}  // namespace
+
+bool online_gain(const model::HcsParameters& hcs, const ControllerConfig& config, double r_m, double theta_dot_rad_s,
+                 int steps_to_go, GainRow& gain) noexcept {
+  const Discrete d = discretise(hcs, r_m, theta_dot_rad_s, config);
+  const Eigen::Matrix<double, 1, 1> r_w = Eigen::Matrix<double, 1, 1>::Constant(config.r);
+  const auto dre = DiscreteDre<kDesignStates, 1>::create(d.a, d.b, weight_q(config), r_w, weight_f(config));
+  if (!dre.ok()) return false;
+  const DesignMatrix p = steps_to_go <= 0 ? dre.value.p_ss() : dre.value.p(steps_to_go - 1);
+  const double s = config.r + d.b.dot(p * d.b);
+  gain = (d.b.transpose() * p * d.a) / s;
+  return gain.allFinite();
+}
+
+struct PlanBuilder {
+  static PlanResult build(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c,
+                          const model::Reference& reference);
+};
+
+PlanResult ProgramPlan::build(const model::RingParameters& m, const ControllerConfig& c,
+                              const model::Reference& reference) {
+  return PlanBuilder::build(m.hcs, c, reference);
+}
+
+PlanResult ProgramPlan::build(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c,
+                              const model::Reference& reference) {
+  return PlanBuilder::build(hcs, c, reference);
+}
+
+PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c,
+                              const model::Reference& reference) {
+  const auto started = std::chrono::steady_clock::now();
+  PlanResult result;
+  if (auto error = validate(c)) {
+    result.error = "controller configuration: " + *error;
+    return result;
+  }
+  if (hcs.empty()) {
+    result.error = "the model has no HCS";
+    return result;
+  }
+  if (reference.hcs_count() != hcs.size()) {
+    result.error = "the reference has " + std::to_string(reference.hcs_count()) + " HCS, the model " +
+                   std::to_string(hcs.size());
+    return result;
+  }
+  for (std::size_t i = 0; i < hcs.size(); ++i) {
+    if (auto e = model::validate(hcs[i])) {
+      result.error = "HCS " + std::to_string(i + 1) + ": " + e->field + ": " + e->message;
+      return result;
+    }
+  }
+
+  std::shared_ptr<ProgramPlan> plan(new ProgramPlan());
+  ProgramPlan& p = *plan;
+  p.hcs_ = hcs;
+  p.config_ = c;
+  const double dt = c.sample_period_s;
+  const std::size_t n_hcs = hcs.size();
+  const int grid = c.grid_points;
+
+  // ---- Horizon ----
+  const auto* regulation = dynamic_cast<const model::RegulationReference*>(&reference);
+  const double period = reference.period_s();
+  double t_f = c.horizon_s;
+  if (period > 0.0 && std::isfinite(period)) {
+    p.periodic_ = true;
+    t_f = period;
+  } else if (std::isfinite(reference.duration_s()) && reference.duration_s() > 0.0) {
+    t_f = reference.duration_s();
+  }
+  t_f = std::min(t_f, ProgramPlan::kMaxProgramS);
+  const auto n = std::max<std::int64_t>(1, std::llround(t_f / dt));
+  p.samples_ = n;
+  const auto n_sz = static_cast<std::size_t>(n);
+
+  // ---- References, sampled at the loop times (samples 0..N, plus one ahead for the lag inversion) ----
+  std::vector<model::ReferenceSample> buf(n_hcs);
+  std::vector<std::vector<model::ReferenceSample>> ref(n_sz + 2, std::vector<model::ReferenceSample>(n_hcs));
+  for (std::size_t k = 0; k < n_sz + 2; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    reference.sample(t, buf);
+    if (regulation != nullptr && t >= regulation->start_time_s()) {
+      // FH-SDRE regulation: regulate straight to the targets, with t_f = start + T.
+      for (std::size_t i = 0; i < n_hcs; ++i) buf[i] = {regulation->targets_m()[i], 0.0, 0.0};
+    }
+    ref[k] = buf;
+  }
+  if (p.periodic_) {  // the horizon wraps: sample N is sample 0 of the next period
+    ref[n_sz] = ref[0];
+    ref[n_sz + 1] = ref[1];
+  }
+  const double alpha = std::exp(-dt / effective_lag(c.regulator_lag_s));
+  auto ref_point = [&](std::size_t i, std::size_t k) {
+    const model::HcsParameters& h = hcs[i];
+    const double p_now = pressure_for(h, ref[k][i]) * 1e-3;
+    const double p_next = pressure_for(h, ref[std::min(k + 1, n_sz + 1)][i]) * 1e-3;
+    RefPoint rp;
+    rp.z_mm = ref[k][i].z_m * 1e3;
+    rp.a << rp.z_mm, ref[k][i].z_dot_m_s * 1e3, h.lever_arm_m * h.bellows_area_m2 * p_now * 1e3 /
+                                                      h.torsional_stiffness_n_m_per_rad,
+        0.0, p_now;
+    // Discrete inversion of the lag: p_{k+1} = alpha p_k + (1 - alpha) u_k.
+    const double u = (p_next - alpha * p_now) / (1.0 - alpha);
+    rp.b = std::clamp(u, c.pressure_min_pa * 1e-3, c.pressure_max_pa * 1e-3);
+    return rp;
+  };
+
+  const std::size_t cells = n_hcs * static_cast<std::size_t>(grid);
+  p.fh_uff_.assign(cells * n_sz, 0.0);
+  p.sdre_uff_.assign(cells * n_sz, 0.0);
+  p.k_ss_.assign(cells, GainRow::Zero());
+  p.hold_uff_.assign(cells, 0.0);
+  p.kf_phi_.assign(cells, EstimatorMatrix::Zero());
+  p.kf_gamma_.assign(cells, EstimatorVector::Zero());
+  p.ref_r_mm_.assign(n_hcs * (n_sz + 1), 0.0);
+  p.ref_u_kpa_.assign(n_hcs * (n_sz + 1), 0.0);
+
+  const DesignMatrix q = weight_q(c);
+  const DesignMatrix f = weight_f(c);
+  const double rw = c.r;
+  std::vector<RefPoint> refs(n_sz + 1);
+  std::vector<GainRow> k_all(cells * n_sz);
+  std::int64_t gain_start = n;
+
+  for (std::size_t i = 0; i < n_hcs; ++i) {
+    for (std::size_t k = 0; k <= n_sz; ++k) {
+      refs[k] = ref_point(i, k);
+      p.ref_r_mm_[i * (n_sz + 1) + k] = refs[k].z_mm;
+      p.ref_u_kpa_[i * (n_sz + 1) + k] = refs[k].b;
+    }
+    for (int j = 0; j < grid; ++j) {
+      const std::size_t cell = p.cell(i, j);
+      const double r_m = p.grid_r_mm(j) * 1e-3;
+      const Discrete d = discretise(hcs[i], r_m, 0.0, c);
+      const Eigen::Matrix<double, 1, 1> r_mat = Eigen::Matrix<double, 1, 1>::Constant(rw);
+      const auto dare = solve_dare<kDesignStates, 1>(d.a, d.b, q, r_mat);
+      if (!dare.ok()) {
+        std::ostringstream msg;
+        msg << "HCS " << i + 1 << " at r = " << p.grid_r_mm(j) << " mm: " << describe(dare.status);
+        result.error = msg.str();
+        return result;
+      }
+      const DesignMatrix& p_ss = dare.value;
+      const GainRow k_ss = (d.b.transpose() * p_ss * d.a) / (rw + d.b.dot(p_ss * d.b));
+      const DesignMatrix a_cl_ss = d.a - d.b * k_ss;
+      p.k_ss_[cell] = k_ss;
+      for (std::size_t k = 0; k < n_sz; ++k) p.sdre_uff_[cell * n_sz + k] = refs[k].b + k_ss.dot(refs[k].a);
+      p.hold_uff_[cell] = refs[n_sz].b + k_ss.dot(refs[n_sz].a);
+
+      // ---- Finite-horizon backward recursion with the tracker's g ----
+      auto sweep = [&](const DesignMatrix& p_end, const DesignVector& g_end, bool stationary) {
+        DesignMatrix pk = p_end;
+        DesignVector g = g_end;
+        for (std::size_t kk = n_sz; kk-- > 0;) {
+          GainRow kg;
+          double s;
+          if (stationary) {
+            kg = k_ss;
+            s = rw + d.b.dot(p_ss * d.b);
+          } else {
+            s = rw + d.b.dot(pk * d.b);
+            kg = (d.b.transpose() * pk * d.a) / s;
+          }
+          k_all[cell * n_sz + kk] = kg;
+          const RefPoint& rp = refs[kk];
+          p.fh_uff_[cell * n_sz + kk] = c.preview ? (rw * rp.b + d.b.dot(g)) / s : rp.b + kg.dot(rp.a);
+          const DesignMatrix a_cl = d.a - d.b * kg;
+          g = q * rp.a + a_cl.transpose() * g - kg.transpose() * (rw * rp.b);
+          if (!stationary) {
+            pk = q + d.a.transpose() * pk * a_cl;
+            pk = (0.5 * (pk + pk.transpose())).eval();
+          }
+        }
+        return g;
+      };
+      if (p.periodic_ && c.periodic_terminal == PeriodicTerminal::cost_to_go) {
+        // Periodic solution: P = P_ss, g(t_f) = g(0) of the next period; iterate sweeps to the fixed point.
+        DesignVector g_end = p_ss * refs[0].a;
+        for (int it = 0; it < 200; ++it) {
+          const DesignVector g0 = sweep(p_ss, g_end, true);
+          const double change = (g0 - g_end).norm();
+          g_end = g0;
+          if (change <= 1e-12 * std::max(1.0, g0.norm())) break;
+        }
+        sweep(p_ss, g_end, true);
+        (void)a_cl_ss;
+      } else {
+        sweep(f, DesignVector(f * refs[n_sz].a), false);
+      }
+      // Gains equal to the earliest one to 1e-12 need not be stored.
+      const GainRow& first = k_all[cell * n_sz];
+      std::int64_t start = 0;
+      for (std::int64_t kk = 0; kk < n; ++kk) {
+        if ((k_all[cell * n_sz + static_cast<std::size_t>(kk)] - first).norm() > 1e-12 * first.norm()) break;
+        start = kk;
+      }
+      gain_start = std::min(gain_start, start);
+
+      // ---- Estimator model: [x5, d], d entering like the pressure ----
+      const DesignModel m = design_model(hcs[i], r_m, 0.0, c.regulator_lag_s);
+      EstimatorMatrix a6 = EstimatorMatrix::Zero();
+      a6.topLeftCorner<kDesignStates, kDesignStates>() = m.a;
+      a6.block<kDesignStates, 1>(0, kDesignStates) = m.a.block<kDesignStates, 1>(0, 4);
+      a6(4, 5) = 0.0;
+      EstimatorVector b6 = EstimatorVector::Zero();
+      b6.head<kDesignStates>() = m.b;
+      zoh_discretise<kEstimatorStates, 1>(a6, b6, dt, p.kf_phi_[cell], p.kf_gamma_[cell]);
+    }
+  }
+  p.gain_start_ = gain_start;
+  const std::size_t stored = n_sz - static_cast<std::size_t>(gain_start);
+  p.fh_k_.assign(cells * stored, GainRow::Zero());
+  for (std::size_t cell = 0; cell < cells; ++cell)
+    for (std::size_t kk = 0; kk < stored; ++kk)
+      p.fh_k_[cell * stored + kk] = k_all[cell * n_sz + static_cast<std::size_t>(gain_start) + kk];
+
+  EstimatorVector qd;
+  qd << std::pow(c.kf_position_noise_m * 1e3, 2), std::pow(c.kf_velocity_noise_m_s * 1e3, 2), 1e-12, 1e-10,
+      std::pow(c.kf_pressure_noise_pa * 1e-3, 2), std::pow(c.kf_disturbance_walk_pa * 1e-3, 2);
+  p.kf_q_ = qd.asDiagonal();
+  p.kf_r_ = std::pow(c.kf_sensor_noise_m * 1e3, 2);
+  p.build_time_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.plan = std::move(plan);
+  return result;
+}
+
+double ProgramPlan::grid_r_mm(int j) const noexcept {
+  const double lo = config_.grid_r_min_m * 1e3, hi = config_.grid_r_max_m * 1e3;
+  return lo + (hi - lo) * static_cast<double>(j) / static_cast<double>(config_.grid_points - 1);
+}
+
+std::int64_t ProgramPlan::table_index(std::int64_t sample, bool& hold) const noexcept {
+  hold = false;
+  if (sample < 0) return 0;
+  if (periodic_) return sample % samples_;
+  if (sample >= samples_) {
+    hold = true;
+    return samples_ - 1;
+  }
+  return sample;
+}
+
+void ProgramPlan::grid_gains(std::size_t hcs, std::int64_t sample, int j, ControlMode mode,
+                             TickGains& out) const noexcept {
+  bool hold = false;
+  const auto k = static_cast<std::size_t>(table_index(sample, hold));
+  const std::size_t c = cell(hcs, j);
+  const auto n = static_cast<std::size_t>(samples_);
+  if (hold) {
+    out.k = k_ss_[c];
+    out.u_ff_kpa = hold_uff_[c];
+  } else if (mode == ControlMode::sdre) {
+    out.k = k_ss_[c];
+    out.u_ff_kpa = sdre_uff_[c * n + k];
+  } else {
+    const auto start = static_cast<std::size_t>(gain_start_);
+    const std::size_t stored = n - start;
+    out.k = fh_k_[c * stored + (k > start ? k - start : 0)];
+    out.u_ff_kpa = fh_uff_[c * n + k];
+  }
+}
+
+void ProgramPlan::gains(std::size_t hcs, std::int64_t sample, double r_mm, ControlMode mode,
+                        TickGains& out) const noexcept {
+  const double lo = config_.grid_r_min_m * 1e3, hi = config_.grid_r_max_m * 1e3;
+  const double h = (hi - lo) / static_cast<double>(config_.grid_points - 1);
+  const double pos = std::clamp((std::isfinite(r_mm) ? r_mm : lo) - lo, 0.0, hi - lo) / h;
+  const int j = std::min(static_cast<int>(pos), config_.grid_points - 2);
+  const double w = pos - static_cast<double>(j);
+  TickGains g0, g1;
+  grid_gains(hcs, sample, j, mode, g0);
+  grid_gains(hcs, sample, j + 1, mode, g1);
+  out.k.noalias() = (1.0 - w) * g0.k + w * g1.k;
+  out.u_ff_kpa = (1.0 - w) * g0.u_ff_kpa + w * g1.u_ff_kpa;
+}
+
+void ProgramPlan::estimator_model(std::size_t hcs, double r_mm, EstimatorMatrix& phi,
+                                  EstimatorVector& gamma) const noexcept {
+  const double lo = config_.grid_r_min_m * 1e3, hi = config_.grid_r_max_m * 1e3;
+  const double h = (hi - lo) / static_cast<double>(config_.grid_points - 1);
+  const double pos = std::clamp((std::isfinite(r_mm) ? r_mm : lo) - lo, 0.0, hi - lo) / h;
+  const int j = std::min(static_cast<int>(pos), config_.grid_points - 2);
+  const double w = pos - static_cast<double>(j);
+  const std::size_t c = cell(hcs, j);
+  phi.noalias() = (1.0 - w) * kf_phi_[c] + w * kf_phi_[c + 1];
+  gamma.noalias() = (1.0 - w) * kf_gamma_[c] + w * kf_gamma_[c + 1];
+}
+
+double ProgramPlan::reference_r_mm(std::size_t hcs, std::int64_t sample) const noexcept {
+  bool hold = false;
+  auto k = static_cast<std::size_t>(table_index(sample, hold));
+  if (hold) k = static_cast<std::size_t>(samples_);
+  return ref_r_mm_[hcs * static_cast<std::size_t>(samples_ + 1) + k];
+}
+
+double ProgramPlan::reference_u_kpa(std::size_t hcs, std::int64_t sample) const noexcept {
+  bool hold = false;
+  auto k = static_cast<std::size_t>(table_index(sample, hold));
+  if (hold) k = static_cast<std::size_t>(samples_);
+  return ref_u_kpa_[hcs * static_cast<std::size_t>(samples_ + 1) + k];
+}
+
+}  // namespace rispa::control
