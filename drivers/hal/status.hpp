@@ -18,6 +18,7 @@ enum class IoStatus : std::uint8_t {
   no_device,        // ENODEV / ENOENT: the device file or interface went away
   unsupported,      // EOPNOTSUPP: the adapter lacks the SMBus transfer
   invalid,          // EINVAL / EBADF: a programming or configuration error
+  mismatch,         // the transfers succeeded but a read-back differs from what was written
   other,
 };
 

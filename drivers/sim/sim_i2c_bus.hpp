@@ -54,8 +54,6 @@ class SimI2cBus final : public I2cBus {
   bool fault_nack() noexcept;
   Mux* find_mux(std::uint8_t address) noexcept;
   Route route(std::uint8_t address, SimVcnl4040*& device) noexcept;
-  template <typename F>
-  auto transfer(std::uint8_t address, F&& on_device) noexcept;
 
   std::vector<Mux> muxes_;
   std::vector<Attached> sensors_;

@@ -27,9 +27,10 @@ struct SensorConfig {
   std::string name = "hcs1";             // used in every message about this sensor
   std::string bus_path = "/dev/i2c-1";
   std::optional<MuxChannel> mux;         // none: the sensor sits directly on the bus
-  IntegrationTime integration_time = IntegrationTime::t2;  // 2T at 1/40: a new sample every 10 ms
+  // Defaults: the reference configuration of sim::PlantPort (gain 1): 1T at 1/40 samples every 5 ms.
+  IntegrationTime integration_time = IntegrationTime::t1;
   Duty duty = Duty::d1_40;
-  LedCurrent led_current = LedCurrent::ma100;
+  LedCurrent led_current = LedCurrent::ma50;
   MultiPulse multi_pulse = MultiPulse::p1;
   Persistence persistence = Persistence::p1;
   bool smart_persistence = false;

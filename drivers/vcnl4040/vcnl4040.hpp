@@ -5,6 +5,8 @@
 //   collect(): once per period, read PS_CONF1/2 back (a reset or a different part shows here),
 //              then PS_DATA; counts -> mm through the calibration table.
 // Both are allocation-free and noexcept: a failed sensor re-initialises itself inside collect().
+// A period in which the sensor was (re)initialised reports not_initialised (no sample yet); a
+// read-back mismatch re-initialises at once, so a replaced part reports wrong_id in that period.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -31,9 +33,11 @@ class Vcnl4040 {
   [[nodiscard]] std::string status() const;
 
  private:
+  SensorStatus configure() noexcept;
   SensorStatus select_channel() noexcept;
-  SensorStatus fail(SensorStatus status) noexcept;
-  [[nodiscard]] static SensorStatus from_io(IoStatus status) noexcept;
+  void record(SensorStatus status) noexcept;
+  RangeReading fail(SensorStatus status, std::uint16_t counts) noexcept;
+  [[nodiscard]] SensorStatus from_io(IoStatus status) const noexcept;
 
   // Immutable after construction.
   const SensorConfig config_;
