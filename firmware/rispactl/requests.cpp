@@ -48,7 +48,10 @@ nlohmann::json parse_value(const std::string& text) {
     nlohmann::json list = nlohmann::json::array();
     std::stringstream items(text);
     std::string item;
-    while (std::getline(items, item, ',')) list.push_back(parse_value(item));
+    while (std::getline(items, item, ',')) {
+      if (item.empty()) throw UsageError("empty list element in '" + text + "'");
+      list.push_back(parse_value(item));
+    }
     if (text.back() == ',') throw UsageError("empty list element in '" + text + "'");
     return list;
   }

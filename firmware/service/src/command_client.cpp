@@ -49,10 +49,10 @@ std::string CommandClient::request_line(const std::string& line) {
     }
     sent += static_cast<std::size_t>(n);
   }
-  return read_line();
+  return read_reply_line();
 }
 
-std::string CommandClient::read_line() {
+std::string CommandClient::read_reply_line() {
   const auto deadline = std::chrono::steady_clock::now() + timeout_;
   for (;;) {
     if (const auto end = buffer_.find('\n'); end != std::string::npos) {

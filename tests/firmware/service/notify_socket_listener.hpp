@@ -104,7 +104,7 @@ class NotifySocketListener {
   // How many datagrams received so far (by receive/wait_for/drain) contain `assignment`.
   [[nodiscard]] std::size_t count(std::string_view assignment) const {
     std::size_t n = 0;
-    for (const auto& message : received_) n += contains(message, assignment) ? 1 : 0;
+    for (const auto& message : received_) n += contains(message, assignment) ? 1U : 0U;
     return n;
   }
   // Receives whatever arrives within `quiet` of the previous datagram.

@@ -22,9 +22,10 @@ class CommandClient {
   nlohmann::json request(const nlohmann::json& request);
   // Same with a raw line (no '\n'), for tests of malformed input; returns the raw reply line.
   std::string request_line(const std::string& line);
+  // The next reply line, when one line carried several requests.
+  std::string read_reply_line();
 
  private:
-  std::string read_line();
   int fd_ = -1;
   std::chrono::milliseconds timeout_;
   std::string buffer_;
