@@ -22,8 +22,12 @@ void SimI2cBus::set_nack_rate(double rate, std::uint64_t seed) noexcept {
 
 bool SimI2cBus::fault_nack() noexcept {
   if (nack_next_ > 0) {
-    --nack_next_;
-    return true;
+    if (nack_skip_ > 0) {
+      --nack_skip_;
+    } else {
+      --nack_next_;
+      return true;
+    }
   }
   if (nack_rate_ <= 0.0) return false;
   // splitmix64: deterministic, so a rate-based test sees the same sequence every run.

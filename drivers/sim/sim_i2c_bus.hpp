@@ -32,9 +32,13 @@ class SimI2cBus final : public I2cBus {
 
   void advance_to(std::chrono::nanoseconds now, PlantPort& plant) noexcept;
 
-  // Faults: the next `count` transfers get a data NACK; each transfer NACKs with probability `rate`
-  // (deterministic generator seeded with `seed`; rate 0 turns it off).
-  void inject_nack(std::uint32_t count) noexcept { nack_next_ += count; }
+  // Faults: after `after_transfers` good transfers, the next `count` transfers get a data NACK;
+  // each transfer NACKs with probability `rate` (deterministic generator seeded with `seed`; rate 0
+  // turns it off).
+  void inject_nack(std::uint32_t count, std::uint32_t after_transfers = 0) noexcept {
+    nack_skip_ = after_transfers;
+    nack_next_ = count;
+  }
   void set_nack_rate(double rate, std::uint64_t seed = 1) noexcept;
 
   [[nodiscard]] std::uint64_t transfers() const noexcept { return transfers_; }
@@ -57,6 +61,7 @@ class SimI2cBus final : public I2cBus {
 
   std::vector<Mux> muxes_;
   std::vector<Attached> sensors_;
+  std::uint32_t nack_skip_ = 0;
   std::uint32_t nack_next_ = 0;
   double nack_rate_ = 0.0;
   std::uint64_t rng_state_ = 1;

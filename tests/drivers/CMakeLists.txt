@@ -1,1 +1,14 @@
-# Tests for drivers/ are added by its issue.
+# Tests for drivers/: pure codecs everywhere, the real drivers against the mock devices, and the
+# Linux backends where the machine has the device (skipped otherwise).
+rispa_add_test(NAME drivers_tests LABEL drivers
+  SOURCES
+    test_status.cpp
+    test_vcnl4040_registers.cpp
+    test_valve_protocol.cpp
+    test_bus_budget.cpp
+    test_sim_devices.cpp
+    test_sensor_array_sim.cpp
+    test_valve_node_sim.cpp
+    test_gpio_lines.cpp
+    test_linux_backends.cpp
+  LIBS rispa::drivers_sim)
