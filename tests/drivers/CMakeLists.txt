@@ -12,3 +12,8 @@ rispa_add_test(NAME drivers_tests LABEL drivers
     test_gpio_lines.cpp
     test_linux_backends.cpp
   LIBS rispa::drivers_sim)
+
+# Its own executable: it replaces the global operator new to count allocations.
+rispa_add_test(NAME drivers_allocation_tests LABEL drivers
+  SOURCES test_hot_path_allocation.cpp
+  LIBS rispa::drivers_sim)
