@@ -15,6 +15,7 @@ struct ValveNodeConfig {
   std::uint32_t heartbeat_timeout_ms = 250;  // the node beats every 100 ms: tolerate two lost beats
   std::uint32_t feedback_timeout_ms = 100;   // TPDO age after which a channel has no feedback
   std::uint32_t recovery_periods = 5;        // good periods before a recovered link is ok again
+  std::uint32_t node_rpdo_timeout_ms = 100;  // the node vents after this long without an RPDO (counted)
   // A channel whose measured pressure exceeds the largest set-point of the last window by more
   // than the margin is stuck open. The window must outlast the regulator's lag (~50 ms).
   double stuck_open_margin_kpa = 10.0;

@@ -53,7 +53,8 @@ void ValveNode::store_feedback(std::size_t pdo, const std::array<std::uint16_t, 
 
 void ValveNode::handle(const CanFrame& frame, std::chrono::nanoseconds now) noexcept {
   frames_received_.increment();
-  switch (classify(frame, config_.node_id)) {
+  const FrameKind kind = classify(frame, config_.node_id);
+  switch (kind) {
     case FrameKind::error: {
       error_frames_.increment();
       const ControllerEvents e = decode_error_frame(frame);
@@ -83,7 +84,7 @@ void ValveNode::handle(const CanFrame& frame, std::chrono::nanoseconds now) noex
       break;
     case FrameKind::tpdo1:
     case FrameKind::tpdo2:
-      if (const auto raw = decode_pdo(frame)) store_feedback(classify(frame, config_.node_id) == FrameKind::tpdo1 ? 0 : 1, *raw, now);
+      if (const auto raw = decode_pdo(frame)) store_feedback(kind == FrameKind::tpdo1 ? 0 : 1, *raw, now);
       break;
     case FrameKind::emcy:
       if (const auto emcy = decode_emcy(frame)) {
@@ -148,7 +149,11 @@ LinkStatus ValveNode::poll(std::chrono::nanoseconds now) noexcept {
   return link_status_;
 }
 
-WriteStatus ValveNode::write_setpoints(std::span<const double> pressure_kpa, std::chrono::nanoseconds) noexcept {
+WriteStatus ValveNode::write_setpoints(std::span<const double> pressure_kpa, std::chrono::nanoseconds now) noexcept {
+  // A gap longer than the node's RPDO timeout means it vented in between (a late or skipped cycle).
+  if (written_ && now - last_write_ > std::chrono::milliseconds(config_.node_rpdo_timeout_ms)) late_writes_.increment();
+  written_ = true;
+  last_write_ = now;
   std::array<std::uint16_t, kMaxChannels> raw{};  // unused channels stay 0: vented
   std::array<double, kMaxChannels>& history = setpoint_history_[history_next_];
   history.fill(0.0);
@@ -200,7 +205,7 @@ std::string ValveNode::status() const {
       << ", heartbeats " << heartbeats_.get() << ", heartbeat timeouts " << heartbeat_timeouts_.get() << ", NMT starts "
       << nmt_starts_.get() << ", EMCYs " << emcys_.get() << ", bus-off " << bus_offs_.get() << ", error-passive "
       << error_passives_.get() << ", error frames " << error_frames_.get() << ", stuck-open events "
-      << stuck_open_events_.get();
+      << stuck_open_events_.get() << ", writes later than the node's RPDO timeout " << late_writes_.get();
   return out.str();
 }
 

@@ -37,6 +37,7 @@ class ValveNode final : public PressureOutputArray {
 
   [[nodiscard]] std::uint16_t last_emcy_code() const noexcept { return last_emcy_code_.get(); }
   [[nodiscard]] std::uint64_t missed_actuations() const noexcept { return missed_actuations_.get(); }
+  [[nodiscard]] std::uint64_t late_writes() const noexcept { return late_writes_.get(); }
 
  private:
   void handle(const CanFrame& frame, std::chrono::nanoseconds now) noexcept;
@@ -73,6 +74,8 @@ class ValveNode final : public PressureOutputArray {
   std::vector<std::array<double, kMaxChannels>> setpoint_history_;
   std::size_t history_next_ = 0;
   std::size_t history_filled_ = 0;
+  bool written_ = false;
+  std::chrono::nanoseconds last_write_{0};
 
   // Counters.
   Counter polls_;
@@ -88,6 +91,7 @@ class ValveNode final : public PressureOutputArray {
   Counter error_passives_;
   Counter error_frames_;
   Counter stuck_open_events_;
+  Counter late_writes_;
   Published<LinkStatus> published_status_;
   Published<std::uint16_t> last_emcy_code_;
 };

@@ -213,6 +213,21 @@ TEST_CASE("stop() vents: NMT stop - the node's outputs go to zero") {
   CHECK(rig.plant.setpoint_kpa[0] == 0.0);
 }
 
+TEST_CASE("a write gap longer than the node's RPDO timeout is counted and the node vents") {
+  Rig rig(board_sensor_configs(), node_config());
+  bring_up(rig);
+  rig.setpoints_kpa = {30.0, 30.0, 30.0, 30.0, 30.0};
+  rig.steps(3);
+  CHECK(rig.valves.late_writes() == 0);
+  // A stalled loop: 140 ms without set-points.
+  for (int i = 0; i < 7; ++i) rig.board.advance_to(rig.now += Rig::kPeriod);
+  CHECK(rig.plant.setpoint_kpa[0] == 0.0);
+  rig.step();
+  CHECK(rig.valves.late_writes() == 1);
+  rig.step();
+  CHECK(rig.plant.setpoint_kpa[0] > 29.0);
+}
+
 TEST_CASE("valve_enable low unpowers the regulators: the plant sees zero") {
   Rig rig(board_sensor_configs(), node_config());
   bring_up(rig);
