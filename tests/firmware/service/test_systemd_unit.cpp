@@ -1,10 +1,10 @@
 // config/rispad.service: systemd-analyze verify must pass and the offline security exposure must
 // stay <= 3.0, without hardening away what the daemon needs (real time, I2C/GPIO, CAN).
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <string>
 
 #include "../../support/skip.hpp"
@@ -41,9 +41,11 @@ TEST_CASE("rispad.service passes systemd-analyze verify") {
   // verify checks that ExecStart's binary exists; /usr/bin/rispad is not installed on a build
   // machine, so a copy with ExecStart=/bin/true (same arguments) is verified instead.
   rispa::testing::TempDir dir;
-  const std::string unit = rispa::testing::read_file(RISPAD_UNIT_PATH);
-  const std::string rewritten = std::regex_replace(unit, std::regex("^ExecStart=/usr/bin/rispad", std::regex::multiline), "ExecStart=/bin/true");
-  REQUIRE(rewritten != unit);
+  std::string rewritten = rispa::testing::read_file(RISPAD_UNIT_PATH);
+  const std::string exec_start = "\nExecStart=/usr/bin/rispad ";
+  const auto at = rewritten.find(exec_start);
+  REQUIRE(at != std::string::npos);
+  rewritten.replace(at, exec_start.size(), "\nExecStart=/bin/true ");
   const std::string copy = dir.file("rispad.service");
   std::ofstream(copy) << rewritten;
   const Output out = run("systemd-analyze verify " + copy);
@@ -55,20 +57,19 @@ TEST_CASE("rispad.service passes systemd-analyze verify") {
 TEST_CASE("rispad.service security exposure is at most 3.0") {
   require_systemd_analyze();
   const Output out = run(std::string("systemd-analyze security --offline=true ") + RISPAD_UNIT_PATH);
-  std::smatch match;
-  const std::regex overall("Overall exposure level for rispad\\.service: ([0-9.]+)");
+  const std::string overall = "Overall exposure level for rispad.service: ";
   INFO(out.text);
-  REQUIRE(std::regex_search(out.text, match, overall));
-  const double exposure = std::stod(match[1]);
+  const auto at = out.text.find(overall);
+  REQUIRE(at != std::string::npos);
+  const double exposure = std::stod(out.text.substr(at + overall.size()));
   std::printf("rispad.service exposure: %.1f (systemd-analyze security --offline=true)\n", exposure);
   CHECK(exposure <= 3.0);
 }
 
 TEST_CASE("rispad.service keeps real time, devices and CAN") {
   const std::string unit = rispa::testing::read_file(RISPAD_UNIT_PATH);
-  const auto has = [&](const std::string& line) {
-    return std::regex_search(unit, std::regex("^" + line + "$", std::regex::multiline));
-  };
+  const auto lines = rispa::testing::read_lines(RISPAD_UNIT_PATH);
+  const auto has = [&](const std::string& line) { return std::find(lines.begin(), lines.end(), line) != lines.end(); };
   CHECK(has("Type=notify"));
   CHECK(has("WatchdogSec=2"));
   CHECK(has("LimitRTPRIO=90"));
