@@ -1,8 +1,8 @@
 // The Linux backends against real kernel interfaces. Each test needs a device this machine may
 // lack (/dev/i2c-N with i2c-stub, a vcan/can interface, /dev/gpiochipN) and is reported skipped
 // with the reason when it is absent. Select them with RISPA_I2C_BUS, RISPA_CAN_IF, RISPA_GPIO_CHIP
-// (defaults /dev/i2c-0, vcan0, gpiochip0). The kernel-labelled script tests/drivers/kernel/ boots a
-// kernel with vcan and i2c-stub to run them.
+// (defaults /dev/i2c-0, vcan0, gpiochip0). The kernel-labelled test tests/drivers/kernel/run_in_qemu.sh
+// boots Debian's kernel with vcan and i2c-stub under qemu and runs the I2C and CAN ones there.
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
@@ -13,6 +13,7 @@
 #include "drivers/linux/linux_can_socket.hpp"
 #include "drivers/linux/linux_gpio_line.hpp"
 #include "drivers/linux/linux_i2c_bus.hpp"
+#include "drivers/tca9548a/tca9548a.hpp"
 #include "drivers/valve_node/protocol.hpp"
 #include "drivers/valve_node/valve_node.hpp"
 #include "drivers/vcnl4040/vcnl4040.hpp"
@@ -48,8 +49,9 @@ TEST_CASE("linux I2C: SMBus word and byte transfers to i2c-stub at 0x60") {
   const auto r = bus.read_word(0x60, 0x05);
   REQUIRE(r.ok());
   CHECK(r.value == 0xBEEF);
-  // No device at 0x61: the address phase is not acknowledged (ENXIO).
-  CHECK(bus.read_word(0x61, 0x00).status == IoStatus::address_nack);
+  // No device at 0x61: real adapters report the missing address ACK as ENXIO, i2c-stub as ENODEV.
+  const IoStatus absent = bus.read_word(0x61, 0x00).status;
+  CHECK((absent == IoStatus::address_nack || absent == IoStatus::no_device));
 }
 
 TEST_CASE("linux I2C: the VCNL4040 driver initialises a register file at 0x60 and reads PS_DATA") {
@@ -69,6 +71,28 @@ TEST_CASE("linux I2C: the VCNL4040 driver initialises a register file at 0x60 an
   const RangeReading reading = sensor.collect();
   CHECK(reading.status == SensorStatus::ok);
   CHECK(reading.counts == 1234);
+}
+
+TEST_CASE("linux I2C: TCA9548A select with read-back through i2c-stub at 0x70") {
+  require_i2c();
+  linux_backend::LinuxI2cBus bus(i2c_path());
+  // i2c-stub's send byte sets its register pointer and receive byte returns that register's low
+  // byte, so a register holding its own address reads back like the mux's control register.
+  for (std::uint8_t ch = 0; ch < 8; ++ch) {
+    const auto control = tca9548a::Tca9548a::control_byte(ch);
+    REQUIRE(bus.write_word(0x70, control, control) == IoStatus::ok);
+  }
+  tca9548a::MuxBus shared;
+  tca9548a::Tca9548a mux(bus, 0x70, shared);
+  CHECK(mux.select(3) == IoStatus::ok);
+  CHECK(mux.select(3) == IoStatus::ok);
+  CHECK(mux.select_writes() == 1);  // cached
+  CHECK(mux.select(5) == IoStatus::ok);
+  CHECK(mux.select_writes() == 2);
+  // A read-back that differs from the written byte is a mismatch, and the cache is dropped.
+  REQUIRE(bus.write_word(0x70, tca9548a::Tca9548a::control_byte(6), 0x00) == IoStatus::ok);
+  CHECK(mux.select(6) == IoStatus::mismatch);
+  CHECK(mux.errors() == 1);
 }
 
 TEST_CASE("linux CAN: the valve-node driver's frames on the wire and its feedback from a peer") {
@@ -106,11 +130,11 @@ TEST_CASE("linux CAN: the valve-node driver's frames on the wire and its feedbac
   // A frame for another node is filtered out; the node's heartbeat and TPDO arrive.
   REQUIRE(peer.send(vn::heartbeat_frame(0x11, vn::NmtState::operational)) == IoStatus::ok);
   REQUIRE(peer.send(vn::heartbeat_frame(0x10, vn::NmtState::operational)) == IoStatus::ok);
-  const std::array<std::uint16_t, 4> raw{0x8000, 0, 0, 0};
+  const std::array<std::uint16_t, 4> raw{0x4000, 0, 0, 0};  // 25 kPa: what was commanded
   REQUIRE(peer.send(vn::tpdo_frame(0, 0x10, raw)) == IoStatus::ok);
   REQUIRE(peer.send(vn::tpdo_frame(1, 0x10, raw)) == IoStatus::ok);
   CHECK(node.poll(10ms) == LinkStatus::ok);
-  CHECK(node.feedback(0).pressure_kpa == Approx(50.0).margin(0.01));
+  CHECK(node.feedback(0).pressure_kpa == Approx(25.0).margin(0.01));
   CHECK(node.feedback(0).status == ChannelStatus::ok);
   CHECK(node.status().find("frames received 3") != std::string::npos);
 }
