@@ -100,6 +100,17 @@ std::vector<Override> read_overrides(SectionReader& section, std::size_t hcs_cou
     if (o.hcs_index == *error.hcs_index) fail_if_set(o.reader);
   }
   fail_if_set(section);
+  // A constraint between two members broken by setting the other one: name the one that was set.
+  const std::string_view partner = field == "inner_radius_m" ? "outer_radius_m"
+                                   : field == "stroke_m"     ? "inner_radius_m"
+                                                             : "";
+  if (!partner.empty()) {
+    const std::string with_default = message + " (" + field + " has its default value)";
+    for (const Override& o : overrides) {
+      if (o.hcs_index == *error.hcs_index && o.reader.has(partner)) o.reader.fail(partner, with_default);
+    }
+    if (section.has(partner)) section.fail(partner, with_default);
+  }
   section.fail(field, message + " (the default value)");
 }
 

@@ -67,27 +67,32 @@ class SimulatedPlant {
   void reset() noexcept;
 
  private:
-  static constexpr int kExtendedSize = 6;  // [r, ṙ, θ, θ̇, p, p_set]
-  using Extended = Eigen::Matrix<double, kExtendedSize, 1>;
-  using ExtendedMatrix = Eigen::Matrix<double, kExtendedSize, kExtendedSize>;
   using Remainder = Eigen::Vector2d;  // the nonlinear remainder's non-zero entries, in r̈ and θ̈
-  using RemainderMap = Eigen::Matrix<double, kExtendedSize, 2>;
+  using Columns = Eigen::Matrix<double, kHcsStateSize, 2>;
 
+  // e^{hL/2} by blocks: L never couples the mechanics into the pressures, so the mechanical rows are
+  // [mechanics | (p, p_set)] and the regulator row is p ← decay · p + gain · p_set.
+  struct HalfStep {
+    HcsMatrix mechanics = HcsMatrix::Zero();
+    Columns pressures = Columns::Zero();
+    Columns remainder = Columns::Zero();  // the mechanics columns of ṙ and θ̇, where N enters
+    double pressure_decay = 1.0;
+    double pressure_gain = 0.0;
+  };
   struct Hcs {
     HcsDynamics dynamics;
     HcsState state = HcsState::Zero();
     double dac_pa = 0.0;
     double pressure_pa = 0.0;
+    double inverse_mass = 0.0;
     double inverse_reference_inertia = 0.0;  // 1 / I used in L
-    ExtendedMatrix linear = ExtendedMatrix::Zero();         // L
-    ExtendedMatrix exp_half = ExtendedMatrix::Zero();       // e^{hL/2}
-    RemainderMap exp_half_remainder = RemainderMap::Zero();  // its columns r̈ and θ̈
+    HalfStep half{};
     Random noise{0};
   };
 
   void prepare_step(double h_s) noexcept;
-  [[nodiscard]] static Remainder remainder(const Hcs& hcs, const Extended& x) noexcept;
-  [[nodiscard]] static Extended lawson_step(const Hcs& hcs, const Extended& x, double h_s) noexcept;
+  [[nodiscard]] static Remainder remainder(const Hcs& hcs, const HcsState& x, double pressure_pa) noexcept;
+  static void lawson_step(const Hcs& hcs, HcsState& x, double& pressure_pa, double h_s) noexcept;
 
   RingParameters parameters_;
   PlantRealism realism_;

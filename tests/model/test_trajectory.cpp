@@ -1,0 +1,118 @@
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "reference_checks.hpp"
+#include "rispa/model/reference.hpp"
+#include "temp_file.hpp"
+
+using rispa::model::TrajectoryError;
+using rispa::model::TrajectoryReference;
+using rispa::testing::check_derivatives;
+using rispa::testing::sample_at;
+using rispa::testing::TempFile;
+
+namespace {
+
+constexpr double kStrokeM = 0.020;
+
+// The message of the TrajectoryError that loading `contents` (for 2 HCS) throws.
+std::string load_error(const std::string& contents, std::string& path) {
+  const TempFile file("bad.csv", contents);
+  path = file.path();
+  try {
+    (void)TrajectoryReference::load(file.path(), 2, kStrokeM);
+  } catch (const TrajectoryError& error) {
+    return error.what();
+  }
+  FAIL("no TrajectoryError for:\n" << contents);
+  return {};
+}
+
+void check_rejected(const std::string& contents, int line, const std::string& problem) {
+  std::string path;
+  const std::string message = load_error(contents, path);
+  INFO(message);
+  CHECK(message.rfind(path + ":" + std::to_string(line) + ": ", 0) == 0);
+  CHECK(message.find(problem) != std::string::npos);
+}
+
+}  // namespace
+
+TEST_CASE("Trajectory file: interpolates through the samples and holds outside") {
+  const TempFile file("ok.csv",
+                      "# a comment\n"
+                      "t,z1,z2\n"
+                      "\n"
+                      "0.0, 0, 5\n"
+                      "1.0, 10, 5\n"
+                      "2.5, 12, 0\n"
+                      "4.0, 3, 20\r\n");
+  const TrajectoryReference reference = TrajectoryReference::load(file.path(), 2, kStrokeM);
+  CHECK(reference.hcs_count() == 2);
+  CHECK(reference.duration_s() == 4.0);
+  REQUIRE(reference.times_s().size() == 4);
+  const double z1[] = {0.0, 0.010, 0.012, 0.003};
+  const double z2[] = {0.005, 0.005, 0.0, 0.020};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto at = sample_at(reference, reference.times_s()[k]);
+    CHECK(at[0].z_m == Approx(z1[k]).margin(1e-15));
+    CHECK(at[1].z_m == Approx(z2[k]).margin(1e-15));
+  }
+  // Monotone interpolation: never outside the neighbouring samples (hence inside the stroke).
+  for (double t = 0.0; t <= 4.0; t += 0.01) {
+    const auto at = sample_at(reference, t);
+    CHECK(at[0].z_m >= -1e-15);
+    CHECK(at[0].z_m <= 0.012 + 1e-15);
+    CHECK(at[1].z_m >= -1e-15);
+    CHECK(at[1].z_m <= 0.020 + 1e-15);
+  }
+  // Holds still outside the time range, with zero slope at the ends (ż continuous).
+  for (const double t : {-5.0, 0.0, 4.0, 9.0}) {
+    for (const auto& s : sample_at(reference, t)) CHECK(s.z_dot_m_s == 0.0);
+  }
+  CHECK(sample_at(reference, 9.0)[1].z_m == Approx(0.020));
+  CHECK(sample_at(reference, 1e-6)[0].z_dot_m_s == Approx(0.0).margin(1e-4));
+  // Derivatives inside the intervals (the second derivative jumps at the samples, by design).
+  check_derivatives(reference, {0.3, 0.7, 1.4, 2.0, 3.0, 3.7}, 1e-5, 1e-8, 1e-5);
+}
+
+TEST_CASE("Trajectory file: one column per HCS for several rings") {
+  std::string csv = "t";
+  for (int i = 1; i <= 10; ++i) csv += ",z" + std::to_string(i);
+  csv += "\n0";
+  for (int i = 1; i <= 10; ++i) csv += ",1";
+  csv += "\n2";
+  for (int i = 1; i <= 10; ++i) csv += "," + std::to_string(i);
+  csv += "\n";
+  const TempFile file("rings.csv", csv);
+  const TrajectoryReference reference = TrajectoryReference::load(file.path(), 10, kStrokeM);
+  const auto end = sample_at(reference, 2.0);
+  REQUIRE(end.size() == 10);
+  CHECK(end[9].z_m == Approx(0.010));
+}
+
+TEST_CASE("Trajectory file: each problem is named with the file and line") {
+  check_rejected("t,z1,z2\n0,1,2\n1,1\n", 3, "missing columns");
+  check_rejected("t,z1,z2\n0,1,2\n1,1,2,3\n", 3, "extra columns");
+  check_rejected("t,z1\n0,1,2\n", 1, "missing columns");  // header too short
+  check_rejected("0,1,2\n1,abc,2\n", 2, "z1: 'abc' is not a number");
+  check_rejected("0,1,2\n1,2,\n", 2, "z2: '' is not a number");
+  check_rejected("0,1,2\n1,2,3x\n", 2, "is not a number");
+  check_rejected("# c\n\n0,1,2\n1,nan,2\n", 4, "z1: 'nan' is not finite");
+  check_rejected("0,1,2\ninf,1,2\n", 2, "t: 'inf' is not finite");
+  check_rejected("0,1,2\n1,1,2\n1,1,2\n", 3, "does not increase");
+  check_rejected("0,1,2\n1,1,2\n0.5,1,2\n", 3, "does not increase");
+  check_rejected("0,1,2\n1,25,2\n", 2, "z1 = 25 mm is outside the stroke");
+  check_rejected("0,1,-0.5\n", 1, "z2 = -0.5 mm is outside the stroke");
+  check_rejected("t,z1,z2\n# nothing else\n", 2, "no data rows");
+}
+
+TEST_CASE("Trajectory file: a missing file is named") {
+  try {
+    (void)TrajectoryReference::load("/nonexistent/dir/traj.csv", 5, kStrokeM);
+    FAIL("no error");
+  } catch (const TrajectoryError& error) {
+    CHECK(std::string(error.what()).find("/nonexistent/dir/traj.csv") == 0);
+  }
+}
