@@ -10,9 +10,9 @@ tests_exe=$(readlink -f "$1")
 skip() { echo "SKIPPED: $*"; exit 4; }
 command -v qemu-system-x86_64 >/dev/null || skip "qemu-system-x86_64 not installed (package qemu-system-x86)"
 busybox=$(command -v busybox || true)
-[[ -n $busybox ]] && file -L "$busybox" 2>/dev/null | grep -q "statically linked" \
-  || { [[ -x /bin/busybox ]] && busybox=/bin/busybox; }
 [[ -n $busybox ]] || skip "busybox not installed (package busybox-static)"
+# The initramfs carries no libraries for it: it must be the static build.
+ldd "$busybox" >/dev/null 2>&1 && skip "$busybox is dynamically linked (package busybox-static)"
 kernel=$(ls -1 /boot/vmlinuz-*-amd64 2>/dev/null | sort -V | tail -n1 || true)
 [[ -n $kernel ]] || skip "no /boot/vmlinuz-*-amd64 (package linux-image-amd64)"
 [[ -r $kernel ]] || skip "$kernel not readable"
