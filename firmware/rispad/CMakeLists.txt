@@ -1,1 +1,33 @@
-# rispad (the daemon) and rispactl (its client): filled in by the firmware issue.
+# rispa_daemon: everything of rispad but main() (tests link it in-process); rispad: the executable.
+add_library(rispa_daemon
+  src/command_handler.cpp
+  src/configuration.cpp
+  src/control_loop.cpp
+  src/daemon.cpp
+  src/daemon_sections_loader.cpp
+  src/device_hardware.cpp
+  src/driver_configs.cpp
+  src/envelope_guard.cpp
+  src/fault.cpp
+  src/hardware_factory.cpp
+  src/linux_transports.cpp
+  src/log_messages.cpp
+  src/mailbox.cpp
+  src/output_shaper.cpp
+  src/program.cpp
+  src/program_request.cpp
+  src/safety_hooks.cpp
+  src/section_parsers.cpp
+  src/sim_transports.cpp
+  src/state_machine.cpp
+  src/telemetry_record.cpp
+)
+add_library(rispa::daemon ALIAS rispa_daemon)
+target_include_directories(rispa_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(rispa_daemon
+  PUBLIC rispa::model rispa::control rispa::drivers rispa_drivers_sim rispa::service nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE rispa_warnings)
+
+add_executable(rispad src/main.cpp)
+target_link_libraries(rispad PRIVATE rispa_daemon CLI11::CLI11 rispa_warnings)
+install(TARGETS rispad RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

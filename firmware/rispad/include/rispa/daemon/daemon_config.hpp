@@ -1,0 +1,142 @@
+#pragma once
+// The daemon's own configuration sections, as plain values. Loading and validation live in
+// config_loader.hpp; the [model], [plant] and [controller] sections belong to model/ and control/
+// and are held by DaemonConfiguration (config_loader.hpp) next to these.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace rispa::daemon {
+
+enum class Backend { linux_drivers, simulation };
+enum class RtFailurePolicy { refuse, degrade };
+
+struct LoopConfig {
+  int64_t period_ns = 20'000'000;  // 50 Hz
+  double duration_s = 0.0;         // 0: run until stopped
+  bool virtual_time = false;
+};
+
+struct RtConfig {
+  int priority = 80;  // SCHED_FIFO priority of the control thread
+  int cpu = -1;       // CPU affinity of the control thread, -1: none
+  bool lock_memory = true;
+  int64_t prefault_stack_bytes = 256 * 1024;
+  RtFailurePolicy on_failure = RtFailurePolicy::refuse;
+};
+
+// VCNL4040 register settings (board.md "Sensors"), kept as the datasheet's encodings' meanings.
+struct SensorSettings {
+  int integration_time_code = 2;  // PS_IT: 0 = 1T, 1 = 1.5T, 2 = 2T, ... 6 = 4T, 7 = 8T
+  int led_current_ma = 100;       // 50, 75, 100, 120, 140, 160, 180, 200
+  int duty_denominator = 40;      // duty 1/40, 1/80, 1/160, 1/320
+  int multipulse = 1;             // 1, 2, 4, 8 pulses
+};
+
+// Counts → radial contraction (mm), piecewise linear between measured points (the driver's
+// vcnl4040::Calibration). Position strictly increasing, counts strictly falling (the sensor sits at
+// the bottom of the bellows: contraction moves the target away), at least two points.
+struct CalibrationTable {
+  std::vector<double> position_mm;
+  std::vector<double> counts;
+};
+
+struct SensorConfig {
+  int bus = 1;                     // /dev/i2c-<bus>
+  std::optional<int> mux_address;  // TCA9548A 7-bit address (0x70..0x77), none: sensor alone on the bus
+  int mux_channel = 0;             // 0..7, only with mux_address
+  SensorSettings settings;
+  int stuck_periods = 50;     // identical PS_DATA for this many periods = stuck (0: off)
+  int recovery_periods = 5;   // good periods before a recovered sensor counts as healthy
+  CalibrationTable calibration;
+  int line = 0;  // configuration line of this [[sensor]] (for later diagnostics)
+};
+
+struct ValveNodeConfig {
+  std::string interface = "can0";
+  int node_id = 0x10;
+  double full_scale_kpa = 100.0;
+  int heartbeat_timeout_ms = 300;
+  int feedback_timeout_ms = 100;     // TPDO age after which a channel has no feedback
+  double stuck_open_margin_kpa = 10.0;
+  int stuck_open_window_periods = 25;
+  // Node outputs 1..N drive HCS 1..N in order.
+};
+
+struct GpioConfig {
+  std::string chip = "gpiochip0";
+  int valve_enable_line = 17;
+  int estop_line = 27;
+  std::optional<int> status_line;
+  bool valve_enable_active_low = false;
+  bool estop_active_low = true;  // the button pulls the line to ground
+  bool estop_pull_up = true;
+};
+
+struct LimitsConfig {
+  std::vector<double> p_max_kpa;   // per channel saturation, 0 <= p <= p_max
+  double rate_limit_kpa_per_s = 1500.0;
+  double p_trip_kpa = 55.0;         // measured pressure above this ...
+  double stroke_min_mm = -3.0;      // ... or a position outside [stroke_min, stroke_max] ...
+  double stroke_max_mm = 23.0;
+  int persistence_periods = 3;      // ... for this many consecutive periods trips the guard
+  double self_test_timeout_s = 2.0; // sensors and valve node must be healthy within this after start
+};
+
+struct TelemetryConfig {
+  std::string file;  // CSV path, empty: none (overridden by --telemetry)
+  int decimation = 1;  // one record every N periods
+};
+
+struct SocketConfig {
+  std::string path = "/run/rispa/rispad.sock";
+  int mode = 0660;
+  int64_t max_request_bytes = 65536;
+};
+
+enum class ProgramKind { none, regulation, peristalsis, preset, trajectory, stream };
+enum class ProgramEnd { hold, idle };
+
+struct ProgramSpec {
+  ProgramKind kind = ProgramKind::none;
+  ProgramEnd on_end = ProgramEnd::hold;
+  double duration_s = 0.0;  // 0: regulation ends at time_s, the others run until stopped
+  // regulation
+  std::vector<double> target_mm;
+  double time_s = 3.0;
+  // peristalsis
+  double frequency_hz = 0.05;
+  double amplitude_mm = 15.0;
+  double offset_mm = 0.0;
+  bool symmetric = false;         // every HCS together instead of a wave travelling round the ring
+  double ramp_s = 0.0;            // amplitude envelope rising from 0 (start from rest)
+  // preset
+  std::string preset;
+  // trajectory
+  std::string trajectory_file;
+};
+
+struct ProgramConfig {
+  ProgramSpec spec;
+  bool arm_at_start = false;  // arm as soon as self-test passes (unattended simulation runs)
+};
+
+struct DaemonSections {
+  Backend backend = Backend::simulation;
+  LoopConfig loop;
+  RtConfig rt;
+  std::vector<SensorConfig> sensors;
+  ValveNodeConfig valve_node;
+  GpioConfig gpio;
+  LimitsConfig limits;
+  TelemetryConfig telemetry;
+  SocketConfig socket;
+  ProgramConfig program;
+};
+
+[[nodiscard]] const char* to_string(ProgramKind kind) noexcept;
+[[nodiscard]] const char* to_string(Backend backend) noexcept;
+
+}  // namespace rispa::daemon

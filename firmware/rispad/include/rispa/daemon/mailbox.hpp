@@ -1,0 +1,65 @@
+#pragma once
+// Everything that crosses between the command side (socket thread, main thread) and the control
+// thread, lock-free:
+//   - one request at a time (arm, disarm, reset, shutdown) as a sequence-numbered atomic word,
+//     answered through an acknowledgement word (the control thread never waits);
+//   - a new program as an atomic pointer swap (the control thread takes it between two ticks);
+//   - programs the control thread no longer uses, back through an SPSC ring to be freed off it
+//     (the control thread never frees).
+
+#include <atomic>
+#include <cstdint>
+
+#include "rispa/daemon/program.hpp"
+#include "rispa/service/spsc_ring.hpp"
+
+namespace rispa::daemon {
+
+enum class Request : uint8_t { none, arm, disarm, reset, shutdown };
+
+// Why a request was refused (0: accepted).
+enum class Refusal : uint8_t { none, wrong_state, no_program, faults_active, busy };
+[[nodiscard]] const char* to_string(Refusal refusal) noexcept;
+
+class Mailbox {
+ public:
+  Mailbox() = default;
+  ~Mailbox();
+  Mailbox(const Mailbox&) = delete;
+  Mailbox& operator=(const Mailbox&) = delete;
+
+  // ---- command side (one thread at a time: the caller serialises) ----
+  // Returns the sequence number to wait for with acknowledged().
+  uint64_t post(Request request) noexcept;
+  [[nodiscard]] bool acknowledged(uint64_t sequence) const noexcept {
+    return acknowledged_.load(std::memory_order_acquire) >= sequence;
+  }
+  [[nodiscard]] Refusal last_refusal() const noexcept { return static_cast<Refusal>(refusal_.load(std::memory_order_acquire)); }
+  // Hands a program over; a previous one the control thread has not taken yet is freed here.
+  void post_program(std::unique_ptr<Program> program);
+  // Frees what the control thread retired. Call regularly from a non-RT thread.
+  void collect_retired();
+
+  // ---- control thread ----
+  // The pending request (none if already handled); call answer() after handling it.
+  [[nodiscard]] Request take_request(uint64_t& sequence) noexcept;
+  void answer(uint64_t sequence, Refusal refusal) noexcept;
+  // The pending program (null if none, or while no retire slot is free).
+  Program* take_program() noexcept;
+  // False when the retire ring is full: keep the program and try again next tick.
+  bool retire(Program* program) noexcept { return program == nullptr || retired_.try_push(program); }
+  // Whether a retire slot is free (take a new program only then).
+  [[nodiscard]] bool can_retire() const noexcept { return retired_.size() < kRetireCapacity - 1; }
+
+ private:
+  static constexpr std::size_t kRetireCapacity = 64;
+  std::atomic<uint64_t> request_word_{0};  // sequence << 8 | request
+  uint64_t next_sequence_ = 1;             // command side only
+  uint64_t handled_sequence_ = 0;          // control thread only
+  std::atomic<uint64_t> acknowledged_{0};
+  std::atomic<uint8_t> refusal_{0};
+  std::atomic<Program*> pending_{nullptr};
+  service::SpscRing<Program*, kRetireCapacity> retired_;
+};
+
+}  // namespace rispa::daemon

@@ -1,0 +1,54 @@
+#pragma once
+// The simulated rig: the drivers' mock devices (register-level sensors behind a mux, the CAN valve
+// node, GPIO lines) wired to model's SimulatedPlant through the PlantPort the mocks ask.
+
+#include <array>
+#include <chrono>
+#include <memory>
+#include <span>
+
+#include "drivers/sim/plant_port.hpp"
+#include "drivers/sim/sim_board.hpp"
+#include "rispa/daemon/device_hardware.hpp"
+#include "rispa/model/simulated_plant.hpp"
+
+namespace rispa::daemon {
+
+// PlantPort over SimulatedPlant: counts from the plant's sensor curve scaled by the sensor's gain
+// (the curve is the reference gain 1T / 50 mA / 1 pulse), set-points and outlet pressures in kPa.
+class PlantAdapter final : public drivers::sim::PlantPort {
+ public:
+  explicit PlantAdapter(model::SimulatedPlant& plant) noexcept : plant_(&plant) {}
+  double proximity_counts(std::size_t channel, double gain_vs_reference) override;
+  void set_pressure_setpoint_kpa(std::size_t channel, double pressure_kpa) override;
+  double outlet_pressure_kpa(std::size_t channel) override;
+
+ private:
+  model::SimulatedPlant* plant_;
+  std::array<double, kMaxHcs> setpoints_pa_{};
+};
+
+class SimTransports final : public Transports {
+ public:
+  explicit SimTransports(const Configuration& configuration);
+
+  drivers::vcnl4040::Vcnl4040Array::BusProvider bus_provider() override { return board_.bus_provider(); }
+  drivers::CanSocket& can() override { return board_.can(); }
+  drivers::GpioLine& valve_enable() override { return board_.valve_enable(); }
+  drivers::GpioLine& estop() override { return board_.estop(); }
+  drivers::GpioLine* status_led() override { return &board_.status_led(); }
+  void advance(std::chrono::nanoseconds now, std::chrono::nanoseconds period) noexcept override;
+  [[nodiscard]] bool has_truth() const noexcept override { return true; }
+  void truth(std::span<double> position_mm) const noexcept override;
+
+  // Fault injection and inspection (tests, between periods).
+  [[nodiscard]] drivers::sim::SimBoard& board() noexcept { return board_; }
+  [[nodiscard]] model::SimulatedPlant& plant() noexcept { return *plant_; }
+
+ private:
+  std::unique_ptr<model::SimulatedPlant> plant_;
+  PlantAdapter adapter_;
+  drivers::sim::SimBoard board_;
+};
+
+}  // namespace rispa::daemon

@@ -1,0 +1,41 @@
+#pragma once
+// One period of telemetry, copied by value through the lock-free ring to the writer thread, and
+// its CSV format (columns documented in README.md).
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "rispa/daemon/configuration.hpp"
+#include "rispa/daemon/fault.hpp"
+#include "rispa/daemon/state_machine.hpp"
+#include "rispa/service/telemetry_writer.hpp"
+
+namespace rispa::daemon {
+
+struct TelemetryRecord {
+  double t_s = 0.0;          // since the loop started (virtual or real)
+  double program_t_s = 0.0;  // since the current program started (0 when none runs)
+  State state = State::boot;
+  bool valve_enable = false;
+  FaultMask faults = 0;
+  std::array<double, kMaxHcs> reference_mm{};
+  std::array<double, kMaxHcs> measured_mm{};
+  std::array<double, kMaxHcs> estimate_mm{};
+  std::array<double, kMaxHcs> true_mm{};       // simulated plant only
+  std::array<double, kMaxHcs> command_kpa{};   // written to the valve node (after guard and limits)
+  std::array<double, kMaxHcs> pressure_kpa{};  // valve node feedback
+  int64_t latency_ns = 0;
+  int64_t exec_ns = 0;
+  uint64_t missed_periods = 0;
+};
+
+inline constexpr std::size_t kTelemetryCapacity = 8192;
+using TelemetryWriter = service::TelemetryWriter<TelemetryRecord, kTelemetryCapacity>;
+
+// Columns: t,state,ref1..N,meas1..N,est1..N,[true1..N,]cmd1..N,p1..N,faults,valve_enable,
+// latency_us,exec_us,missed,program_t.
+service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, bool with_truth);
+
+}  // namespace rispa::daemon

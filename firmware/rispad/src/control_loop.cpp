@@ -1,0 +1,452 @@
+#include "rispa/daemon/control_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+#include "rispa/daemon/log_messages.hpp"
+
+namespace rispa::daemon {
+namespace {
+
+using drivers::ChannelStatus;
+using drivers::LinkStatus;
+using drivers::SensorStatus;
+
+EnvelopeLimits envelope_limits(const LimitsConfig& limits) {
+  return EnvelopeLimits{limits.p_trip_kpa, limits.stroke_min_mm, limits.stroke_max_mm, limits.persistence_periods};
+}
+
+// A healthy sensor reads ok; recovering means it failed a moment ago and is not trusted yet.
+FaultMask sensor_fault(SensorStatus status) noexcept {
+  switch (status) {
+    case SensorStatus::ok: return 0;
+    case SensorStatus::recovering:
+    case SensorStatus::not_initialised:
+    case SensorStatus::nack:
+    case SensorStatus::disconnected:
+    case SensorStatus::mux_error: return bit(Fault::sensor_bus);
+    case SensorStatus::wrong_id:
+    case SensorStatus::config_mismatch: return bit(Fault::sensor_identity);
+    case SensorStatus::stuck: return bit(Fault::sensor_stale);
+    case SensorStatus::saturated: return bit(Fault::sensor_saturated);
+  }
+  return bit(Fault::hardware);
+}
+
+FaultMask link_fault(LinkStatus status) noexcept {
+  switch (status) {
+    case LinkStatus::ok: return 0;
+    case LinkStatus::heartbeat_lost:
+    case LinkStatus::not_operational: return bit(Fault::heartbeat_lost);
+    case LinkStatus::emergency: return bit(Fault::valve_node_emcy);
+    case LinkStatus::bus_off:
+    case LinkStatus::error_passive: return bit(Fault::can_bus_off);
+    case LinkStatus::missed_actuation: return bit(Fault::actuation_missed);
+    case LinkStatus::recovering:
+    case LinkStatus::not_started:
+    case LinkStatus::io_error: return bit(Fault::hardware);
+  }
+  return bit(Fault::hardware);
+}
+
+FaultMask channel_fault(ChannelStatus status) noexcept {
+  switch (status) {
+    case ChannelStatus::ok: return 0;
+    case ChannelStatus::no_feedback: return bit(Fault::pressure_feedback);
+    case ChannelStatus::stuck_open: return bit(Fault::valve_stuck_open);
+  }
+  return bit(Fault::hardware);
+}
+
+Fault lowest(FaultMask mask) noexcept {
+  for (uint32_t i = 0; i < 32; ++i) {
+    if ((mask >> i) & 1U) return static_cast<Fault>(FaultMask{1} << i);
+  }
+  return Fault::hardware;
+}
+
+}  // namespace
+
+ControlLoop::ControlLoop(const Configuration& configuration, Hardware& hardware, Mailbox& mailbox,
+                         PublishedStatus& status, LoopServices services, LoopOptions options,
+                         std::unique_ptr<Program> loaded)
+    : configuration_(configuration),
+      hardware_(hardware),
+      mailbox_(mailbox),
+      status_(status),
+      services_(services),
+      options_(options),
+      hcs_count_(configuration.hcs_count()),
+      period_ns_(configuration.daemon.loop.period_ns),
+      controller_(configuration.hcs_count()),
+      guard_(envelope_limits(configuration.daemon.limits), configuration.hcs_count()),
+      shaper_(configuration.daemon.limits.p_max_kpa, configuration.daemon.limits.rate_limit_kpa_per_s),
+      program_(loaded.release()) {
+  messages::prepare();
+  measurement_.hcs_count = hcs_count_;
+  status_.program_loaded.set(program_ != nullptr);
+  status_.program_kind.set(program_ != nullptr ? program_->spec.kind : ProgramKind::none);
+}
+
+ControlLoop::~ControlLoop() { delete program_; }
+
+void ControlLoop::apply(Event event) noexcept {
+  const bool holds = program_ != nullptr && program_->holds_at_end();
+  const Transition transition = next_state(state_, event, holds);
+  if (!transition.accepted || transition.next == state_) return;
+  state_ = transition.next;
+  if (!is_actuating(state_)) controller_.disarm();
+  status_.state.set(state_);
+  if (services_.log != nullptr) services_.log->post(messages::entered(state_), {time_s_});
+}
+
+void ControlLoop::trip(Fault fault, uint32_t channel, double value) noexcept {
+  const FaultMask b = bit(fault);
+  if ((faults_ & b) != 0 && state_ == State::safe) return;
+  if (faults_ == 0) {
+    status_.first_fault.set(b);
+    status_.fault_channel.set(channel);
+    status_.fault_value.set(value);
+    status_.fault_time_s.set(time_s_);
+  }
+  faults_ |= b;
+  status_.faults.set(faults_);
+  if (services_.log != nullptr) services_.log->post(messages::fault(fault), {static_cast<double>(channel), value, time_s_});
+  apply(Event::fault);
+}
+
+void ControlLoop::begin(int64_t start_ns) noexcept {
+  start_ns_ = start_ns;
+  now_ns_ = start_ns;
+  self_test_started_s_ = 0.0;
+  apply(Event::self_test_started);
+  if (!options_.rt_ok && configuration_.daemon.rt.on_failure == RtFailurePolicy::refuse) {
+    // The board never arms without real time: fail self-test and latch the reason.
+    trip(Fault::rt_setup, 0, 0.0);
+  }
+}
+
+FaultMask ControlLoop::device_faults(uint32_t& channel) const noexcept {
+  FaultMask mask = 0;
+  channel = 0;
+  for (std::size_t i = 0; i < hcs_count_; ++i) {
+    const FaultMask f = sensor_fault(measurement_.sensor[i]) | channel_fault(measurement_.channel[i]);
+    if (f != 0 && channel == 0) channel = static_cast<uint32_t>(i + 1);
+    mask |= f;
+  }
+  mask |= link_fault(measurement_.link);
+  if (measurement_.estop.trip()) mask |= bit(Fault::estop);
+  if (write_failed_) mask |= bit(Fault::actuation_missed);
+  return mask;
+}
+
+void ControlLoop::self_test_step(FaultMask detected) noexcept {
+  status_.unhealthy.set(detected);
+  if (detected == 0) {
+    apply(Event::self_test_passed);
+    if (options_.arm_at_start) (void)arm();
+    return;
+  }
+  if (time_s_ - self_test_started_s_ > configuration_.daemon.limits.self_test_timeout_s) {
+    if (services_.log != nullptr) services_.log->post(messages::kSelfTestWaiting, {static_cast<double>(detected)});
+    faults_ |= detected;
+    trip(Fault::self_test, 0, static_cast<double>(detected));
+  }
+}
+
+bool ControlLoop::arm() noexcept {
+  if (program_ == nullptr) return false;
+  std::array<double, kMaxHcs> pressure_pa{};
+  for (std::size_t i = 0; i < hcs_count_; ++i) pressure_pa[i] = measurement_.pressure_kpa[i] * 1e3;
+  const control::ControlStatus armed =
+      controller_.arm(*program_->plan, std::span<const double>(measured_r_m_.data(), hcs_count_),
+                      std::span<const double>(pressure_pa.data(), hcs_count_));
+  if (armed != control::ControlStatus::ok) {
+    if (services_.log != nullptr) services_.log->post(messages::kArmRefused, {static_cast<double>(armed)});
+    return false;
+  }
+  program_start_ns_ = now_ns_;
+  program_t_s_ = 0.0;
+  holding_own_plan_ = true;
+  apply(Event::arm);
+  return state_ == State::running;
+}
+
+void ControlLoop::reset_latches() noexcept {
+  faults_ = 0;
+  guard_.reset();
+  status_.faults.set(0);
+  status_.first_fault.set(0);
+  status_.fault_channel.set(0);
+  status_.fault_value.set(0.0);
+}
+
+void ControlLoop::handle_request() noexcept {
+  uint64_t sequence = 0;
+  const Request request = mailbox_.take_request(sequence);
+  if (request == Request::none) return;
+  Refusal refusal = Refusal::none;
+  switch (request) {
+    case Request::arm:
+      if (state_ != State::idle && state_ != State::hold) {
+        refusal = Refusal::wrong_state;
+      } else if (program_ == nullptr) {
+        refusal = Refusal::no_program;
+      } else if (!arm()) {
+        refusal = Refusal::wrong_state;
+      }
+      break;
+    case Request::disarm:
+      if (state_ == State::running || state_ == State::hold) {
+        apply(Event::disarm);
+      } else {
+        refusal = Refusal::wrong_state;
+      }
+      break;
+    case Request::reset: {
+      uint32_t channel = 0;
+      const bool rt_blocks = !options_.rt_ok && configuration_.daemon.rt.on_failure == RtFailurePolicy::refuse;
+      if (state_ != State::safe) {
+        refusal = Refusal::wrong_state;
+      } else if (device_faults(channel) != 0 || rt_blocks) {
+        refusal = Refusal::faults_active;
+      } else {
+        reset_latches();
+        apply(Event::reset);
+      }
+      break;
+    }
+    case Request::shutdown:
+      finished_ = true;
+      break;
+    case Request::none:
+      break;
+  }
+  mailbox_.answer(sequence, refusal);
+}
+
+void ControlLoop::switch_program(Program* program) noexcept {
+  Program* old = program_;
+  program_ = program;
+  (void)mailbox_.retire(old);  // take_program() checked that a slot is free
+  status_.program_loaded.set(true);
+  status_.program_kind.set(program->spec.kind);
+  if (services_.log != nullptr) {
+    services_.log->post(messages::kProgramSwitched, {static_cast<double>(program->spec.kind), time_s_});
+  }
+  if (!is_actuating(state_)) return;
+  // Running or holding: the new program takes over at once; the estimator carries over (bumpless).
+  program_start_ns_ = now_ns_;
+  program_t_s_ = 0.0;
+  holding_own_plan_ = true;
+  if (program->enter_hold) {
+    if (state_ == State::running) apply(Event::program_ended);
+  } else if (state_ == State::hold) {
+    apply(Event::arm);
+  }
+}
+
+void ControlLoop::take_program() noexcept {
+  if (Program* program = mailbox_.take_program()) switch_program(program);
+}
+
+void ControlLoop::sample_reference(double t_s) noexcept {
+  if (program_ == nullptr) {
+    std::fill(reference_.begin(), reference_.end(), model::ReferenceSample{});
+    return;
+  }
+  const model::Reference& reference =
+      holding_own_plan_ || !program_->hold_reference ? *program_->reference : *program_->hold_reference;
+  reference.sample(t_s, std::span<model::ReferenceSample>(reference_.data(), hcs_count_));
+}
+
+void ControlLoop::run_controller(double period_s) noexcept {
+  (void)period_s;
+  const bool own = holding_own_plan_ || !program_->hold_plan;
+  const control::ProgramPlan& plan = own ? *program_->plan : *program_->hold_plan;
+  const double t_s = own ? program_t_s_ : static_cast<double>(now_ns_ - hold_start_ns_) * 1e-9;
+  sample_reference(t_s);
+  const control::ControlStatus result = controller_.update(
+      plan, t_s, std::span<const double>(measured_r_m_.data(), hcs_count_),
+      std::span<const double>(applied_pa_.data(), hcs_count_), std::span<double>(command_pa_.data(), hcs_count_));
+  if (result != control::ControlStatus::ok) trip(Fault::estimator, 0, static_cast<double>(result));
+}
+
+void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
+  const int64_t cycle_start_ns = service::monotonic_now_ns();
+  const std::chrono::nanoseconds period{period_ns_};
+  if (tick.missed_periods > 0) {
+    // Skipped periods still pass for the simulated plant, with the last set-points held.
+    hardware_.advance(std::chrono::nanoseconds{now_ns_ + period_ns_},
+                      period * static_cast<int64_t>(tick.missed_periods));
+    if (services_.log != nullptr) services_.log->post(messages::kMissed, {static_cast<double>(tick.missed_periods)});
+  }
+  now_ns_ = tick.scheduled_ns;
+  time_s_ = static_cast<double>(now_ns_ - start_ns_) * 1e-9;
+  const std::chrono::nanoseconds now{now_ns_};
+  ++ticks_;
+
+  // 1. Read.
+  hardware_.read(now, measurement_);
+  for (std::size_t i = 0; i < hcs_count_; ++i) measured_r_m_[i] = measurement_.position_mm[i] * 1e-3;
+
+  // 2. Commands from the socket: a new program first (arm may follow it), then one request.
+  take_program();
+  handle_request();
+
+  // 3. Device health.
+  uint32_t channel = 0;
+  const FaultMask detected = device_faults(channel);
+  if (state_ == State::self_test) {
+    self_test_step(detected);
+  } else if (detected != 0 && state_ != State::boot) {
+    trip(lowest(detected), channel, 0.0);
+    faults_ |= detected;
+    status_.faults.set(faults_);
+  }
+  if (services_.shutdown != nullptr && services_.shutdown->load(std::memory_order_relaxed)) {
+    trip(Fault::signal, 0, 0.0);
+    finished_ = true;
+  }
+  if (services_.exception != nullptr && services_.exception->load(std::memory_order_relaxed)) {
+    trip(Fault::exception, 0, 0.0);
+    finished_ = true;
+  }
+  if (options_.duration_s > 0.0 && time_s_ >= options_.duration_s) {
+    if (is_actuating(state_)) apply(Event::disarm);
+    finished_ = true;
+  }
+
+  // Program time and its end.
+  if (state_ == State::running) {
+    program_t_s_ = static_cast<double>(now_ns_ - program_start_ns_) * 1e-9;
+    if (program_t_s_ >= program_->end_s) {
+      if (services_.log != nullptr) {
+        services_.log->post(messages::kProgramEnded, {program_t_s_, program_->holds_at_end() ? 1.0 : 0.0});
+      }
+      apply(Event::program_ended);
+      if (state_ == State::hold && program_->hold_plan) {
+        holding_own_plan_ = false;
+        hold_start_ns_ = now_ns_;
+      }
+    }
+  } else if (state_ == State::hold) {
+    program_t_s_ = static_cast<double>(now_ns_ - program_start_ns_) * 1e-9;
+  }
+
+  // 4. Estimate and FH-SDRE gains.
+  if (is_actuating(state_)) run_controller(static_cast<double>(period_ns_) * 1e-9);
+
+  // 5. Envelope guard, independent of the controller (and active in every state: a pressure
+  // rising while vented is a stuck valve).
+  if (guard_.check(std::span<const double>(measurement_.pressure_kpa.data(), hcs_count_),
+                   std::span<const double>(measurement_.position_mm.data(), hcs_count_)) &&
+      state_ != State::safe) {
+    const EnvelopeTrip& t = guard_.trip();
+    trip(t.cause, static_cast<uint32_t>(t.channel + 1), t.value);
+  }
+
+  // 6. Rate limit and saturation, the last stage before the DAC; vent outside running/hold.
+  const std::span<double> command(command_kpa_.data(), hcs_count_);
+  const bool actuating = is_actuating(state_);
+  if (actuating) {
+    for (std::size_t i = 0; i < hcs_count_; ++i) command_kpa_[i] = command_pa_[i] * 1e-3;
+    shaper_.shape(command, static_cast<double>(period_ns_) * 1e-9);
+  } else {
+    shaper_.vent(command);
+  }
+
+  // 7. Write.
+  write_failed_ = !hardware_.write(command, actuating, now);
+  if (write_failed_ && actuating) {
+    trip(Fault::actuation_missed, 0, 0.0);
+    shaper_.vent(command);
+    (void)hardware_.write(command, false, now);
+  }
+  for (std::size_t i = 0; i < hcs_count_; ++i) applied_pa_[i] = command_kpa_[i] * 1e3;
+
+  // 8. Telemetry and status.
+  if (hardware_.has_truth()) hardware_.truth(std::span<double>(truth_mm_.data(), hcs_count_));
+  if (!actuating) sample_reference(program_t_s_);
+  const int64_t exec_ns = service::monotonic_now_ns() - cycle_start_ns;
+  push_telemetry(tick, exec_ns);
+  publish();
+
+  // 9. Watchdog: only a loop that is on time and not in the safe state feeds it.
+  const bool overran = tick.latency_ns + exec_ns > period_ns_;
+  if (overran && services_.log != nullptr && !options_.virtual_time) {
+    services_.log->post(messages::kOverrun, {static_cast<double>(tick.latency_ns) * 1e-3,
+                                             static_cast<double>(exec_ns) * 1e-3, static_cast<double>(period_ns_) * 1e-3});
+  }
+  if (services_.notifier != nullptr && state_ != State::safe && (options_.virtual_time || !overran)) {
+    (void)services_.notifier->kick_watchdog(service::monotonic_now_ns());
+  }
+  if (services_.timing != nullptr) services_.timing->record(tick, exec_ns);
+
+  // 10. The period passes (simulated plant and mocks; nothing on the board).
+  hardware_.advance(now, period);
+}
+
+void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns) noexcept {
+  record_.t_s = time_s_;
+  record_.program_t_s = is_actuating(state_) ? program_t_s_ : 0.0;
+  record_.state = state_;
+  record_.valve_enable = is_actuating(state_);
+  record_.faults = faults_;
+  for (std::size_t i = 0; i < hcs_count_; ++i) {
+    record_.reference_mm[i] = reference_[i].z_m * 1e3;
+    record_.measured_mm[i] = measurement_.position_mm[i];
+    record_.estimate_mm[i] = is_actuating(state_) ? controller_.estimate(i)[0] * 1e3 : measurement_.position_mm[i];
+    record_.true_mm[i] = truth_mm_[i];
+    record_.command_kpa[i] = command_kpa_[i];
+    record_.pressure_kpa[i] = measurement_.pressure_kpa[i];
+  }
+  record_.latency_ns = tick.latency_ns;
+  record_.exec_ns = exec_ns;
+  record_.missed_periods = tick.missed_periods;
+  TelemetryWriter* writer = services_.telemetry;
+  if (writer == nullptr || ticks_ % static_cast<uint64_t>(configuration_.daemon.telemetry.decimation) != 0) return;
+  if (options_.virtual_time) {
+    // Virtual time has no deadline to miss: wait for the writer instead of dropping, so a
+    // simulated run's CSV is complete and deterministic. (Real time never waits.)
+    while (telemetry_pushed_ - writer->written() >= kTelemetryCapacity - 1) {
+      struct timespec pause {0, 200'000};
+      ::nanosleep(&pause, nullptr);
+    }
+  }
+  if (writer->push(record_)) {
+    ++telemetry_pushed_;
+  } else if (services_.log != nullptr) {
+    services_.log->post(messages::kTelemetryDrop, {static_cast<double>(writer->dropped())});
+  }
+}
+
+void ControlLoop::publish() noexcept {
+  status_.ticks.set(ticks_);
+  status_.time_s.set(time_s_);
+  status_.program_time_s.set(record_.program_t_s);
+  status_.valve_enable.set(record_.valve_enable);
+  status_.telemetry_pushed.set(telemetry_pushed_);
+  for (std::size_t i = 0; i < hcs_count_; ++i) {
+    status_.reference_mm[i].set(record_.reference_mm[i]);
+    status_.position_mm[i].set(record_.measured_mm[i]);
+    status_.estimate_mm[i].set(record_.estimate_mm[i]);
+    status_.command_kpa[i].set(record_.command_kpa[i]);
+    status_.pressure_kpa[i].set(record_.pressure_kpa[i]);
+  }
+  status_.finished.set(finished_);
+}
+
+void ControlLoop::finish(int64_t now_ns) noexcept {
+  const std::span<double> command(command_kpa_.data(), hcs_count_);
+  shaper_.vent(command);
+  hardware_.vent_now(std::chrono::nanoseconds{now_ns});
+  hardware_.stop();
+  controller_.disarm();
+  if (is_actuating(state_)) apply(Event::disarm);
+  finished_ = true;
+  status_.finished.set(true);
+}
+
+}  // namespace rispa::daemon

@@ -1,0 +1,215 @@
+#include "rispa/daemon/daemon.hpp"
+
+#include <csignal>
+#include <iostream>
+#include <thread>
+
+#include "rispa/daemon/command_handler.hpp"
+#include "rispa/daemon/control_loop.hpp"
+#include "rispa/daemon/hardware_factory.hpp"
+#include "rispa/daemon/program.hpp"
+#include "rispa/daemon/safety_hooks.hpp"
+#include "rispa/daemon/telemetry_record.hpp"
+#include "rispa/service/command_server.hpp"
+#include "rispa/service/log_channel.hpp"
+#include "rispa/service/notifier.hpp"
+#include "rispa/service/periodic_clock.hpp"
+#include "rispa/service/rt_setup.hpp"
+#include "rispa/service/timing_stats.hpp"
+
+namespace rispa::daemon {
+namespace {
+
+std::atomic<bool> g_shutdown{false};
+
+extern "C" void on_signal(int /*signal*/) { g_shutdown.store(true, std::memory_order_relaxed); }
+
+void log_line(const std::string& line) { std::cerr << "rispad: " << line << '\n'; }
+
+service::RtRequest rt_request(const RtConfig& rt) {
+  service::RtRequest request;
+  request.fifo_priority = rt.priority;
+  if (rt.cpu >= 0) request.cpus = {rt.cpu};
+  request.lock_memory = rt.lock_memory;
+  request.prefault_stack_bytes = static_cast<std::size_t>(rt.prefault_stack_bytes);
+  request.thread_name = "rispad-rt";
+  return request;
+}
+
+std::unique_ptr<service::PeriodicClock> make_clock(bool virtual_time, int64_t period_ns) {
+  if (virtual_time) return std::make_unique<service::VirtualClock>(period_ns, service::monotonic_now_ns());
+  return std::make_unique<service::RealClock>(period_ns);
+}
+
+// Everything the control thread needs, alive for the whole run.
+struct Runtime {
+  const Configuration& configuration;
+  DaemonOptions options;
+  Mailbox mailbox;
+  PublishedStatus status;
+  std::atomic<bool> exception{false};
+  std::unique_ptr<service::LogChannel> log;
+  std::unique_ptr<DeviceHardware> hardware;
+  std::unique_ptr<TelemetryWriter> telemetry;
+  std::unique_ptr<service::TimingStats> timing;
+  service::Notifier notifier;
+  std::unique_ptr<service::PeriodicClock> clock;
+  std::unique_ptr<ControlLoop> loop;
+  service::RtReport rt_report;
+  std::atomic<bool> rt_done{false};
+
+  Runtime(const Configuration& c, DaemonOptions o) : configuration(c), options(std::move(o)) {}
+};
+
+void control_thread(Runtime& rt) {
+  try {
+    rt.rt_report = service::setup_realtime_thread(rt_request(rt.configuration.daemon.rt));
+  } catch (const std::exception& error) {
+    rt.rt_report.steps.push_back(service::RtStep{"setup", false, 0, error.what()});
+  }
+  rt.loop->set_rt_ok(rt.rt_report.all_ok());
+  rt.rt_done.store(true, std::memory_order_release);
+  rt.clock->restart();
+  rt.loop->begin(rt.clock->now_ns());
+  while (!rt.loop->finished()) rt.loop->cycle(rt.clock->wait_next());
+  rt.loop->finish(rt.clock->now_ns());
+}
+
+nlohmann::json status_extra(Runtime& rt) {
+  nlohmann::json extra;
+  extra["rt"] = rt.rt_report.to_json();
+  extra["rt"]["policy"] = rt.configuration.daemon.rt.on_failure == RtFailurePolicy::refuse ? "refuse" : "degrade";
+  extra["virtual_time"] = rt.options.virtual_time;
+  extra["telemetry"] = {{"file", rt.telemetry ? rt.telemetry->path() : ""},
+                        {"written", rt.telemetry ? rt.telemetry->written() : 0},
+                        {"dropped", rt.telemetry ? rt.telemetry->dropped() : 0}};
+  extra["watchdog"] = {{"enabled", rt.notifier.watchdog_enabled()}, {"kicks", rt.notifier.watchdog_kicks()}};
+  extra["devices"] = rt.hardware->status();
+  return extra;
+}
+
+nlohmann::json stats(Runtime& rt) {
+  nlohmann::json reply = rt.timing->snapshot().to_json();
+  reply["telemetry_dropped"] = rt.telemetry ? rt.telemetry->dropped() : 0;
+  reply["log_dropped"] = rt.log->dropped();
+  return reply;
+}
+
+void supervise(Runtime& rt) {
+  bool ready_sent = false;
+  State last_state = State::boot;
+  while (!rt.status.finished.get()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    rt.mailbox.collect_retired();
+    const State state = rt.status.state.get();
+    if (!ready_sent && (state == State::idle || state == State::running)) {
+      ready_sent = true;
+      rt.notifier.ready();
+    }
+    if (state != last_state) {
+      last_state = state;
+      rt.notifier.status(std::string("state ") + to_string(state) +
+                         (state == State::safe ? std::string(": ") + describe_faults(rt.status.faults.get()) : ""));
+    }
+  }
+}
+
+}  // namespace
+
+std::atomic<bool>& shutdown_flag() noexcept { return g_shutdown; }
+
+void install_signal_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGINT, &action, nullptr);
+}
+
+int run_daemon(const Configuration& configuration, const DaemonOptions& options) {
+  Runtime rt(configuration, options);
+  rt.log = std::make_unique<service::LogChannel>(service::stderr_sink());
+  rt.log->start();
+
+  ProgramSpec spec = options.program ? *options.program : configuration.daemon.program.spec;
+  std::unique_ptr<Program> program;
+  try {
+    rt.hardware = make_hardware(configuration);
+    if (spec.kind != ProgramKind::none) {
+      const std::vector<double> rest(configuration.hcs_count(), 0.0);
+      program = ProgramBuilder(configuration).build(spec, rest);
+    }
+  } catch (const std::exception& error) {
+    log_line(std::string("cannot start: ") + error.what());
+    return kExitFault;
+  }
+  for (const std::string& problem : rt.hardware->initialise(std::chrono::nanoseconds{service::monotonic_now_ns()})) {
+    log_line("self-test: " + problem);
+  }
+  const std::string telemetry_path = options.telemetry_path.empty() ? configuration.daemon.telemetry.file
+                                                                    : options.telemetry_path;
+  try {
+    if (!telemetry_path.empty()) {
+      rt.telemetry = std::make_unique<TelemetryWriter>(
+          telemetry_path, telemetry_csv_format(configuration.hcs_count(), rt.hardware->has_truth()));
+    }
+  } catch (const std::exception& error) {
+    log_line(std::string("telemetry: ") + error.what());
+    return kExitFault;
+  }
+  rt.timing = std::make_unique<service::TimingStats>(configuration.daemon.loop.period_ns);
+  rt.clock = make_clock(options.virtual_time, configuration.daemon.loop.period_ns);
+
+  LoopServices services{rt.log.get(), rt.telemetry.get(), &rt.notifier, rt.timing.get(), &g_shutdown, &rt.exception};
+  LoopOptions loop_options;
+  loop_options.duration_s = options.duration_s;
+  loop_options.arm_at_start = configuration.daemon.program.arm_at_start;
+  loop_options.virtual_time = options.virtual_time;
+  rt.loop = std::make_unique<ControlLoop>(configuration, *rt.hardware, rt.mailbox, rt.status, services, loop_options,
+                                          std::move(program));
+  set_last_resort_hardware(rt.hardware.get());
+
+  std::thread thread(control_thread, std::ref(rt));
+  while (!rt.rt_done.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  if (rt.rt_report.all_ok()) {
+    log_line("real-time set-up: " + rt.rt_report.summary());
+  } else {
+    const bool refuse = configuration.daemon.rt.on_failure == RtFailurePolicy::refuse;
+    log_line(std::string(refuse ? "error" : "warning") + ": real-time set-up failed (" + rt.rt_report.summary() +
+             (refuse ? "): refusing to arm" : "): running degraded"));
+  }
+
+  DaemonCommands commands(
+      configuration, rt.mailbox, rt.status, [&rt] { return status_extra(rt); }, [&rt] { return stats(rt); });
+  std::unique_ptr<service::CommandServer> server;
+  try {
+    service::CommandServerOptions server_options;
+    server_options.socket_path = options.socket_path.empty() ? configuration.daemon.socket.path : options.socket_path;
+    server_options.mode = static_cast<mode_t>(configuration.daemon.socket.mode);
+    server_options.max_request_bytes = static_cast<std::size_t>(configuration.daemon.socket.max_request_bytes);
+    server = std::make_unique<service::CommandServer>(server_options, commands);
+  } catch (const std::exception& error) {
+    // The loop keeps the rig vented; without a socket nobody could arm or stop it, so end.
+    log_line(std::string("command socket: ") + error.what());
+    rt.exception.store(true);
+  }
+
+  try {
+    supervise(rt);
+  } catch (const std::exception& error) {
+    log_line(std::string("exception on the main thread: ") + error.what());
+    rt.exception.store(true);
+  }
+  thread.join();
+  set_last_resort_hardware(nullptr);
+  rt.notifier.stopping();
+  if (server) server->stop();
+  if (rt.telemetry) rt.telemetry->stop();
+  const nlohmann::json final_status = commands.status();
+  rt.log->stop();
+  log_line("ended in state " + final_status["state"].get<std::string>() +
+           (rt.loop->faults() != 0 ? " (faults: " + describe_faults(rt.loop->faults()) + ")" : ""));
+  return rt.loop->ended_in_fault() || (server == nullptr) ? kExitFault : kExitOk;
+}
+
+}  // namespace rispa::daemon

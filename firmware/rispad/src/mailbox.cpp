@@ -1,0 +1,53 @@
+#include "rispa/daemon/mailbox.hpp"
+
+namespace rispa::daemon {
+
+const char* to_string(Refusal refusal) noexcept {
+  switch (refusal) {
+    case Refusal::none: return "";
+    case Refusal::wrong_state: return "not allowed in the current state";
+    case Refusal::no_program: return "no program loaded";
+    case Refusal::faults_active: return "a fault is still active";
+    case Refusal::busy: return "the control loop did not answer";
+  }
+  return "?";
+}
+
+Mailbox::~Mailbox() {
+  collect_retired();
+  delete pending_.exchange(nullptr);
+}
+
+uint64_t Mailbox::post(Request request) noexcept {
+  const uint64_t sequence = next_sequence_++;
+  request_word_.store(sequence << 8 | static_cast<uint64_t>(request), std::memory_order_release);
+  return sequence;
+}
+
+void Mailbox::post_program(std::unique_ptr<Program> program) {
+  delete pending_.exchange(program.release(), std::memory_order_acq_rel);
+}
+
+void Mailbox::collect_retired() {
+  while (auto program = retired_.try_pop()) delete *program;
+}
+
+Request Mailbox::take_request(uint64_t& sequence) noexcept {
+  const uint64_t word = request_word_.load(std::memory_order_acquire);
+  sequence = word >> 8;
+  if (sequence == handled_sequence_) return Request::none;
+  handled_sequence_ = sequence;
+  return static_cast<Request>(word & 0xFFU);
+}
+
+void Mailbox::answer(uint64_t sequence, Refusal refusal) noexcept {
+  refusal_.store(static_cast<uint8_t>(refusal), std::memory_order_release);
+  acknowledged_.store(sequence, std::memory_order_release);
+}
+
+Program* Mailbox::take_program() noexcept {
+  if (pending_.load(std::memory_order_relaxed) == nullptr || !can_retire()) return nullptr;
+  return pending_.exchange(nullptr, std::memory_order_acq_rel);
+}
+
+}  // namespace rispa::daemon

@@ -1,0 +1,89 @@
+// rispad: the RiSPA controller daemon. See firmware/rispad/README.md.
+//   rispad --config FILE [--virtual-time] [--duration S] [--telemetry FILE] [--program JSON] [--socket PATH]
+//   rispad --check-config FILE
+// Exit codes: 0 normal end, 1 fault or refused start, 2 usage or configuration error.
+
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "rispa/config/section_reader.hpp"
+#include "rispa/daemon/configuration.hpp"
+#include "rispa/daemon/daemon.hpp"
+#include "rispa/daemon/program.hpp"
+#include "rispa/daemon/program_request.hpp"
+
+namespace {
+
+using rispa::daemon::kExitFault;
+using rispa::daemon::kExitOk;
+using rispa::daemon::kExitUsage;
+
+int check_config(const std::string& path) {
+  const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(path);
+  const auto& spec = configuration.daemon.program.spec;
+  if (spec.kind != rispa::daemon::ProgramKind::none) {
+    // The program must build too (a trajectory file that is missing or out of the stroke).
+    const std::vector<double> rest(configuration.hcs_count(), 0.0);
+    (void)rispa::daemon::ProgramBuilder(configuration).build(spec, rest);
+  }
+  std::cout << path << ": ok (" << configuration.hcs_count() << " HCS, backend "
+            << rispa::daemon::to_string(configuration.daemon.backend) << ", program "
+            << rispa::daemon::to_string(spec.kind) << ")\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rispad: real-time FH-SDRE controller of the RiSPA soft gastric simulator"};
+  std::string config_path;
+  std::string check_path;
+  std::string program_json;
+  rispa::daemon::DaemonOptions options;
+  bool virtual_time = false;
+  auto* config_option = app.add_option("--config", config_path, "configuration file (TOML)");
+  app.add_option("--check-config", check_path, "validate a configuration file and exit")->excludes(config_option);
+  app.add_flag("--virtual-time", virtual_time, "run on a virtual clock, as fast as the machine allows");
+  app.add_option("--duration", options.duration_s, "end the run after this many seconds (virtual or real)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--telemetry", options.telemetry_path, "write per-period telemetry CSV to this file");
+  app.add_option("--program", program_json, "program replacing [program], as JSON, e.g. '{\"type\":\"preset\",\"name\":\"normal\"}'");
+  app.add_option("--socket", options.socket_path, "command socket path replacing [socket] path");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app.exit(error) == 0 ? kExitOk : kExitUsage;
+  }
+
+  try {
+    if (!check_path.empty()) return check_config(check_path);
+    if (config_path.empty()) {
+      std::cerr << "rispad: --config FILE or --check-config FILE is required\n";
+      return kExitUsage;
+    }
+    const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(config_path);
+    options.virtual_time = virtual_time || configuration.daemon.loop.virtual_time;
+    if (options.duration_s == 0.0) options.duration_s = configuration.daemon.loop.duration_s;
+    if (!program_json.empty()) {
+      nlohmann::json request;
+      try {
+        request = nlohmann::json::parse(program_json);
+      } catch (const nlohmann::json::exception& error) {
+        std::cerr << "rispad: --program: not JSON: " << error.what() << '\n';
+        return kExitUsage;
+      }
+      options.program = rispa::daemon::program_spec_from_json(request, configuration.hcs_count(), "--program");
+    }
+    rispa::daemon::install_signal_handlers();
+    return rispa::daemon::run_daemon(configuration, options);
+  } catch (const rispa::config::ConfigError& error) {
+    std::cerr << "rispad: configuration error: " << error.what() << '\n';
+    return kExitUsage;
+  } catch (const std::exception& error) {
+    std::cerr << "rispad: " << error.what() << '\n';
+    return check_path.empty() ? kExitFault : kExitUsage;
+  }
+}

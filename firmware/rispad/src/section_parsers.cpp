@@ -1,0 +1,245 @@
+#include "rispa/daemon/section_parsers.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace rispa::daemon {
+namespace {
+
+using config::SectionReader;
+
+int to_int(int64_t value) { return static_cast<int>(value); }
+
+int integer_in_set(SectionReader& section, std::string_view key, int64_t fallback, const std::vector<int64_t>& allowed) {
+  const int64_t value = section.integer_or(key, fallback, allowed.front(), allowed.back());
+  for (const int64_t candidate : allowed) {
+    if (candidate == value) return to_int(value);
+  }
+  std::string list;
+  for (const int64_t candidate : allowed) list += (list.empty() ? "" : ", ") + std::to_string(candidate);
+  section.fail(key, "value " + std::to_string(value) + " is not one of: " + list);
+}
+
+void require_strictly_increasing(SectionReader& section, std::string_view key, const std::vector<double>& values) {
+  for (std::size_t i = 1; i < values.size(); ++i) {
+    if (!(values[i] > values[i - 1])) {
+      section.fail(key, "must be strictly increasing (element " + std::to_string(i + 1) + ")");
+    }
+  }
+}
+
+void require_strictly_decreasing(SectionReader& section, std::string_view key, const std::vector<double>& values) {
+  for (std::size_t i = 1; i < values.size(); ++i) {
+    if (!(values[i] < values[i - 1])) {
+      section.fail(key, "must fall strictly as the position grows (element " + std::to_string(i + 1) +
+                            "): the target moves away from the sensor as the HCS contracts");
+    }
+  }
+}
+
+std::string required_choice(SectionReader& section, std::string_view key, const std::vector<std::string>& choices) {
+  const std::string value = section.string(key);
+  return section.choice_or(key, value, choices);
+}
+
+}  // namespace
+
+Backend parse_hardware(SectionReader& section) {
+  const std::string backend = required_choice(section, "backend", {"linux", "sim"});
+  section.reject_unknown_keys();
+  return backend == "linux" ? Backend::linux_drivers : Backend::simulation;
+}
+
+LoopConfig parse_loop(SectionReader& section) {
+  LoopConfig loop;
+  const double period_ms = section.number_or("period_ms", 20.0, 1.0, 1000.0);
+  loop.period_ns = static_cast<int64_t>(std::llround(period_ms * 1e6));
+  loop.duration_s = section.number_or("duration_s", 0.0, 0.0, 1e7);
+  loop.virtual_time = section.boolean_or("virtual_time", false);
+  section.reject_unknown_keys();
+  return loop;
+}
+
+RtConfig parse_rt(SectionReader& section, RtFailurePolicy default_policy) {
+  RtConfig rt;
+  rt.priority = to_int(section.integer_or("priority", 80, 1, 99));
+  rt.cpu = to_int(section.integer_or("cpu", -1, -1, 1023));
+  rt.lock_memory = section.boolean_or("lock_memory", true);
+  rt.prefault_stack_bytes = section.integer_or("prefault_stack_kib", 256, 0, 65536) * 1024;
+  const std::string fallback = default_policy == RtFailurePolicy::refuse ? "refuse" : "degrade";
+  rt.on_failure = section.choice_or("on_failure", fallback, {"refuse", "degrade"}) == "refuse"
+                      ? RtFailurePolicy::refuse
+                      : RtFailurePolicy::degrade;
+  section.reject_unknown_keys();
+  return rt;
+}
+
+SensorConfig parse_sensor(SectionReader& section) {
+  SensorConfig sensor;
+  sensor.line = to_int(section.line());
+  sensor.bus = to_int(section.integer("bus", 0, 255));
+  if (section.has("mux_address")) {
+    sensor.mux_address = to_int(section.integer("mux_address", 0x70, 0x77));
+    sensor.mux_channel = to_int(section.integer("mux_channel", 0, 7));
+  } else if (section.has("mux_channel")) {
+    section.fail("mux_channel", "needs mux_address (the TCA9548A the channel belongs to)");
+  }
+  static const std::vector<std::string> kIntegrationTimes = {"1T", "1.5T", "2T", "2.5T", "3T", "3.5T", "4T", "8T"};
+  const std::string it = section.choice_or("integration_time", "2T", kIntegrationTimes);
+  for (std::size_t code = 0; code < kIntegrationTimes.size(); ++code) {
+    if (kIntegrationTimes[code] == it) sensor.settings.integration_time_code = static_cast<int>(code);
+  }
+  sensor.settings.led_current_ma = integer_in_set(section, "led_current_ma", 100, {50, 75, 100, 120, 140, 160, 180, 200});
+  sensor.settings.duty_denominator = integer_in_set(section, "duty", 40, {40, 80, 160, 320});
+  sensor.settings.multipulse = integer_in_set(section, "multipulse", 1, {1, 2, 4, 8});
+
+  sensor.stuck_periods = to_int(section.integer_or("stuck_periods", 50, 0, 100000));
+  sensor.recovery_periods = to_int(section.integer_or("recovery_periods", 5, 1, 100000));
+  sensor.calibration.position_mm = section.number_array("calibration_mm", -50.0, 100.0);
+  sensor.calibration.counts = section.number_array("calibration_counts", 0.0, 65535.0);
+  if (sensor.calibration.position_mm.size() < 2) section.fail("calibration_mm", "needs at least two points");
+  if (sensor.calibration.counts.size() != sensor.calibration.position_mm.size()) {
+    section.fail("calibration_counts", "has " + std::to_string(sensor.calibration.counts.size()) +
+                                           " points, calibration_mm has " +
+                                           std::to_string(sensor.calibration.position_mm.size()));
+  }
+  require_strictly_increasing(section, "calibration_mm", sensor.calibration.position_mm);
+  require_strictly_decreasing(section, "calibration_counts", sensor.calibration.counts);
+  section.reject_unknown_keys();
+  return sensor;
+}
+
+ValveNodeConfig parse_valve_node(SectionReader& section) {
+  ValveNodeConfig node;
+  node.interface = section.string_or("interface", "can0");
+  if (node.interface.empty() || node.interface.size() >= 16) {
+    section.fail("interface", "must be a network interface name of 1 to 15 characters");
+  }
+  node.node_id = to_int(section.integer_or("node_id", 0x10, 1, 127));
+  node.full_scale_kpa = section.number_or("full_scale_kpa", 100.0, 1.0, 1000.0);
+  node.heartbeat_timeout_ms = to_int(section.integer_or("heartbeat_timeout_ms", 300, 10, 10000));
+  node.feedback_timeout_ms = to_int(section.integer_or("feedback_timeout_ms", 100, 10, 10000));
+  node.stuck_open_margin_kpa = section.number_or("stuck_open_margin_kpa", 10.0, 0.1, 1000.0);
+  node.stuck_open_window_periods = to_int(section.integer_or("stuck_open_window_periods", 25, 1, 100000));
+  section.reject_unknown_keys();
+  return node;
+}
+
+GpioConfig parse_gpio(SectionReader& section) {
+  GpioConfig gpio;
+  gpio.chip = section.string_or("chip", "gpiochip0");
+  gpio.valve_enable_line = to_int(section.integer("valve_enable_line", 0, 1023));
+  gpio.estop_line = to_int(section.integer("estop_line", 0, 1023));
+  if (section.has("status_line")) gpio.status_line = to_int(section.integer("status_line", 0, 1023));
+  gpio.valve_enable_active_low = section.boolean_or("valve_enable_active_low", false);
+  gpio.estop_active_low = section.boolean_or("estop_active_low", true);
+  gpio.estop_pull_up = section.boolean_or("estop_pull_up", true);
+  if (gpio.estop_line == gpio.valve_enable_line) section.fail("estop_line", "is the same line as valve_enable_line");
+  if (gpio.status_line && (*gpio.status_line == gpio.valve_enable_line || *gpio.status_line == gpio.estop_line)) {
+    section.fail("status_line", "is already used by valve_enable_line or estop_line");
+  }
+  section.reject_unknown_keys();
+  return gpio;
+}
+
+LimitsConfig parse_limits(SectionReader& section) {
+  LimitsConfig limits;
+  limits.p_max_kpa = section.number_array("p_max_kpa", 0.0, 1000.0);
+  limits.rate_limit_kpa_per_s = section.number("rate_limit_kpa_per_s", 1.0, 1e6);
+  limits.p_trip_kpa = section.number("p_trip_kpa", 0.0, 1000.0);
+  limits.stroke_min_mm = section.number_or("stroke_min_mm", -3.0, -100.0, 0.0);
+  limits.stroke_max_mm = section.number("stroke_max_mm", 0.0, 100.0);
+  limits.persistence_periods = to_int(section.integer_or("persistence_periods", 3, 1, 1000));
+  limits.self_test_timeout_s = section.number_or("self_test_timeout_s", 2.0, 0.1, 600.0);
+  for (const double p_max : limits.p_max_kpa) {
+    if (limits.p_trip_kpa <= p_max) {
+      section.fail("p_trip_kpa", "must be above every p_max_kpa (the guard would trip on a saturated command)");
+    }
+  }
+  section.reject_unknown_keys();
+  return limits;
+}
+
+TelemetryConfig parse_telemetry(SectionReader& section) {
+  TelemetryConfig telemetry;
+  telemetry.file = section.string_or("file", "");
+  telemetry.decimation = to_int(section.integer_or("decimation", 1, 1, 10000));
+  section.reject_unknown_keys();
+  return telemetry;
+}
+
+SocketConfig parse_socket(SectionReader& section) {
+  SocketConfig socket;
+  socket.path = section.string("path");
+  // sockaddr_un::sun_path holds 108 bytes including the terminator.
+  if (socket.path.empty() || socket.path.size() > 107) section.fail("path", "must be 1 to 107 characters");
+  socket.mode = to_int(section.integer_or("mode", 0660, 0, 0777));
+  socket.max_request_bytes = section.integer_or("max_request_bytes", 65536, 64, 1 << 24);
+  section.reject_unknown_keys();
+  return socket;
+}
+
+ProgramSpec parse_program_spec(SectionReader& section, std::size_t channel_count) {
+  ProgramSpec spec;
+  const std::string type =
+      section.choice_or("type", "none", {"none", "regulation", "peristalsis", "preset", "trajectory", "stream"});
+  spec.on_end = section.choice_or("on_end", "hold", {"hold", "idle"}) == "hold" ? ProgramEnd::hold : ProgramEnd::idle;
+  spec.duration_s = section.number_or("duration_s", 0.0, 0.0, 1e7);
+  const auto per_channel = [&](std::string_view key, std::vector<double> values) {
+    if (values.size() == 1) values.assign(channel_count, values.front());
+    if (values.size() != channel_count) {
+      section.fail(key, "has " + std::to_string(values.size()) + " values for " + std::to_string(channel_count) +
+                            " HCS (give one value or one per HCS)");
+    }
+    return values;
+  };
+  if (type == "none") {
+    spec.kind = ProgramKind::none;
+  } else if (type == "regulation") {
+    spec.kind = ProgramKind::regulation;
+    spec.target_mm = per_channel("target_mm", section.number_array("target_mm", 0.0, 100.0));
+    spec.time_s = section.number("time_s", 0.05, 600.0);
+  } else if (type == "peristalsis") {
+    spec.kind = ProgramKind::peristalsis;
+    spec.frequency_hz = section.number("frequency_hz", 0.001, 5.0);
+    spec.amplitude_mm = section.number("amplitude_mm", 0.0, 100.0);
+    spec.offset_mm = section.number_or("offset_mm", 0.0, 0.0, 100.0);
+    spec.symmetric = section.choice_or("pattern", "travelling", {"travelling", "symmetric"}) == "symmetric";
+    spec.ramp_s = section.number_or("ramp_s", 0.0, 0.0, 600.0);
+  } else if (type == "preset") {
+    spec.kind = ProgramKind::preset;
+    spec.preset = required_choice(section, "name", {"normal", "dumping", "gastroparesis", "dyspepsia"});
+  } else if (type == "trajectory") {
+    spec.kind = ProgramKind::trajectory;
+    spec.trajectory_file = section.string("file");
+  } else {
+    spec.kind = ProgramKind::stream;
+  }
+  return spec;
+}
+
+ProgramConfig parse_program(SectionReader& section, std::size_t channel_count) {
+  ProgramConfig program;
+  program.arm_at_start = section.boolean_or("arm_at_start", false);
+  program.spec = parse_program_spec(section, channel_count);
+  section.reject_unknown_keys();
+  return program;
+}
+
+const char* to_string(ProgramKind kind) noexcept {
+  switch (kind) {
+    case ProgramKind::none: return "none";
+    case ProgramKind::regulation: return "regulation";
+    case ProgramKind::peristalsis: return "peristalsis";
+    case ProgramKind::preset: return "preset";
+    case ProgramKind::trajectory: return "trajectory";
+    case ProgramKind::stream: return "stream";
+  }
+  return "?";
+}
+
+const char* to_string(Backend backend) noexcept {
+  return backend == Backend::linux_drivers ? "linux" : "sim";
+}
+
+}  // namespace rispa::daemon

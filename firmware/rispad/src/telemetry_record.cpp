@@ -1,0 +1,56 @@
+#include "rispa/daemon/telemetry_record.hpp"
+
+#include <cinttypes>
+#include <cstdio>
+
+namespace rispa::daemon {
+namespace {
+
+void append_number(std::string& line, double value, const char* format) {
+  char buffer[32];
+  const int n = std::snprintf(buffer, sizeof(buffer), format, value);
+  line.push_back(',');
+  line.append(buffer, static_cast<std::size_t>(n > 0 ? n : 0));
+}
+
+void append_columns(std::string& header, const char* prefix, std::size_t n) {
+  for (std::size_t i = 1; i <= n; ++i) header += std::string(",") + prefix + std::to_string(i);
+}
+
+}  // namespace
+
+service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, bool with_truth) {
+  service::CsvFormat<TelemetryRecord> format;
+  format.header = "t,state";
+  append_columns(format.header, "ref", hcs_count);
+  append_columns(format.header, "meas", hcs_count);
+  append_columns(format.header, "est", hcs_count);
+  if (with_truth) append_columns(format.header, "true", hcs_count);
+  append_columns(format.header, "cmd", hcs_count);
+  append_columns(format.header, "p", hcs_count);
+  format.header += ",faults,valve_enable,latency_us,exec_us,missed,program_t";
+  format.line = [hcs_count, with_truth](const TelemetryRecord& r, std::string& line) {
+    char t[32];
+    std::snprintf(t, sizeof(t), "%.4f", r.t_s);
+    line += t;
+    line += ',';
+    line += to_string(r.state);
+    const auto columns = [&](const std::array<double, kMaxHcs>& values, const char* format_spec) {
+      for (std::size_t i = 0; i < hcs_count; ++i) append_number(line, values[i], format_spec);
+    };
+    columns(r.reference_mm, "%.5f");
+    columns(r.measured_mm, "%.5f");
+    columns(r.estimate_mm, "%.5f");
+    if (with_truth) columns(r.true_mm, "%.5f");
+    columns(r.command_kpa, "%.4f");
+    columns(r.pressure_kpa, "%.4f");
+    char tail[160];
+    std::snprintf(tail, sizeof(tail), ",%s,%d,%.3f,%.3f,%" PRIu64 ",%.4f", describe_faults(r.faults).c_str(),
+                  r.valve_enable ? 1 : 0, static_cast<double>(r.latency_ns) * 1e-3,
+                  static_cast<double>(r.exec_ns) * 1e-3, r.missed_periods, r.program_t_s);
+    line += tail;
+  };
+  return format;
+}
+
+}  // namespace rispa::daemon
