@@ -48,9 +48,10 @@ struct PlantRealism {
   // Seeds every random stream of the plant (one per sensor).
   std::uint64_t seed = 1;
   // Longest substep of the plant integrator (see SimulatedPlant), at most 10 ms. The stiff linear part is
-  // exact at any step; this step sets the accuracy of the nonlinear coupling only. 2 ms: with both dampings
-  // zero, T + V drifts by 4e-7 over 10 s; with the real dampings the state matches a 2 µs RK4 to 1e-12.
-  // 100 s of five HCS then cost about 25 ms (1 ms: 50 ms).
+  // exact at any step; this step sets the accuracy of the nonlinear coupling only. At 2 ms: with both
+  // dampings zero T + V drifts by 4e-7 over 10 s; after a hard lateral kick (θ̇ = 8 rad/s) the state stays
+  // within 2e-5 of its range from a 2 µs RK4 (1 ms: 4e-6, 0.5 ms: 5e-7); 100 s of five HCS at 50 Hz cost
+  // 25–40 ms on the 2-core build machine (bench_plant; 1 ms: about twice that).
   double integration_step_s = 2e-3;
 
   bool operator==(const PlantRealism&) const = default;
