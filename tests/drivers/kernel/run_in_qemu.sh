@@ -13,11 +13,17 @@ busybox=$(command -v busybox || true)
 [[ -n $busybox ]] || skip "busybox not installed (package busybox-static)"
 # The initramfs carries no libraries for it: it must be the static build.
 ldd "$busybox" >/dev/null 2>&1 && skip "$busybox is dynamically linked (package busybox-static)"
+# An installed kernel, or the one scripts/setup --kernel unpacked (without installing it).
+kernel_root=""
 kernel=$(ls -1 /boot/vmlinuz-*-amd64 2>/dev/null | sort -V | tail -n1 || true)
-[[ -n $kernel ]] || skip "no /boot/vmlinuz-*-amd64 (package linux-image-amd64)"
+if [[ -z $kernel ]]; then
+  kernel_root=/var/cache/rispa/kernel
+  kernel=$(ls -1 "$kernel_root"/boot/vmlinuz-*-amd64 2>/dev/null | sort -V | tail -n1 || true)
+fi
+[[ -n $kernel ]] || skip "no /boot/vmlinuz-*-amd64 nor an unpacked kernel (run scripts/setup --kernel)"
 [[ -r $kernel ]] || skip "$kernel not readable"
-release=${kernel#/boot/vmlinuz-}
-modules=/lib/modules/$release
+release=${kernel##*/vmlinuz-}
+modules=$kernel_root/lib/modules/$release
 [[ -d $modules ]] || skip "no $modules"
 
 work=$(mktemp -d)
