@@ -45,6 +45,9 @@ std::string CommandClient::request_line(const std::string& line) {
     const ssize_t n = ::send(fd_, out.data() + sent, out.size() - sent, MSG_NOSIGNAL);
     if (n < 0) {
       if (errno == EINTR) continue;
+      // The server may have answered and hung up already (too many clients, oversized request):
+      // its reply is still in our receive buffer and says more than "Broken pipe".
+      if (errno == EPIPE || errno == ECONNRESET) return read_reply_line();
       throw std::system_error(errno, std::generic_category(), "sending request");
     }
     sent += static_cast<std::size_t>(n);
