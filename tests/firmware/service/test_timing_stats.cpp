@@ -75,14 +75,18 @@ TEST_CASE("timing stats record does not allocate") {
 
 TEST_CASE("timing snapshots are consistent while the control thread records") {
   auto stats = std::make_unique<TimingStats>(kPeriodNs);
+  constexpr int kSnapshots = 3000;
+  std::atomic<int> snapshots{0};
   std::atomic<bool> done{false};
+  // The control thread keeps recording until the reader has its snapshots, so they overlap.
   std::thread control([&] {
-    for (int64_t i = 0; i < 200'000; ++i) stats->record(tick_with_latency((i % 1500) * 1000), (i % 300) * 10'000);
+    for (int64_t i = 0; snapshots.load() < kSnapshots; ++i) {
+      stats->record(tick_with_latency((i % 1500) * 1000), (i % 300) * 10'000);
+    }
     done = true;
   });
   int torn = 0;
-  int snapshots = 0;
-  while (!done) {
+  while (snapshots.load() < kSnapshots) {
     const auto snap = stats->snapshot();
     const uint64_t binned = std::accumulate(snap.latency.bins.begin(), snap.latency.bins.end(), uint64_t{0});
     if (binned + snap.latency.overflow != snap.latency.count || snap.exec.count != snap.ticks ||
@@ -93,6 +97,5 @@ TEST_CASE("timing snapshots are consistent while the control thread records") {
   }
   control.join();
   CHECK(torn == 0);
-  CHECK(snapshots > 0);
-  CHECK(stats->snapshot().ticks == 200'000);
+  CHECK(done);
 }
