@@ -25,9 +25,8 @@ int check_config(const std::string& path) {
   const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(path);
   const auto& spec = configuration.daemon.program.spec;
   if (spec.kind != rispa::daemon::ProgramKind::none) {
-    // The program must build too (a trajectory file that is missing or out of the stroke).
-    const std::vector<double> rest(configuration.hcs_count(), 0.0);
-    (void)rispa::daemon::ProgramBuilder(configuration).build(spec, rest);
+    // The program's reference must load too (a trajectory file that is missing or out of the stroke).
+    rispa::daemon::ProgramBuilder(configuration).validate(spec);
   }
   std::cout << path << ": ok (" << configuration.hcs_count() << " HCS, backend "
             << rispa::daemon::to_string(configuration.daemon.backend) << ", program "

@@ -84,6 +84,11 @@ std::unique_ptr<Program> ProgramBuilder::build(const ProgramSpec& spec, std::spa
   return program;
 }
 
+void ProgramBuilder::validate(const ProgramSpec& spec) const {
+  const std::vector<double> rest(configuration_->hcs_count(), 0.0);
+  (void)make_reference(spec, rest);
+}
+
 std::unique_ptr<Program> ProgramBuilder::transition(std::span<const double> from_mm, std::span<const double> to_mm,
                                                     double time_s, ProgramKind kind) const {
   auto program = std::make_unique<Program>();

@@ -1,4 +1,11 @@
-# Tests of rispad (config, loop, state machine, faults, end to end).
+# Tests of rispad (config, loop, state machine, faults, end to end). The end-to-end tests run the
+# rispad binary in virtual time against the simulated plant.
 rispa_add_test(NAME daemon_unit_tests LABEL firmware
   SOURCES test_state_machine.cpp test_envelope_guard.cpp test_output_shaper.cpp
   LIBS rispa_daemon)
+
+rispa_add_test(NAME daemon_e2e_tests LABEL firmware
+  SOURCES test_check_config.cpp test_end_to_end.cpp
+  LIBS rispa_daemon)
+add_dependencies(daemon_e2e_tests rispad)
+target_compile_definitions(daemon_e2e_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")

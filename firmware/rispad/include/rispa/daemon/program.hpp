@@ -37,6 +37,9 @@ class ProgramBuilder {
   // Throws std::runtime_error (or model's TrajectoryError) with one line naming the problem.
   // `start_mm`: where the HCS are now (a regulation starts there).
   [[nodiscard]] std::unique_ptr<Program> build(const ProgramSpec& spec, std::span<const double> start_mm) const;
+  // Checks what the program needs besides the controller's plan (a trajectory file, a preset):
+  // what `rispad --check-config` runs. Throws like build().
+  void validate(const ProgramSpec& spec) const;
   // A transition from `from_mm` to `to_mm` in `time_s`, then held: `rispactl stop` (to = from) and
   // streamed set-points.
   [[nodiscard]] std::unique_ptr<Program> transition(std::span<const double> from_mm, std::span<const double> to_mm,

@@ -1,0 +1,122 @@
+#pragma once
+// Runs rispad as a child process for the end-to-end tests: arguments, extra environment, stdout
+// and stderr captured in files, exit code (or -signal) returned.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace rispa::testing {
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// A unique scratch directory under /tmp, removed by the destructor.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    char name[] = "/tmp/rispad-test-XXXXXX";
+    if (::mkdtemp(name) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = name;
+  }
+  ~ScratchDir() { std::system(("rm -rf '" + path_ + "'").c_str()); }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  [[nodiscard]] const std::string& path() const noexcept { return path_; }
+  [[nodiscard]] std::string file(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+class Process {
+ public:
+  Process(const std::vector<std::string>& args, const std::string& output_prefix,
+          const std::vector<std::string>& extra_env = {})
+      : out_path_(output_prefix + ".out"), err_path_(output_prefix + ".err") {
+    std::vector<char*> argv;
+    for (const auto& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
+    argv.push_back(nullptr);
+    std::vector<std::string> env_storage;
+    for (char** e = environ; *e != nullptr; ++e) env_storage.emplace_back(*e);
+    for (const auto& kv : extra_env) env_storage.push_back(kv);
+    std::vector<char*> envp;
+    for (auto& kv : env_storage) envp.push_back(kv.data());
+    envp.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), envp.data());
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) throw std::runtime_error("posix_spawn " + args[0] + " failed");
+  }
+  ~Process() {
+    if (!waited_) {
+      ::kill(pid_, SIGKILL);
+      (void)wait();
+    }
+  }
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  void signal(int sig) const { ::kill(pid_, sig); }
+  // Exit code, or -N when killed by signal N.
+  int wait() {
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    waited_ = true;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+  }
+  // Waits at most `timeout`; kills the process (and fails the wait) after it.
+  int wait_for(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        waited_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ::kill(pid_, SIGKILL);
+    (void)wait();
+    return -1000;
+  }
+  [[nodiscard]] std::string out() const { return read_text(out_path_); }
+  [[nodiscard]] std::string err() const { return read_text(err_path_); }
+
+ private:
+  std::string out_path_;
+  std::string err_path_;
+  pid_t pid_ = -1;
+  bool waited_ = false;
+};
+
+// Runs to completion and returns the exit code.
+inline int run(const std::vector<std::string>& args, const std::string& output_prefix, std::string* out = nullptr,
+               std::string* err = nullptr, std::chrono::milliseconds timeout = std::chrono::milliseconds(120000)) {
+  Process process(args, output_prefix);
+  const int code = process.wait_for(timeout);
+  if (out != nullptr) *out = process.out();
+  if (err != nullptr) *err = process.err();
+  return code;
+}
+
+}  // namespace rispa::testing

@@ -1,0 +1,65 @@
+#pragma once
+// Reads a rispad telemetry CSV (header + rows) for the end-to-end checks.
+
+#include <cmath>
+#include <cstddef>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace rispa::testing {
+
+class TelemetryCsv {
+ public:
+  explicit TelemetryCsv(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("cannot open " + path);
+    std::string line;
+    std::getline(in, line);
+    std::stringstream header(line);
+    std::string name;
+    while (std::getline(header, name, ',')) columns_[name] = columns_.size();
+    while (std::getline(in, line)) {
+      std::vector<std::string> fields;
+      std::stringstream row(line);
+      std::string field;
+      while (std::getline(row, field, ',')) fields.push_back(field);
+      if (line.back() == ',') fields.emplace_back();
+      rows_.push_back(std::move(fields));
+    }
+  }
+
+  [[nodiscard]] std::size_t size() const noexcept { return rows_.size(); }
+  [[nodiscard]] bool has(const std::string& column) const { return columns_.count(column) != 0; }
+  [[nodiscard]] const std::string& text(std::size_t row, const std::string& column) const {
+    return rows_.at(row).at(columns_.at(column));
+  }
+  [[nodiscard]] double number(std::size_t row, const std::string& column) const { return std::stod(text(row, column)); }
+
+ private:
+  std::map<std::string, std::size_t> columns_;
+  std::vector<std::vector<std::string>> rows_;
+};
+
+// Per-HCS RMSE of true - ref over the running rows with program_t >= from_s.
+inline std::vector<double> tracking_rmse(const TelemetryCsv& csv, std::size_t hcs_count, double from_s) {
+  std::vector<double> sum(hcs_count, 0.0);
+  std::size_t n = 0;
+  for (std::size_t row = 0; row < csv.size(); ++row) {
+    if (csv.text(row, "state") != "running" || csv.number(row, "program_t") < from_s) continue;
+    ++n;
+    for (std::size_t i = 0; i < hcs_count; ++i) {
+      const std::string k = std::to_string(i + 1);
+      const double e = csv.number(row, "true" + k) - csv.number(row, "ref" + k);
+      sum[i] += e * e;
+    }
+  }
+  for (double& s : sum) s = n > 0 ? std::sqrt(s / static_cast<double>(n)) : std::numeric_limits<double>::infinity();
+  return sum;
+}
+
+}  // namespace rispa::testing

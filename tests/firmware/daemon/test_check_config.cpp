@@ -1,0 +1,88 @@
+// rispad --check-config on the shipped configurations and on broken ones: every broken file makes
+// it exit 2 with a message naming the file, the line and the key.
+
+#include <fstream>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "process.hpp"
+
+namespace {
+
+const std::string kConfigs = std::string(RISPA_SOURCE_DIR) + "/tests/firmware/daemon/configs/";
+
+// 1-based line of the first line containing `marker`.
+int line_of(const std::string& path, const std::string& marker) {
+  std::ifstream in(path);
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (line.find(marker) != std::string::npos) return number;
+  }
+  FAIL("marker '" << marker << "' not in " << path);
+  return 0;
+}
+
+struct Broken {
+  const char* file;
+  const char* key;     // expected in "key '<key>'" ("" for a syntax error)
+  const char* marker;  // text on the line the message must name ("" : line 1, the file's root)
+  const char* why;     // a word of the message
+};
+
+}  // namespace
+
+TEST_CASE("check-config accepts the shipped configurations", "[daemon][config][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  for (const char* name : {"config/sim.toml", "config/rispa.toml"}) {
+    std::string out;
+    std::string err;
+    const std::string path = std::string(RISPA_SOURCE_DIR) + "/" + name;
+    const int code = rispa::testing::run({RISPAD_PATH, "--check-config", path}, scratch.file("ok"), &out, &err);
+    INFO(name << ": " << err);
+    CHECK(code == 0);
+    CHECK(out.find(": ok") != std::string::npos);
+  }
+}
+
+TEST_CASE("check-config rejects broken configurations with file, line and key", "[daemon][config][e2e]") {
+  static const Broken kBroken[] = {
+      {"01_syntax_error.toml", "", "2500.0 kPa/s", "syntax"},
+      {"02_unknown_key.toml", "loop.period_hz", "period_hz = 50", "unknown key"},
+      {"03_wrong_type.toml", "rt.priority", "priority = \"high\"", "expected an integer"},
+      {"04_out_of_range.toml", "limits.p_trip_kpa", "p_trip_kpa = 2000.0", "out of range"},
+      {"05_missing_section.toml", "limits", "", "required section is missing"},
+      {"06_channel_count.toml", "sensor", "[[sensor]]", "4 entries for 5 HCS"},
+      {"07_non_monotonic_calibration.toml", "sensor[2].calibration_counts", "7425.2, 7425.2", "must fall strictly"},
+      {"08_bad_choice.toml", "hardware.backend", "backend = \"simulation\"", "not one of"},
+      {"09_trip_below_pmax.toml", "limits.p_trip_kpa", "p_trip_kpa = 45.0", "above every p_max_kpa"},
+      {"10_duplicate_mux_channel.toml", "sensor[4]", "# HCS 4", "shares bus 1"},
+      {"11_bad_model_parameter.toml", "model.mass_kg", "mass_kg = -0.025", "must be"},
+      {"12_sample_period_mismatch.toml", "controller.sample_period_s", "sample_period_s = 0.01", "loop period"},
+      {"13_program_target_count.toml", "program.target_mm", "target_mm = [15.0, 15.0, 15.0]", "3 values for 5 HCS"},
+      {"14_calibration_length.toml", "sensor[1].calibration_counts", "calibration_counts = [59671.6, 7425.2, 3232.1]",
+       "3 points"},
+  };
+  rispa::testing::ScratchDir scratch;
+  for (const Broken& broken : kBroken) {
+    const std::string path = kConfigs + broken.file;
+    std::string err;
+    const int code = rispa::testing::run({RISPAD_PATH, "--check-config", path}, scratch.file("broken"), nullptr, &err);
+    INFO(broken.file << " -> " << err);
+    CHECK(code == 2);
+    const int line = broken.marker[0] == '\0' ? 1 : line_of(path, broken.marker);
+    CHECK(err.find(path + ":" + std::to_string(line) + ":") != std::string::npos);
+    if (broken.key[0] != '\0') CHECK(err.find("key '" + std::string(broken.key) + "'") != std::string::npos);
+    CHECK(err.find(broken.why) != std::string::npos);
+  }
+}
+
+TEST_CASE("check-config: usage errors exit 2, the valid base exits 0", "[daemon][config][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  CHECK(rispa::testing::run({RISPAD_PATH, "--no-such-option"}, scratch.file("usage")) == 2);
+  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", scratch.file("missing.toml")}, scratch.file("missing")) == 2);
+  std::string err;
+  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", kConfigs + "valid_base.toml"}, scratch.file("base"), nullptr,
+                            &err) == 0);
+  INFO(err);
+}
