@@ -9,3 +9,12 @@ rispa_add_test(NAME daemon_e2e_tests LABEL firmware
   LIBS rispa_daemon)
 add_dependencies(daemon_e2e_tests rispad)
 target_compile_definitions(daemon_e2e_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")
+
+rispa_add_test(NAME daemon_loop_tests LABEL firmware
+  SOURCES test_faults.cpp
+  LIBS rispa_daemon)
+
+# Its own executable: the allocation counter replaces the global operator new.
+rispa_add_test(NAME daemon_alloc_tests LABEL firmware
+  SOURCES test_allocations.cpp
+  LIBS rispa_daemon rispa_alloc_counter)

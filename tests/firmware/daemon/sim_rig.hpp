@@ -1,0 +1,92 @@
+#pragma once
+// The daemon's control loop in-process against the simulated rig, stepped one period at a time
+// on a virtual clock, so tests can inject faults between periods and look at everything.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rispa/daemon/configuration.hpp"
+#include "rispa/daemon/control_loop.hpp"
+#include "rispa/daemon/device_hardware.hpp"
+#include "rispa/daemon/hardware_factory.hpp"
+#include "rispa/daemon/mailbox.hpp"
+#include "rispa/daemon/program.hpp"
+#include "rispa/daemon/program_request.hpp"
+#include "rispa/daemon/published_status.hpp"
+#include "rispa/daemon/sim_transports.hpp"
+#include "rispa/service/log_channel.hpp"
+#include "rispa/service/periodic_clock.hpp"
+#include "rispa/service/timing_stats.hpp"
+
+namespace rispa::testing {
+
+inline daemon::Configuration sim_configuration() {
+  return daemon::load_configuration(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
+}
+
+class SimRig {
+ public:
+  // `program_json`: the program (armed at start); `services` may carry a notifier or telemetry.
+  explicit SimRig(const std::string& program_json, daemon::LoopServices extra = {})
+      : configuration_(sim_configuration()),
+        hardware_(daemon::make_hardware(configuration_)),
+        clock_(configuration_.daemon.loop.period_ns),
+        log_([this](service::Severity, const std::string& line) { log_lines_.push_back(line); }),
+        timing_(configuration_.daemon.loop.period_ns) {
+    const daemon::ProgramSpec spec =
+        daemon::program_spec_from_json(nlohmann::json::parse(program_json), configuration_.hcs_count(), "test");
+    auto program = daemon::ProgramBuilder(configuration_).build(spec, std::vector<double>(configuration_.hcs_count(), 0.0));
+    (void)hardware_->initialise(std::chrono::nanoseconds{clock_.now_ns()});
+    extra.log = &log_;
+    extra.timing = &timing_;
+    daemon::LoopOptions options;
+    options.arm_at_start = true;
+    options.virtual_time = true;
+    loop_ = std::make_unique<daemon::ControlLoop>(configuration_, *hardware_, mailbox_, status_, extra, options,
+                                                  std::move(program));
+    clock_.restart();
+    loop_->begin(clock_.now_ns());
+  }
+
+  void step(int periods = 1) {
+    for (int i = 0; i < periods; ++i) loop_->cycle(clock_.wait_next());
+  }
+  // Steps until `state` (at most max_periods); returns the periods it took, -1 if never.
+  int step_until(daemon::State state, int max_periods) {
+    for (int i = 1; i <= max_periods; ++i) {
+      step();
+      if (loop_->state() == state) return i;
+    }
+    return -1;
+  }
+  // Formats the queued log lines (the test thread is the log consumer).
+  const std::vector<std::string>& log_lines() {
+    log_.process(service::monotonic_now_ns());
+    return log_lines_;
+  }
+
+  [[nodiscard]] const daemon::Configuration& configuration() const noexcept { return configuration_; }
+  [[nodiscard]] daemon::ControlLoop& loop() noexcept { return *loop_; }
+  [[nodiscard]] daemon::Mailbox& mailbox() noexcept { return mailbox_; }
+  [[nodiscard]] daemon::PublishedStatus& status() noexcept { return status_; }
+  [[nodiscard]] daemon::DeviceHardware& hardware() noexcept { return *hardware_; }
+  [[nodiscard]] daemon::SimTransports& sim() noexcept {
+    return static_cast<daemon::SimTransports&>(hardware_->transports());
+  }
+  [[nodiscard]] service::VirtualClock& clock() noexcept { return clock_; }
+  [[nodiscard]] service::TimingStats& timing() noexcept { return timing_; }
+
+ private:
+  daemon::Configuration configuration_;
+  std::unique_ptr<daemon::DeviceHardware> hardware_;
+  service::VirtualClock clock_;
+  std::vector<std::string> log_lines_;
+  service::LogChannel log_;
+  service::TimingStats timing_;
+  daemon::Mailbox mailbox_;
+  daemon::PublishedStatus status_;
+  std::unique_ptr<daemon::ControlLoop> loop_;
+};
+
+}  // namespace rispa::testing
