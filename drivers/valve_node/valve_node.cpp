@@ -66,7 +66,13 @@ void ValveNode::handle(const CanFrame& frame, std::chrono::nanoseconds now) noex
       }
       if (e.error_passive && !error_passive_) error_passives_.increment();
       if (e.error_passive) error_passive_ = true;
-      if (e.error_active) error_passive_ = false;
+      // A controller-state report describes the whole state (linux can_change_state(), mcp251x):
+      // warning or active without passive means the counters fell below 128 again, and any such
+      // report means the controller is on the bus, so no longer bus-off (controllers that recover
+      // by themselves send no "restarted" frame). Going back from passive to warning sends only
+      // the warning bits, never CAN_ERR_CRTL_ACTIVE.
+      if ((e.warning || e.error_active) && !e.error_passive) error_passive_ = false;
+      if ((e.warning || e.error_active || e.error_passive) && !e.bus_off) bus_off_ = false;
       break;
     }
     case FrameKind::heartbeat:

@@ -115,6 +115,41 @@ TEST_CASE("error-passive is reported until the controller is error-active again"
   CHECK(rig.step() == LinkStatus::recovering);
 }
 
+TEST_CASE("error-passive clears when the controller falls back to error-warning (warning bits only)") {
+  // Linux can_change_state() (and mcp251x) report passive -> warning with the warning bits alone;
+  // CAN_ERR_CRTL_ACTIVE comes only once the counters drop below 96.
+  Rig rig(board_sensor_configs(), node_config());
+  bring_up(rig);
+  vn::ControllerEvents passive;
+  passive.error_passive = true;
+  rig.board.can().deliver(vn::error_frame(passive));
+  CHECK(rig.step() == LinkStatus::error_passive);
+  vn::ControllerEvents warning;
+  warning.warning = true;
+  rig.board.can().deliver(vn::error_frame(warning));
+  CHECK(rig.step() == LinkStatus::recovering);
+  // An RX-overflow report says nothing about the error state: it neither sets nor clears passive.
+  rig.board.can().deliver(vn::error_frame(passive));
+  CHECK(rig.step() == LinkStatus::error_passive);
+  vn::ControllerEvents overflow;
+  overflow.overflow = true;
+  rig.board.can().deliver(vn::error_frame(overflow));
+  CHECK(rig.step() == LinkStatus::error_passive);
+}
+
+TEST_CASE("bus-off clears when the controller reports an on-bus state without a restarted frame") {
+  Rig rig(board_sensor_configs(), node_config());
+  bring_up(rig);
+  vn::ControllerEvents off;
+  off.bus_off = true;
+  rig.board.can().deliver(vn::error_frame(off));
+  CHECK(rig.step() == LinkStatus::bus_off);
+  vn::ControllerEvents active;
+  active.error_active = true;
+  rig.board.can().deliver(vn::error_frame(active));
+  CHECK(rig.step() == LinkStatus::recovering);
+}
+
 TEST_CASE("lost heartbeat: reported once the timeout passes - within one period") {
   Rig rig(board_sensor_configs(), node_config());  // heartbeat timeout 250 ms
   bring_up(rig);
