@@ -46,6 +46,7 @@ SensorStatus Vcnl4040::configure() noexcept {
     if (r.value != w.value) return SensorStatus::config_mismatch;
   }
   initialised_ = true;
+  awaiting_sample_ = true;
   unchanged_periods_ = 0;
   return SensorStatus::ok;
 }
@@ -109,6 +110,15 @@ RangeReading Vcnl4040::collect() noexcept {
   const IoResult<std::uint16_t> data = device_.read_word(reg::kPsData);
   if (!data.ok()) return fail(from_io(data.status), 0);
   const std::uint16_t counts = data.value;
+  if (awaiting_sample_) {
+    if (counts == 0) {
+      // Switched on, but the first sample has not completed: nothing to report, not a good period.
+      health_.update(false);
+      published_status_.set(SensorStatus::not_initialised);
+      return {0, 0.0, SensorStatus::not_initialised};
+    }
+    awaiting_sample_ = false;
+  }
   if (counts >= full_scale_) return fail(SensorStatus::saturated, counts);
   if (config_.stuck_periods > 0) {
     unchanged_periods_ = counts == last_counts_ ? unchanged_periods_ + 1 : 0;

@@ -5,7 +5,8 @@
 //   collect(): once per period, read PS_CONF1/2 back (a reset or a different part shows here),
 //              then PS_DATA; counts -> mm through the calibration table.
 // Both are allocation-free and noexcept: a failed sensor re-initialises itself inside collect().
-// A period in which the sensor was (re)initialised reports not_initialised (no sample yet); a
+// A period in which the sensor was (re)initialised reports not_initialised (no sample yet), and so
+// does every later period until PS_DATA leaves its power-up 0 (the first sample); a
 // read-back mismatch re-initialises at once, so a replaced part reports wrong_id in that period.
 #include <array>
 #include <cstdint>
@@ -49,6 +50,10 @@ class Vcnl4040 {
   I2cDevice device_;
   tca9548a::Tca9548a* mux_;
   bool initialised_ = false;
+  // Set by a successful configure(): PS_DATA holds its power-up 0 until the first sample (one
+  // sample period after switch-on: 5 ms at 1T and duty 1/40, 320 ms at 8T and 1/320), so a 0 read
+  // until then is "no sample yet", not a reading (and not a good period for the health filter).
+  bool awaiting_sample_ = false;
   HealthFilter health_;
   std::uint16_t last_counts_ = 0;
   std::uint32_t unchanged_periods_ = 0;

@@ -56,6 +56,29 @@ TEST_CASE("no data in the period of switch-on - then counts and mm follow the pl
   CHECK(rig.readings[2].distance_mm == Approx(20.0).margin(0.05));
 }
 
+TEST_CASE("a slow sample period: no reading - and no good period - before the first sample") {
+  // 8T at duty 1/160: the first sample completes 160 ms (8 periods) after switch-on. Until then
+  // PS_DATA holds its power-up 0, which must not count towards recovery or be reported valid.
+  auto configs = board_sensor_configs();
+  configs.resize(1);
+  configs[0].integration_time = vcnl4040::IntegrationTime::t8;
+  configs[0].duty = vcnl4040::Duty::d1_160;
+  Rig rig(configs);
+  rig.plant.distance_mm[0] = 30.0;  // gain 8 (8T): 17 000 counts, inside the 16-bit range
+  REQUIRE(rig.sensors.init()[0] == SensorStatus::ok);
+  int periods = 0;
+  for (; periods < 7; ++periods) {
+    rig.step();
+    INFO("period " << periods);
+    CHECK(rig.readings[0].status == SensorStatus::not_initialised);
+    CHECK_FALSE(rig.readings[0].healthy());
+  }
+  // The first sample is taken during the 8th period; then recovery_periods (3) good ones.
+  for (int good = 0; good < 6 && rig.readings[0].status != SensorStatus::ok; ++good) rig.step();
+  REQUIRE(rig.readings[0].status == SensorStatus::ok);
+  CHECK(rig.readings[0].counts == static_cast<std::uint16_t>(std::lround(FakePlant::counts_at(30.0, 8.0))));
+}
+
 TEST_CASE("counts scale with integration time - LED current and pulses from the configuration") {
   auto configs = board_sensor_configs();
   configs[1].integration_time = vcnl4040::IntegrationTime::t2;
