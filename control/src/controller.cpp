@@ -86,7 +86,11 @@ ControlStatus Controller::update(const ProgramPlan& plan, double t_s, std::span<
     s.p = 0.5 * (p_upd + p_upd.transpose());
 
     plan.gains(i, sample, s.x(0), c.mode, g);
-    const double u_kpa = g.u_ff_kpa - g.k.dot(s.x.head<kDesignStates>()) - s.x(5);
+    // The design model's pressure state is the effective pressure p + d (the set-point v = u + d passes the same
+    // lag), so the law is v = u_ff - K [r, r', theta, theta', p + d] and the command u = v - d.
+    DesignVector xd = s.x.head<kDesignStates>();
+    xd(4) += s.x(5);
+    const double u_kpa = g.u_ff_kpa - g.k.dot(xd) - s.x(5);
     command_pa[i] = std::clamp(u_kpa * 1e3, c.pressure_min_pa, c.pressure_max_pa);
     if (!std::isfinite(command_pa[i])) command_pa[i] = 0.0;
   }

@@ -47,6 +47,7 @@ ControllerConfig load_controller_config(config::SectionReader& s) {
   const std::string terminal = s.choice_or("periodic_terminal", "cost_to_go", {"cost_to_go", "weight_f"});
   c.periodic_terminal = terminal == "weight_f" ? PeriodicTerminal::weight_f : PeriodicTerminal::cost_to_go;
   c.preview = s.boolean_or("preview", c.preview);
+  c.saturation_aware = s.boolean_or("saturation_aware", c.saturation_aware);
   c.grid_r_min_m = s.number_or("grid_r_min_m", c.grid_r_min_m, -0.01, 0.05);
   c.grid_r_max_m = s.number_or("grid_r_max_m", c.grid_r_max_m, -0.01, 0.05);
   c.grid_points = static_cast<int>(s.integer_or("grid_points", c.grid_points, 2, 101));

@@ -14,6 +14,7 @@ namespace rispa::control {
 namespace {
 
 constexpr double kMinLagS = 1e-4;  // lag_s = 0 is modelled as a 0.1 ms lag (e^{-dt/lag} ~ 0 at 50 Hz)
+constexpr std::size_t kMaxBoundedSamples = 500;  // the bounded fit is O(N^2) per iteration: long periods skip it
 
 double effective_lag(double lag_s) { return std::max(lag_s, kMinLagS); }
 
@@ -34,6 +35,7 @@ struct RefPoint {
   DesignVector a = DesignVector::Zero();
   double b = 0.0;
   double z_mm = 0.0;
+  double clip_kpa = 0.0;  // how far the inversion's input was outside the limits
 };
 
 double pressure_for(const model::HcsParameters& h, const model::ReferenceSample& s) {
@@ -77,6 +79,77 @@ Discrete discretise(const model::HcsParameters& hcs, double r_m, double theta_do
   zoh_discretise<kDesignStates, 1>(m.a, m.b, c.sample_period_s, d.a, bd);
   d.b = bd;
   return d;
+}
+
+
+// Saturation-aware reference for a periodic program: the input sequence u in [u_min, u_max]^N that minimises
+// sum (r_k - z_k)^2 over one period of the periodic steady state of the sampled design model (bounded least
+// squares, accelerated projected gradient on the circulant response), and the periodic state it produces.
+// The tracker then follows this feasible (x*, u*) pair instead of the model inversion, which asks for negative
+// pressures (or more than u_max) at 0.5-1 Hz.
+bool bounded_reference(const Discrete& d, const std::vector<double>& z_mm, double u_min, double u_max,
+                       std::vector<double>& u, std::vector<DesignVector>& x) {
+  const std::size_t n = z_mm.size();
+  // Periodic impulse response of r: h[j] = sum_m r-response at j + m N.
+  std::vector<double> h(n, 0.0);
+  DesignVector xi = d.b;
+  for (std::size_t k = 1; k < 200000; ++k) {
+    h[k % n] += xi(0);
+    xi = (d.a * xi).eval();
+    if (k >= n && xi.norm() < 1e-14 * d.b.norm()) break;
+  }
+  double l1 = 0.0;
+  for (double v : h) l1 += std::abs(v);
+  if (!(l1 > 0.0)) return false;
+  const double step = 1.0 / (l1 * l1);
+  // hh[m] = h[(m - (n - 1)) mod n] for m in [0, 2n - 1): circular products without a modulo.
+  std::vector<double> hh(2 * n - 1);
+  for (std::size_t m = 0; m < 2 * n - 1; ++m) hh[m] = h[(m + 1) % n];
+  auto response = [&](const std::vector<double>& in, std::vector<double>& out) {  // r_k = sum_j h[(k-j) mod n] u_j
+    for (std::size_t k = 0; k < n; ++k) {
+      const double* row = hh.data() + (k + n - 1);  // row[-j] = h[(k - j) mod n]
+      double acc = 0.0;
+      for (std::size_t j = 0; j < n; ++j) acc += *(row - j) * in[j];
+      out[k] = acc;
+    }
+  };
+  auto adjoint = [&](const std::vector<double>& in, std::vector<double>& out) {  // out_j = sum_k h[(k-j) mod n] in_k
+    for (std::size_t j = 0; j < n; ++j) {
+      const double* row = hh.data() + (n - 1 - j);  // row[k] = h[(k - j) mod n]
+      double acc = 0.0;
+      for (std::size_t k = 0; k < n; ++k) acc += row[k] * in[k];
+      out[j] = acc;
+    }
+  };
+  std::vector<double> y = u, u_prev = u, r(n), grad(n);
+  double t = 1.0;
+  for (int it = 0; it < 3000; ++it) {
+    response(y, r);
+    for (std::size_t k = 0; k < n; ++k) r[k] -= z_mm[k];
+    adjoint(r, grad);
+    u_prev = u;
+    for (std::size_t k = 0; k < n; ++k) u[k] = std::clamp(y[k] - step * grad[k], u_min, u_max);
+    const double t_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
+    double change = 0.0, scale = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      y[k] = u[k] + (t - 1.0) / t_next * (u[k] - u_prev[k]);
+      change = std::max(change, std::abs(u[k] - u_prev[k]));
+      scale = std::max(scale, std::abs(u[k]));
+    }
+    t = t_next;
+    if (it > 50 && change < 1e-7 * std::max(1.0, scale)) break;
+  }
+  // Periodic steady state: x_0 = (I - A^N)^-1 sum_k A^(N-1-k) B u_k.
+  DesignVector acc = DesignVector::Zero();
+  DesignMatrix an = DesignMatrix::Identity();
+  for (std::size_t k = 0; k < n; ++k) {
+    acc = (d.a * acc + d.b * u[k]).eval();
+    an = (d.a * an).eval();
+  }
+  x.assign(n + 1, DesignVector::Zero());
+  x[0] = (DesignMatrix::Identity() - an).partialPivLu().solve(acc);
+  for (std::size_t k = 0; k < n; ++k) x[k + 1] = d.a * x[k] + d.b * u[k];
+  return x[0].allFinite();
 }
 
 }  // namespace
@@ -184,6 +257,7 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
     // Discrete inversion of the lag: p_{k+1} = alpha p_k + (1 - alpha) u_k.
     const double u = (p_next - alpha * p_now) / (1.0 - alpha);
     rp.b = std::clamp(u, c.pressure_min_pa * 1e-3, c.pressure_max_pa * 1e-3);
+    rp.clip_kpa = std::abs(rp.b - u);
     return rp;
   };
 
@@ -201,12 +275,65 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
   const DesignMatrix f = weight_f(c);
   const double rw = c.r;
   std::vector<RefPoint> refs(n_sz + 1);
+  struct SolvedReference {
+    std::size_t hcs;
+    std::vector<double> z, u;
+    std::vector<DesignVector> x;
+  };
+  std::vector<SolvedReference> solved_refs;
   std::vector<GainRow> k_all(cells * n_sz);
   std::int64_t gain_start = n;
 
   for (std::size_t i = 0; i < n_hcs; ++i) {
+    bool clipped = false;
     for (std::size_t k = 0; k <= n_sz; ++k) {
       refs[k] = ref_point(i, k);
+      clipped = clipped || refs[k].clip_kpa > 0.02 * (c.pressure_max_pa - c.pressure_min_pa) * 1e-3;
+    }
+    if (p.periodic_ && clipped && c.saturation_aware && n_sz <= kMaxBoundedSamples) {
+      // The model inversion needs pressures outside the limits: follow the best feasible periodic motion.
+      const Discrete mid = discretise(hcs[i], 0.5 * (c.grid_r_min_m + c.grid_r_max_m), 0.0, c);
+      std::vector<double> z(n_sz), u(n_sz);
+      for (std::size_t k = 0; k < n_sz; ++k) {
+        z[k] = refs[k].z_mm;
+        u[k] = refs[k].b;
+      }
+      std::vector<DesignVector> xs;
+      bool solved = false;
+      // A travelling wave on identical HCS is one problem shifted in time: reuse a solved one.
+      for (const SolvedReference& prev : solved_refs) {
+        if (!(hcs[prev.hcs] == hcs[i])) continue;
+        for (std::size_t shift = 0; shift < n_sz && !solved; ++shift) {
+          bool same = true;
+          for (std::size_t k = 0; k < n_sz && same; ++k)
+            same = std::abs(prev.z[(k + shift) % n_sz] - z[k]) <= 1e-9 * (1.0 + std::abs(z[k]));
+          if (!same) continue;
+          xs.resize(n_sz + 1);
+          for (std::size_t k = 0; k < n_sz; ++k) {
+            u[k] = prev.u[(k + shift) % n_sz];
+            xs[k] = prev.x[(k + shift) % n_sz];
+          }
+          xs[n_sz] = xs[0];
+          solved = true;
+        }
+        if (solved) break;
+      }
+      if (!solved && bounded_reference(mid, z, c.pressure_min_pa * 1e-3, c.pressure_max_pa * 1e-3, u, xs)) {
+        solved_refs.push_back({i, z, u, xs});
+        solved = true;
+      }
+      if (solved) {
+        // State reference: the feasible motion's velocity, angle and pressure, but the wanted position z itself
+        // (measured: tracking z rather than the fitted r* is 0.1-0.2 mm better on a 10 %-off plant).
+        for (std::size_t k = 0; k <= n_sz; ++k) {
+          const double z_k = refs[k].a(0);
+          refs[k].a = xs[k];
+          refs[k].a(0) = z_k;
+          refs[k].b = u[k % n_sz];
+        }
+      }
+    }
+    for (std::size_t k = 0; k <= n_sz; ++k) {
       p.ref_r_mm_[i * (n_sz + 1) + k] = refs[k].z_mm;
       p.ref_u_kpa_[i * (n_sz + 1) + k] = refs[k].b;
     }

@@ -32,7 +32,7 @@ struct ControllerConfig {
   double q_omega = 1e-3;   // 1/(rad/s)^2
   double r = 0.02;         // 1/kPa^2
   // Terminal cost at t_f: F = diag(f, f_v, q_theta, q_omega, 0).
-  double f = 1000.0;       // 1/mm^2
+  double f = 100.0;        // 1/mm^2
   double f_v = 1e-3;       // 1/(mm/s)^2
 
   // Horizon t_f for programs that do not define one (a regulation program uses its prescribed time T,
@@ -42,6 +42,9 @@ struct ControllerConfig {
   double regulator_lag_s = 0.05;     // first-order pressure lag in the design model (0: no lag state)
   PeriodicTerminal periodic_terminal = PeriodicTerminal::cost_to_go;
   bool preview = true;               // feed-forward g from the reference over the whole horizon
+  // Periodic programs whose model inversion needs pressures outside [pressure_min, pressure_max]: track the
+  // bounded least-squares optimal feasible motion of the design model instead (computed when the plan is built).
+  bool saturation_aware = true;
 
   // Scheduling grid of the Riccati table over r (m), uniform.
   double grid_r_min_m = 0.0;
@@ -49,11 +52,11 @@ struct ControllerConfig {
   int grid_points = 9;
 
   // Kalman filter on the SDC model, per HCS, state [r, r', theta, theta', p, d] (d: input-pressure disturbance).
-  double kf_sensor_noise_m = 0.1e-3;          // measurement noise std of r
+  double kf_sensor_noise_m = 0.05e-3;         // measurement noise std of r
   double kf_position_noise_m = 0.02e-3;       // process noise std on r per sample
   double kf_velocity_noise_m_s = 2e-3;        // process noise std on r' per sample
   double kf_pressure_noise_pa = 200.0;        // process noise std on the regulator pressure per sample
-  double kf_disturbance_walk_pa = 300.0;      // random-walk std of d per sample (0: no disturbance state)
+  double kf_disturbance_walk_pa = 1000.0;     // random-walk std of d per sample (0: no disturbance state)
 
   // Command limits (saturation of the controller's own output).
   double pressure_min_pa = 0.0;

@@ -223,7 +223,7 @@ Solved<Eigen::Matrix<double, N, N>> solve_lyapunov(const Eigen::Matrix<double, N
     return out;
   }
   const Vec x = lu.solve(rhs);
-  out.value = Mat(n, n);
+  out.value = Mat::Zero(n, n);
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index i = 0; i < n; ++i) out.value(i, j) = x(i + j * n);
   const Mat res = a * out.value + out.value * a.transpose() - c;
@@ -262,7 +262,7 @@ Solved<Eigen::Matrix<double, N, N>> solve_stein(const Eigen::Matrix<double, N, N
     return out;
   }
   const Vec x = lu.solve(rhs);
-  out.value = Mat(n, n);
+  out.value = Mat::Zero(n, n);
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index i = 0; i < n; ++i) out.value(i, j) = x(i + j * n);
   const Mat res = out.value - a * out.value * a.transpose() - c;

@@ -1,0 +1,120 @@
+// Closed loop against model/'s simulated plant (50 Hz ZOH, 0-50 kPa, sensor noise, 50 ms regulator lag, DAC),
+// with every plant parameter 10 % off the controller's model (control::mismatched_ring).
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "rispa/control/closed_loop.hpp"
+#include "rispa/model/reference.hpp"
+
+using namespace rispa;
+using namespace rispa::control;
+
+namespace {
+
+const model::RingParameters kModel = model::RingParameters::defaults();
+const model::RingParameters kPlant = mismatched_ring(kModel, 0.10);
+
+ClosedLoopResult regulate(const ControllerConfig& c, double t_prescribed, double extra_s = 2.0) {
+  const model::RegulationReference ref(std::vector<double>(5, 0.0), std::vector<double>(5, 0.015), t_prescribed);
+  ClosedLoopOptions o;
+  o.duration_s = t_prescribed + extra_s;
+  o.terminal_time_s = t_prescribed;
+  auto r = run_closed_loop(kModel, kPlant, model::PlantRealism{}, c, ref, o);
+  REQUIRE(r.error.empty());
+  REQUIRE(r.metrics.failed_ticks == 0);
+  return r;
+}
+
+ClosedLoopResult peristalsis(const ControllerConfig& c, double f_hz, double periods) {
+  model::PeristalsisSettings s;
+  s.frequency_hz = f_hz;
+  s.amplitude_m = 0.015;
+  const model::PeristalsisReference ref(5, s);
+  ClosedLoopOptions o;
+  o.duration_s = periods / f_hz;
+  o.metrics_from_s = 1.0 / f_hz;  // after the first period
+  auto r = run_closed_loop(kModel, kPlant, model::PlantRealism{}, c, ref, o);
+  REQUIRE(r.error.empty());
+  REQUIRE(r.metrics.failed_ticks == 0);
+  return r;
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("Regulation 0 -> 15 mm in T = 3 s; FH-SDRE against the conventional SDRE (Fig. 10)") {
+  ControllerConfig fh;
+  const auto r = regulate(fh, 3.0);
+  ControllerConfig sd;
+  sd.mode = ControlMode::sdre;
+  const auto s = regulate(sd, 3.0);
+  std::printf("[regulation T=3 s] FH-SDRE: |r(T)-15mm| max %.4f mm, |r'(T)| max %.4f mm/s, time to 0.3 mm %.2f s, "
+              "final offset %.4f mm, control norm %.1f kPa\n",
+              r.metrics.max_terminal_error_m * 1e3, r.metrics.max_terminal_velocity_m_s * 1e3,
+              r.metrics.max_time_to_band_s, max_abs(r.metrics.final_offset_m) * 1e3, r.metrics.mean_control_norm_kpa);
+  std::printf("[regulation T=3 s] SDRE:    |r(T)-15mm| max %.4f mm, |r'(T)| max %.4f mm/s, time to 0.3 mm %.2f s, "
+              "final offset %.4f mm, control norm %.1f kPa\n",
+              s.metrics.max_terminal_error_m * 1e3, s.metrics.max_terminal_velocity_m_s * 1e3,
+              s.metrics.max_time_to_band_s, max_abs(s.metrics.final_offset_m) * 1e3, s.metrics.mean_control_norm_kpa);
+  for (std::size_t i = 0; i < 5; ++i) {
+    INFO("HCS " << i + 1);
+    CHECK(r.metrics.terminal_error_m[i] < 0.2e-3);
+    CHECK(r.metrics.terminal_velocity_m_s[i] < 1e-3);
+    CHECK(std::abs(r.metrics.final_offset_m[i]) < 0.2e-3);
+  }
+  CHECK(std::isfinite(s.metrics.max_time_to_band_s));
+}
+
+TEST_CASE("Regulation in T = 1.5 s and T = 6 s reaches within 0.3 mm at T") {
+  ControllerConfig c;
+  for (double t : {1.5, 6.0}) {
+    const auto r = regulate(c, t, 1.0);
+    std::printf("[regulation T=%.1f s] FH-SDRE: |r(T)-15mm| max %.4f mm, |r'(T)| max %.4f mm/s, control norm %.1f kPa\n",
+                t, r.metrics.max_terminal_error_m * 1e3, r.metrics.max_terminal_velocity_m_s * 1e3,
+                r.metrics.mean_control_norm_kpa);
+    for (std::size_t i = 0; i < 5; ++i) CHECK(r.metrics.terminal_error_m[i] < 0.3e-3);
+  }
+}
+
+TEST_CASE("Offset-free: plain state feedback leaves a static offset on the 10 %-off plant, the disturbance state removes it") {
+  ControllerConfig plain;
+  plain.kf_disturbance_walk_pa = 0.0;  // no disturbance state: plain state feedback on the estimate
+  const auto p = regulate(plain, 3.0, 3.0);
+  const auto d = regulate(ControllerConfig{}, 3.0, 3.0);
+  std::printf("[offset] final offset, plain state feedback: %.3f mm; with the disturbance state: %.4f mm\n",
+              max_abs(p.metrics.final_offset_m) * 1e3, max_abs(d.metrics.final_offset_m) * 1e3);
+  CHECK(max_abs(p.metrics.final_offset_m) > 0.3e-3);
+  CHECK(max_abs(d.metrics.final_offset_m) < 0.1e-3);
+}
+
+TEST_CASE("Peristalsis, 15 mm travelling wave: RMSE after the first period at 0.05, 0.5 and 1 Hz") {
+  const ControllerConfig c;
+  struct Case {
+    double f_hz, periods, limit_mm;
+  };
+  for (const Case& k : {Case{0.05, 2.0, 0.3}, Case{0.5, 5.0, 1.5}, Case{1.0, 6.0, 3.4}}) {
+    const auto r = peristalsis(c, k.f_hz, k.periods);
+    ControllerConfig no_preview = c;
+    no_preview.preview = false;
+    no_preview.saturation_aware = false;
+    const auto np = peristalsis(no_preview, k.f_hz, k.periods);
+    ControllerConfig sd = c;
+    sd.mode = ControlMode::sdre;
+    const auto s = peristalsis(sd, k.f_hz, k.periods);
+    std::printf("[peristalsis %.2f Hz] RMSE mean over 5 HCS: FH-SDRE %.3f mm (limit %.1f; plan build %.1f ms), "
+                "without preview/saturation awareness %.3f mm, conventional SDRE %.3f mm\n",
+                k.f_hz, r.metrics.mean_rmse_m * 1e3, k.limit_mm, r.plan_build_s * 1e3, np.metrics.mean_rmse_m * 1e3,
+                s.metrics.mean_rmse_m * 1e3);
+    CHECK(r.metrics.mean_rmse_m < k.limit_mm * 1e-3);
+  }
+}
