@@ -79,7 +79,10 @@ TrajectoryReference TrajectoryReference::load(const std::string& path, std::size
   bool first_content = true;
   while (std::getline(in, text)) {
     ++line;
-    const std::string_view content = trim(text);
+    std::string_view content = trim(text);
+    // A UTF-8 byte-order mark (spreadsheets write one) would make a first data row look like a
+    // header and drop it silently.
+    if (line == 1 && content.starts_with("\xEF\xBB\xBF")) content = trim(content.substr(3));
     if (content.empty() || content.front() == '#') continue;
     const std::vector<std::string_view> fields = split_fields(content);
     const bool header = first_content && !parse_number(fields.front());
@@ -100,8 +103,10 @@ TrajectoryReference TrajectoryReference::load(const std::string& path, std::size
         times.push_back(*value);
         continue;
       }
-      const double z_m = *value * 1e-3;
-      if (z_m < 0.0 || z_m > stroke_m) {
+      // Compared with a relative tolerance and then clamped: 18 mm * 1e-3 is one ulp above the
+      // double 0.018, and a file reaching exactly the configured stroke must load.
+      const double z_m = std::min(*value * 1e-3, stroke_m);
+      if (*value < 0.0 || *value * 1e-3 > stroke_m * (1.0 + 1e-12)) {
         std::ostringstream problem;
         problem << column_name(c) << " = " << *value << " mm is outside the stroke [0, " << stroke_m * 1e3 << "] mm";
         fail(path, line, problem.str());

@@ -108,6 +108,27 @@ TEST_CASE("Trajectory file: each problem is named with the file and line") {
   check_rejected("t,z1,z2\n# nothing else\n", 2, "no data rows");
 }
 
+TEST_CASE("Trajectory file: a value at exactly the configured stroke loads (no rounding rejection)") {
+  // 18 * 1e-3 is one ulp above the double 0.018: a plain comparison in metres rejected full stroke.
+  const TempFile file("full.csv", "0,0,0\n1,18,18.0\n");
+  const TrajectoryReference reference = TrajectoryReference::load(file.path(), 2, 0.018);
+  const auto end = sample_at(reference, 1.0);
+  CHECK(end[0].z_m == 0.018);
+  CHECK(end[1].z_m <= 0.018);
+  const TempFile over("over.csv", "0,0,0\n1,18.001,0\n");
+  CHECK_THROWS_WITH(TrajectoryReference::load(over.path(), 2, 0.018),
+                    Catch::Contains("z1 = 18.001 mm is outside the stroke"));
+}
+
+TEST_CASE("Trajectory file: a UTF-8 byte-order mark does not swallow the first data row") {
+  const TempFile file("bom.csv", "\xEF\xBB\xBF" "0,1,2\n1,3,4\n");
+  const TrajectoryReference reference = TrajectoryReference::load(file.path(), 2, kStrokeM);
+  REQUIRE(reference.times_s().size() == 2);
+  CHECK(sample_at(reference, 0.0)[0].z_m == Approx(0.001));
+  const TempFile header("bom_header.csv", "\xEF\xBB\xBF" "t,z1,z2\n0,1,2\n1,3,4\n");
+  CHECK(TrajectoryReference::load(header.path(), 2, kStrokeM).times_s().size() == 2);
+}
+
 TEST_CASE("Trajectory file: a missing file is named") {
   try {
     (void)TrajectoryReference::load("/nonexistent/dir/traj.csv", 5, kStrokeM);
