@@ -52,6 +52,12 @@ std::optional<ParameterError> validate(const PlantRealism& realism) {
   if (s.baseline_counts >= kSensorFullScaleCounts) {
     return ParameterError{"sensor.baseline_counts", "must be below the 16-bit full scale (65535)"};
   }
+  // 1/τ enters the exponential of the linear part: a denormal τ makes it infinite and the whole plant
+  // NaN. Below a microsecond the lag is invisible at any substep: give 0 for "no lag".
+  if (realism.regulator_time_constant_s > 0.0 && realism.regulator_time_constant_s < 1e-6) {
+    return ParameterError{"regulator_time_constant_s",
+                          "must be 0 (no lag) or at least 1e-6 s, got " + std::to_string(realism.regulator_time_constant_s)};
+  }
   // The nonlinear remainder is explicit; beyond 10 ms its own stiffness (≈ 300 s⁻¹) limits stability.
   if (realism.integration_step_s > 0.01) {
     return ParameterError{"integration_step_s", "must be at most 0.01 s"};

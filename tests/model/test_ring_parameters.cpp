@@ -54,4 +54,14 @@ TEST_CASE("Plant realism validation names the member") {
   realism = PlantRealism{};
   realism.regulator_time_constant_s = -0.01;
   CHECK(validate(realism)->field == "regulator_time_constant_s");
+  // A denormal time constant makes 1/τ infinite (the plant turned NaN): rejected, 0 means no lag.
+  realism.regulator_time_constant_s = 1e-320;
+  REQUIRE(validate(realism).has_value());
+  CHECK(validate(realism)->field == "regulator_time_constant_s");
+  realism.regulator_time_constant_s = 1e-7;
+  CHECK(validate(realism).has_value());
+  realism.regulator_time_constant_s = 1e-6;
+  CHECK_FALSE(validate(realism).has_value());
+  realism.regulator_time_constant_s = 0.0;
+  CHECK_FALSE(validate(realism).has_value());
 }

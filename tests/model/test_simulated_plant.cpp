@@ -248,3 +248,15 @@ TEST_CASE("The plant rejects an empty ring and an invalid realism") {
   realism.integration_step_s = 0.0;
   CHECK_THROWS_AS(SimulatedPlant(RingParameters::defaults(), realism), std::invalid_argument);
 }
+
+TEST_CASE("A regulator lag of the smallest accepted time constant keeps the plant finite") {
+  PlantRealism realism = ideal_realism();
+  realism.regulator_time_constant_s = 1e-320;  // 1/τ = inf: rejected rather than a NaN plant
+  CHECK_THROWS_AS(SimulatedPlant(RingParameters::defaults(), realism), std::invalid_argument);
+  realism.regulator_time_constant_s = 1e-6;
+  SimulatedPlant plant(RingParameters::defaults(), realism);
+  hold(plant, 50e3);
+  for (int k = 0; k < 250; ++k) plant.advance(kTickS);
+  CHECK(plant.regulator_pressure_pa(0) == Approx(50e3));
+  CHECK(plant.state(0)(kRadial) == Approx(0.020).epsilon(1e-3));
+}
