@@ -2,11 +2,12 @@
 """Summary figures and PNG plots of one rispad telemetry CSV (see firmware/rispad/README.md for the columns).
 
 Usage: analyze_run.py TELEMETRY.csv OUT_DIR --label NAME [--from S] [--to S] [--skip-s S]
-                      [--target-mm Z] [--wall-s W] [--json FILE]
+                      [--target-mm Z] [--terminal-at S] [--wall-s W] [--json FILE]
 
 Figures are computed on the window [from, to] of the run (seconds of telemetry time):
   rmse_mm[i]       RMSE of the true (or, on hardware, measured) position against the reference, after --skip-s
   terminal_mm[i]   |position - reference| at the end of the window
+  terminal_to_target_mm[i]  |position - target| at --terminal-at (default: the end of the window)
   rise_s[i]        10-90 % rise time of the position towards --target-mm (regulation windows)
   within_0p3_s[i]  first time after which the position stays within 0.3 mm of --target-mm
   control_norm     Euclidean norm of the command sequence (kPa), as the paper reports it
@@ -87,18 +88,27 @@ def summarise(columns, states, args):
     }
     summary["rmse_mean_mm"] = float(np.mean(summary["rmse_mm"]))
     if args.target_mm is not None:
+        at = int(np.searchsorted(t, args.terminal_at - 1e-9)) if args.terminal_at is not None else len(t) - 1
+        at = min(at, len(t) - 1)
+        summary["terminal_at_s"] = float(t[at])
         summary["rise_s"] = [rise_time(t, p, p[0], args.target_mm) for p in position]
         summary["within_0p3_s"] = [time_within(t, p, args.target_mm, 0.3) for p in position]
-        summary["terminal_to_target_mm"] = [float(abs(p[-1] - args.target_mm)) for p in position]
-    for name in ("overruns", "missed_periods", "telemetry_drops"):
-        if name in columns:
-            summary[name] = int(np.nanmax(columns[name][window])) if window.any() else 0
+        summary["terminal_to_target_mm"] = [float(abs(p[at] - args.target_mm)) for p in position]
+        if "truev1" in columns:
+            summary["terminal_speed_mm_s"] = [float(abs(columns[f"truev{i + 1}"][window][at]))
+                                              for i in range(len(position))]
+    if "latency_us" in columns and "exec_us" in columns and len(t_all) > 1:
+        period_us = float(np.median(np.diff(t_all))) * 1e6
+        busy_us = columns["latency_us"][window] + columns["exec_us"][window]
+        summary["overruns"] = int(np.count_nonzero(busy_us > period_us))
+    if "missed" in columns:
+        summary["missed_periods"] = int(np.nansum(columns["missed"][window]))
     if "faults" in columns:
         summary["faults"] = int(np.count_nonzero(columns["faults"][window]))
     if states is not None:
         summary["final_state"] = str(states[window][-1])
     if args.wall_s:
-        summary["faster_than_real_time"] = float((t[-1] - t[0]) / args.wall_s)
+        summary["faster_than_real_time"] = float(t_all[-1] / args.wall_s)
     return summary, t, ref, position, command
 
 
@@ -172,6 +182,7 @@ def main():
     parser.add_argument("--to", dest="end", type=float, default=None)
     parser.add_argument("--skip-s", type=float, default=0.0)
     parser.add_argument("--target-mm", type=float, default=None)
+    parser.add_argument("--terminal-at", type=float, default=None)
     parser.add_argument("--wall-s", type=float, default=None)
     parser.add_argument("--json", default=None)
     parser.add_argument("--no-plots", action="store_true")

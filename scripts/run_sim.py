@@ -1,0 +1,181 @@
+#!/usr/bin/python3
+"""Runs rispad against the simulated plant (mock drivers, plant 10 % off the model) for one scenario,
+then writes telemetry CSVs, PNG plots and a summary table into the results folder.
+
+Called by scripts/run-sim, which builds rispad first. See scripts/run-sim --help for the scenarios.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from types import SimpleNamespace
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import analyze_run  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+TRAVELLING_15MM = {"type": "peristalsis", "amplitude_mm": 15.0, "pattern": "travelling"}
+REGULATION_15MM = {"type": "regulation", "target_mm": [15.0]}
+ARM_AT = 0.2  # the self-test ends and the program starts here (s)
+
+
+def peristalsis(frequency_hz):
+    return dict(TRAVELLING_15MM, frequency_hz=frequency_hz)
+
+
+def regulation(time_s):
+    return dict(REGULATION_15MM, time_s=time_s)
+
+
+# Each run: name, program(s), duration, optional controller mode, and the windows to score.
+# A window: label, from/to (s of telemetry time), skip_s (a first period not scored), target_mm.
+SCENARIOS = {
+    "default": {
+        "about": "normal 0.05 Hz peristalsis for 60 s, then a contractive regulation to 15 mm in 3 s",
+        "runs": [{"name": "default", "programs": [peristalsis(0.05), dict(regulation(3.0), at_s=60.0)],
+                  "duration_s": 66.0,
+                  "windows": [{"label": "peristalsis 0.05 Hz", "from": ARM_AT, "to": 60.0, "skip_s": 20.0},
+                              {"label": "regulation T=3 s", "from": 60.0, "to": 63.0, "target_mm": 15.0,
+                               "terminal_at": 63.0}]}],
+    },
+    "dumping": {"about": "dumping syndrome preset (accelerated motility)",
+                "runs": [{"name": "dumping", "programs": [{"type": "preset", "name": "dumping"}],
+                          "duration_s": 30.0, "windows": [{"label": "dumping", "from": ARM_AT, "skip_s": 2.0}]}]},
+    "gastroparesis": {"about": "gastroparesis preset (delayed and weaker)",
+                      "runs": [{"name": "gastroparesis", "programs": [{"type": "preset", "name": "gastroparesis"}],
+                                "duration_s": 120.0,
+                                "windows": [{"label": "gastroparesis", "from": ARM_AT, "skip_s": 60.0}]}]},
+    "dyspepsia": {"about": "functional dyspepsia preset (irregular timing and depth, seeded)",
+                  "runs": [{"name": "dyspepsia", "programs": [{"type": "preset", "name": "dyspepsia"}],
+                            "duration_s": 120.0,
+                            "windows": [{"label": "dyspepsia", "from": ARM_AT, "skip_s": 20.0}]}]},
+    "regulation": {
+        "about": "contractive regulation 0 -> 15 mm in a prescribed time T = 1.5, 3 and 6 s",
+        "runs": [{"name": f"regulation_T{t:g}s", "programs": [regulation(t)], "duration_s": ARM_AT + t + 2.0,
+                  "windows": [{"label": f"regulation T={t:g} s", "from": ARM_AT, "to": ARM_AT + t,
+                               "target_mm": 15.0, "terminal_at": ARM_AT + t}]} for t in (1.5, 3.0, 6.0)],
+    },
+    "frequencies": {
+        "about": "the paper's Fig. 7: a 15 mm travelling wave at 0.05, 0.5 and 1 Hz over 100 s",
+        "runs": [{"name": f"peristalsis_{f:g}Hz", "programs": [peristalsis(f)], "duration_s": 100.0 + ARM_AT,
+                  "windows": [{"label": f"peristalsis {f:g} Hz", "from": ARM_AT, "skip_s": 1.0 / f}]}
+                 for f in (0.05, 0.5, 1.0)],
+    },
+    "fh-vs-sdre": {
+        "about": "the paper's Fig. 10: regulation 0 -> 15 mm in 3 s, FH-SDRE against conventional SDRE",
+        "runs": [{"name": f"regulation_{mode}", "programs": [regulation(3.0)], "mode": mode, "duration_s": 8.0,
+                  "windows": [{"label": f"{mode} T=3 s", "from": ARM_AT, "to": 8.0, "target_mm": 15.0,
+                               "terminal_at": ARM_AT + 3.0}]} for mode in ("fh_sdre", "sdre")],
+    },
+}
+
+
+def write_config(base_config, mode, path):
+    with open(base_config, encoding="utf-8") as handle:
+        text = handle.read()
+    if mode is not None:
+        if 'mode = "fh_sdre"' not in text:
+            sys.exit(f"{base_config}: no 'mode = \"fh_sdre\"' line in [controller] to switch to {mode}")
+        text = text.replace('mode = "fh_sdre"', f'mode = "{mode}"', 1)
+    with open(path, "w", encoding="utf-8") as handle:
+        handle.write(text)
+
+
+def run_rispad(args, run, out_dir):
+    config = os.path.join(out_dir, f"{run['name']}.toml")
+    write_config(args.config, run.get("mode"), config)
+    telemetry = os.path.join(out_dir, f"{run['name']}.csv")
+    command = [args.rispad, "--config", config, "--duration", str(run["duration_s"]), "--telemetry", telemetry,
+               "--socket", os.path.join(out_dir, "rispad.sock")]
+    for program in run["programs"]:
+        command += ["--program", json.dumps(program)]
+    if not args.real_time:
+        command.append("--virtual-time")
+    log_path = os.path.join(out_dir, f"{run['name']}.log")
+    print(f"run-sim: {run['name']}: {run['duration_s']:g} s {'real' if args.real_time else 'virtual'} time ...",
+          flush=True)
+    start = time.monotonic()
+    with open(log_path, "w", encoding="utf-8") as log:
+        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
+        while process.poll() is None:
+            time.sleep(0.5)
+            if args.real_time and os.path.exists(telemetry):
+                print(f"\r  {time.monotonic() - start:5.0f} / {run['duration_s']:g} s", end="", flush=True)
+    wall_s = time.monotonic() - start
+    if args.real_time:
+        print()
+    if process.returncode != 0:
+        with open(log_path, encoding="utf-8") as log:
+            sys.stderr.write(log.read())
+        sys.exit(f"run-sim: rispad exited with {process.returncode} in run {run['name']} (log: {log_path})")
+    return telemetry, wall_s
+
+
+def score(telemetry, out_dir, window, wall_s, plots):
+    columns, states = analyze_run.load(telemetry)
+    options = SimpleNamespace(start=window["from"], end=window.get("to"), skip_s=window.get("skip_s", 0.0),
+                              target_mm=window.get("target_mm"), terminal_at=window.get("terminal_at"), label=window["label"].replace(" ", "_")
+                              .replace("=", "").replace(".", "p"), wall_s=wall_s)
+    summary, t, ref, position, command = analyze_run.summarise(columns, states, options)
+    if plots:
+        analyze_run.plot(out_dir, options.label, t, ref, position, command, columns)
+    summary["label"] = window["label"]
+    return summary
+
+
+def fmt(values, digits=3):
+    if isinstance(values, list):
+        return " ".join(f"{v:.{digits}f}" for v in values)
+    return f"{values:.{digits}f}"
+
+
+def print_table(rows, path):
+    lines = ["| window | RMSE per HCS (mm) | mean RMSE (mm) | terminal error (mm) | rise 10-90 % (s) "
+             "| within 0.3 mm after (s) | control norm | overruns | faults | x real time |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for s in rows:
+        terminal = s.get("terminal_to_target_mm", s["terminal_mm"])
+        rise = fmt(s["rise_s"], 2) if "rise_s" in s else "-"
+        within = fmt(s["within_0p3_s"], 2) if "within_0p3_s" in s else "-"
+        speed = f"{s['faster_than_real_time']:.0f}" if "faster_than_real_time" in s else "-"
+        lines.append(f"| {s['label']} | {fmt(s['rmse_mm'])} | {s['rmse_mean_mm']:.3f} | {fmt(terminal)} | {rise} "
+                     f"| {within} | {s['control_norm']:.1f} | {s.get('overruns', 0)} | {s.get('faults', 0)} "
+                     f"| {speed} |")
+    table = "\n".join(lines)
+    print(table)
+    with open(path, "w", encoding="utf-8") as handle:
+        handle.write(table + "\n")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("scenario", nargs="?", default="default", choices=sorted(SCENARIOS))
+    parser.add_argument("--rispad", required=True)
+    parser.add_argument("--config", default=os.path.join(ROOT, "config", "sim.toml"))
+    parser.add_argument("--results", default=os.path.join(ROOT, "results"))
+    parser.add_argument("--real-time", action="store_true")
+    parser.add_argument("--no-plots", action="store_true")
+    args = parser.parse_args()
+
+    scenario = SCENARIOS[args.scenario]
+    out_dir = os.path.join(args.results, args.scenario)
+    os.makedirs(out_dir, exist_ok=True)
+    print(f"run-sim: scenario '{args.scenario}': {scenario['about']}")
+    rows = []
+    for run in scenario["runs"]:
+        telemetry, wall_s = run_rispad(args, run, out_dir)
+        for window in run["windows"]:
+            summary = score(telemetry, out_dir, window, wall_s, not args.no_plots)
+            summary["telemetry"] = os.path.relpath(telemetry, ROOT)
+            summary["wall_s"] = wall_s
+            rows.append(summary)
+    with open(os.path.join(out_dir, "summary.json"), "w", encoding="utf-8") as handle:
+        json.dump({"scenario": args.scenario, "about": scenario["about"], "windows": rows}, handle, indent=2)
+    print_table(rows, os.path.join(out_dir, "summary.md"))
+    print(f"run-sim: results in {os.path.relpath(out_dir, ROOT)}/ (CSV, PNG, summary.md, summary.json)")
+
+
+if __name__ == "__main__":
+    main()
