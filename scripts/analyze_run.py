@@ -26,11 +26,14 @@ def load(path):
         header = handle.readline().strip().split(",")
     if "t" not in header:
         sys.exit(f"{path}: no 't' column in the header")
-    numeric = [name for name in header if name != "state"]
-    data = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    text_columns = ("state", "faults")
+    data = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8", autostrip=True)
     if data.size == 0:
         sys.exit(f"{path}: no telemetry rows")
-    columns = {name: np.asarray(data[name], dtype=float) for name in numeric if name in data.dtype.names}
+    columns = {name: np.asarray(data[name], dtype=float) for name in data.dtype.names if name not in text_columns}
+    if "faults" in data.dtype.names:
+        # Fault flags are text ("" when healthy): 1 where any flag is set.
+        columns["faults"] = np.array([1.0 if str(v) not in ("", "False", "0", "nan") else 0.0 for v in data["faults"]])
     states = np.asarray(data["state"]).astype(str) if "state" in data.dtype.names else None
     return columns, states
 
