@@ -1,12 +1,26 @@
 #include "drivers/vcnl4040/vcnl4040.hpp"
 
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 namespace rispa::drivers::vcnl4040 {
 
+namespace {
+// The hot path relies on both: an empty calibration table is read at front(), and a mux driver
+// without a configured channel dereferences the empty optional.
+SensorConfig checked(SensorConfig config, const tca9548a::Tca9548a* mux) {
+  if (auto error = config.validate()) throw std::invalid_argument(*error);
+  if ((mux != nullptr) != config.mux.has_value()) {
+    throw std::invalid_argument("sensor " + config.name + (config.mux ? ": configured behind a mux but given no mux driver"
+                                                                      : ": given a mux driver but configured without a mux"));
+  }
+  return config;
+}
+}  // namespace
+
 Vcnl4040::Vcnl4040(SensorConfig config, I2cBus& bus, tca9548a::Tca9548a* mux)
-    : config_(std::move(config)),
+    : config_(checked(std::move(config), mux)),
       calibration_(config_.calibration),
       init_table_(init_table(config_)),
       full_scale_(full_scale_counts(config_.output_16bit)),

@@ -23,7 +23,8 @@ namespace rispa::drivers::vcnl4040 {
 
 class Vcnl4040 {
  public:
-  // config must have passed validate(); mux is null for a sensor wired directly to the bus.
+  // mux is null for a sensor wired directly to the bus (config.mux empty). Throws
+  // std::invalid_argument with validate()'s message, or when mux and config.mux disagree.
   Vcnl4040(SensorConfig config, I2cBus& bus, tca9548a::Tca9548a* mux);
 
   SensorStatus init() noexcept;

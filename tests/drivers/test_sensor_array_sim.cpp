@@ -325,3 +325,19 @@ TEST_CASE("status() names every sensor and its counters") {
   CHECK(text.find("hcs5") != std::string::npos);
   CHECK(text.find("tca9548a 0x70") != std::string::npos);
 }
+
+TEST_CASE("a sensor driver built directly refuses a configuration its hot path cannot run") {
+  sim::SimI2cBus bus;
+  tca9548a::MuxBus shared;
+  tca9548a::Tca9548a mux(bus, 0x70, shared);
+  vcnl4040::SensorConfig config = board_sensor_configs()[0];  // behind mux 0x70 channel 0
+  CHECK_NOTHROW(vcnl4040::Vcnl4040(config, bus, &mux));
+  // Without its mux driver it would read whichever channel happens to be connected.
+  CHECK_THROWS_AS(vcnl4040::Vcnl4040(config, bus, nullptr), std::invalid_argument);
+  vcnl4040::SensorConfig direct = config;
+  direct.mux.reset();
+  CHECK_NOTHROW(vcnl4040::Vcnl4040(direct, bus, nullptr));
+  CHECK_THROWS_AS(vcnl4040::Vcnl4040(direct, bus, &mux), std::invalid_argument);  // no channel to select
+  direct.calibration.clear();  // distance_mm() would read an empty table
+  CHECK_THROWS_WITH(vcnl4040::Vcnl4040(direct, bus, nullptr), Catch::Contains("calibration needs at least 2 points"));
+}
