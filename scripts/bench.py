@@ -1,0 +1,186 @@
+#!/usr/bin/python3
+"""Runs the benchmarks of a Release build and prints a table; writes every figure to a JSON file.
+
+  (a) per-period control compute (table mode and the online closed form), 5 and 50 HCS
+  (b) Riccati table build time for the default horizon
+  (c) plant simulation speed, in multiples of real time
+  (d) wake-up latency of rispad's real-time loop and of cyclictest, same priority and interval
+  (e) heap allocations per period after arming (the whole loop, mock drivers and plant)
+  (f) peak resident memory of rispad
+Called by scripts/bench, which builds the binaries first.
+"""
+import argparse
+import json
+import os
+import platform
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import analyze_run  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PRIORITY = 80
+PERIOD_US = 20000
+
+
+def run(command, **kwargs):
+    result = subprocess.run(command, capture_output=True, text=True, **kwargs)
+    if result.returncode != 0:
+        sys.exit(f"bench: {' '.join(command)} failed ({result.returncode}):\n{result.stdout}{result.stderr}")
+    return result.stdout
+
+
+def figures(text, pattern, names):
+    match = re.search(pattern, text)
+    if not match:
+        sys.exit(f"bench: cannot read '{pattern}' in:\n{text}")
+    return {name: float(value) for name, value in zip(names, match.groups())}
+
+
+def control_compute(build, hcs):
+    text = run([f"{build}/tests/bench/bench_control", "--hcs", str(hcs)])
+    tick = figures(text, r"tick .*?median ([\d.]+) us, p99 ([\d.]+) us, max ([\d.]+) us", ["median", "p99", "max"])
+    online = figures(text, r"online closed-form .*?median ([\d.]+) us, p99 ([\d.]+) us, max ([\d.]+) us",
+                     ["median", "p99", "max"])
+    build_ms = figures(text, r"table build.*?median ([\d.]+) ms, p99 ([\d.]+) ms", ["median", "p99"])
+    return {"table_tick_us": tick, "online_tick_us": online, "table_build_ms": build_ms}
+
+
+def plant_speed(build):
+    text = run([f"{build}/tests/bench/bench_plant", "--hcs", "5"])
+    return figures(text, r"median ([\d.]+) ms .*?= ([\d.]+) us per tick, (\d+)x real time",
+                   ["median_ms_per_100s", "us_per_tick", "times_real_time"])
+
+
+def percentiles(samples_us):
+    samples = np.asarray(samples_us, dtype=float)
+    return {"min": float(samples.min()), "median": float(np.median(samples)),
+            "p99": float(np.percentile(samples, 99)), "max": float(samples.max()), "count": int(samples.size)}
+
+
+def rispad_real_time(build, duration_s, out_dir):
+    telemetry = os.path.join(out_dir, "rispad_rt.csv")
+    config = os.path.join(out_dir, "bench_sim.toml")
+    with open(os.path.join(ROOT, "config", "sim.toml"), encoding="utf-8") as source:
+        text = source.read()
+    if f"priority = {PRIORITY}" not in text:
+        sys.exit(f"bench: config/sim.toml no longer sets [rt] priority = {PRIORITY}")
+    with open(config, "w", encoding="utf-8") as handle:
+        handle.write(text)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    log = run([f"{build}/firmware/rispad/rispad", "--config", config, "--duration", str(duration_s),
+               "--telemetry", telemetry, "--socket", os.path.join(out_dir, "bench.sock")])
+    peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    columns, _ = analyze_run.load(telemetry)
+    running = columns["t"] > 0.5  # after self-test and arming
+    latency = percentiles(columns["latency_us"][running])
+    rt_line = next((line for line in log.splitlines() if "real-time set-up" in line), "")
+    return latency, {"peak_rss_mib": peak_kib / 1024.0, "peak_rss_before_kib": before}, rt_line
+
+
+def cyclictest(duration_s):
+    loops = int(duration_s * 1e6 / PERIOD_US)
+    text = run(["cyclictest", "-m", "-p", str(PRIORITY), "-i", str(PERIOD_US), "-l", str(loops), "-t", "1",
+                "-q", "-h", "20000"])
+    samples = []
+    for line in text.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[0].isdigit():
+            samples += [int(parts[0])] * int(parts[1])
+    overflows = int(re.search(r"Histogram Overflows: (\d+)", text).group(1))
+    maximum = int(re.search(r"Max Latencies: (\d+)", text).group(1))
+    stats = percentiles(samples)
+    stats["max"] = float(maximum)  # the histogram stops at 20 ms; the summary line holds the true maximum
+    stats["overflows"] = overflows
+    return stats
+
+
+def loop_allocations(build):
+    text = run([f"{build}/tests/bench/bench_loop"])
+    return figures(text, r"(\d+) periods after arming: (\d+) heap allocations, ([\d.]+) per period; "
+                         r"loop compute median ([\d.]+) us, p99 ([\d.]+) us",
+                   ["periods", "allocations", "per_period", "loop_median_us", "loop_p99_us"])
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--build", required=True)
+    parser.add_argument("--json", default=os.path.join(ROOT, "results", "bench", "bench.json"))
+    parser.add_argument("--latency-s", type=float, default=30.0)
+    args = parser.parse_args()
+    out_dir = os.path.dirname(args.json)
+    os.makedirs(out_dir, exist_ok=True)
+
+    report = {"machine": {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count(),
+                          "kernel": platform.release()}}
+    print("bench: (a, b) control compute ...", flush=True)
+    report["control_5_hcs"] = control_compute(args.build, 5)
+    report["control_50_hcs"] = control_compute(args.build, 50)
+    report["control_50_hcs"]["core_share_at_500_hz_percent"] = (
+        report["control_50_hcs"]["table_tick_us"]["median"] * 500 / 1e6 * 100)
+    print("bench: (c) plant simulation ...", flush=True)
+    report["plant"] = plant_speed(args.build)
+    print("bench: (e) allocations per period ...", flush=True)
+    report["loop"] = loop_allocations(args.build)
+    print(f"bench: (d, f) rispad real-time loop, {args.latency_s:g} s ...", flush=True)
+    latency, memory, rt_line = rispad_real_time(args.build, args.latency_s, out_dir)
+    print(f"bench: (d) cyclictest, {args.latency_s:g} s ...", flush=True)
+    reference = cyclictest(args.latency_s)
+    report["latency_us"] = {"rispad": latency, "cyclictest": reference, "rispad_rt_setup": rt_line,
+                            "ratio_p99": latency["p99"] / max(reference["p99"], 1.0),
+                            "ratio_max": latency["max"] / max(reference["max"], 1.0)}
+    report["memory"] = memory
+    with open(args.json, "w", encoding="utf-8") as handle:
+        json.dump(report, handle, indent=2)
+    print_table(report)
+    print(f"bench: figures in {os.path.relpath(args.json, ROOT)}")
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as handle:
+            for line in handle:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def print_table(r):
+    c5, c50, lat = r["control_5_hcs"], r["control_50_hcs"], r["latency_us"]
+    rows = [
+        ("(a) table tick, 5 HCS (us) median/p99/max", "{median:.2f} / {p99:.2f} / {max:.2f}".format(**c5["table_tick_us"]),
+         "median < 5"),
+        ("(a) online closed form, 5 HCS (us)", "{median:.1f} / {p99:.1f} / {max:.1f}".format(**c5["online_tick_us"]), ""),
+        ("(a) table tick, 50 HCS (us)", "{median:.2f} / {p99:.2f} / {max:.2f}".format(**c50["table_tick_us"]), ""),
+        ("(a) online closed form, 50 HCS (us)", "{median:.1f} / {p99:.1f} / {max:.1f}".format(**c50["online_tick_us"]), ""),
+        ("(a) 50 HCS at 500 Hz, share of one core", f"{c50['core_share_at_500_hz_percent']:.2f} %", "< 5 %"),
+        ("(b) table build, 3 s horizon, 5 HCS (ms) median/p99", "{median:.2f} / {p99:.2f}".format(**c5["table_build_ms"]),
+         "< 20"),
+        ("(c) plant simulation, 5 HCS", f"{r['plant']['times_real_time']:.0f} x real time", "> 1000 x"),
+        ("(d) rispad wake-up latency (us) min/median/p99/max",
+         "{min:.0f} / {median:.0f} / {p99:.0f} / {max:.0f}".format(**lat["rispad"]), ""),
+        ("(d) cyclictest wake-up latency (us) min/median/p99/max",
+         "{min:.0f} / {median:.0f} / {p99:.0f} / {max:.0f}".format(**lat["cyclictest"]), ""),
+        ("(d) rispad / cyclictest, p99 and max", f"{lat['ratio_p99']:.2f} / {lat['ratio_max']:.2f}", "<= 1.5"),
+        ("(e) heap allocations per period after arming", f"{r['loop']['per_period']:g} "
+         f"({r['loop']['allocations']:.0f} in {r['loop']['periods']:.0f})", "0"),
+        ("(f) rispad peak resident memory", f"{r['memory']['peak_rss_mib']:.1f} MiB", "< 20 MB"),
+    ]
+    width = max(len(name) for name, _, _ in rows)
+    print(f"{'figure':<{width}}  {'measured':<28} target")
+    for name, value, target in rows:
+        print(f"{name:<{width}}  {value:<28} {target}")
+    m = r["machine"]
+    print(f"machine: {m['cpu']}, {m['cores']} cores, Linux {m['kernel']}")
+
+
+if __name__ == "__main__":
+    main()
