@@ -33,12 +33,12 @@ def regulation(time_s):
 # A window: label, from/to (s of telemetry time), skip_s (a first period not scored), target_mm.
 SCENARIOS = {
     "default": {
-        "about": "normal 0.05 Hz peristalsis for 60 s, then a contractive regulation to 15 mm in 3 s",
-        "runs": [{"name": "default", "programs": [peristalsis(0.05), dict(regulation(3.0), at_s=60.0)],
-                  "duration_s": 66.0,
-                  "windows": [{"label": "peristalsis 0.05 Hz", "from": ARM_AT, "to": 60.0, "skip_s": 20.0},
-                              {"label": "regulation T=3 s", "from": 60.0, "to": 63.0, "target_mm": 15.0,
-                               "terminal_at": 63.0}]}],
+        "about": "normal 0.05 Hz peristalsis for 60 s, then a contractive regulation from rest to 15 mm in 3 s",
+        "runs": [{"name": "default_peristalsis", "programs": [peristalsis(0.05)], "duration_s": 60.0 + ARM_AT,
+                  "windows": [{"label": "peristalsis 0.05 Hz", "from": ARM_AT, "skip_s": 20.0}]},
+                 {"name": "default_regulation", "programs": [regulation(3.0)], "duration_s": ARM_AT + 5.0,
+                  "windows": [{"label": "regulation T=3 s", "from": ARM_AT, "to": ARM_AT + 3.0, "target_mm": 15.0,
+                               "terminal_at": ARM_AT + 3.0}]}],
     },
     "dumping": {"about": "dumping syndrome preset (accelerated motility)",
                 "runs": [{"name": "dumping", "programs": [{"type": "preset", "name": "dumping"}],
@@ -140,7 +140,9 @@ def print_table(rows, path):
         rise = fmt(s["rise_s"], 2) if "rise_s" in s else "-"
         within = fmt(s["within_0p3_s"], 2) if "within_0p3_s" in s else "-"
         speed = f"{s['faster_than_real_time']:.0f}" if "faster_than_real_time" in s else "-"
-        lines.append(f"| {s['label']} | {fmt(s['rmse_mm'])} | {s['rmse_mean_mm']:.3f} | {fmt(terminal)} | {rise} "
+        # A regulation is scored against its target, not against the reference's transition path.
+        rmse, rmse_mean = ("-", "-") if "rise_s" in s else (fmt(s["rmse_mm"]), f"{s['rmse_mean_mm']:.3f}")
+        lines.append(f"| {s['label']} | {rmse} | {rmse_mean} | {fmt(terminal)} | {rise} "
                      f"| {within} | {s['control_norm']:.1f} | {s.get('overruns', 0)} | {s.get('faults', 0)} "
                      f"| {speed} |")
     table = "\n".join(lines)
