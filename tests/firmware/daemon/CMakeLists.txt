@@ -11,10 +11,16 @@ add_dependencies(daemon_e2e_tests rispad)
 target_compile_definitions(daemon_e2e_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")
 
 rispa_add_test(NAME daemon_loop_tests LABEL firmware
-  SOURCES test_faults.cpp
+  SOURCES test_faults.cpp test_sim_calibration.cpp
   LIBS rispa_daemon)
 
 # Its own executable: the allocation counter replaces the global operator new.
 rispa_add_test(NAME daemon_alloc_tests LABEL firmware
   SOURCES test_allocations.cpp
   LIBS rispa_daemon rispa_alloc_counter)
+
+rispa_add_test(NAME daemon_process_tests LABEL firmware
+  SOURCES test_systemd.cpp test_command_socket.cpp
+  LIBS rispa_daemon rispa_notify_listener)
+add_dependencies(daemon_process_tests rispad)
+target_compile_definitions(daemon_process_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")

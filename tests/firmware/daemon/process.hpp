@@ -84,6 +84,14 @@ class Process {
     waited_ = true;
     return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
   }
+  // True (and the exit code in `code`) once the process has ended; never blocks.
+  bool try_wait(int& code) {
+    int status = 0;
+    if (waited_ || ::waitpid(pid_, &status, WNOHANG) != pid_) return false;
+    waited_ = true;
+    code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+    return true;
+  }
   // Waits at most `timeout`; kills the process (and fails the wait) after it.
   int wait_for(std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
