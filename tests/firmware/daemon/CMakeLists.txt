@@ -1,7 +1,7 @@
 # Tests of rispad (config, loop, state machine, faults, end to end). The end-to-end tests run the
 # rispad binary in virtual time against the simulated plant.
 rispa_add_test(NAME daemon_unit_tests LABEL firmware
-  SOURCES test_state_machine.cpp test_envelope_guard.cpp test_output_shaper.cpp
+  SOURCES test_state_machine.cpp test_envelope_guard.cpp test_output_shaper.cpp test_program_request.cpp
   LIBS rispa_daemon)
 
 rispa_add_test(NAME daemon_e2e_tests LABEL firmware

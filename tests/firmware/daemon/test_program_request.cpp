@@ -1,0 +1,50 @@
+// Programs given as JSON (socket, --program) go through the [program] parser: same keys, same
+// limits, errors naming the key.
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "rispa/config/section_reader.hpp"
+#include "rispa/daemon/program_request.hpp"
+
+using rispa::daemon::ProgramKind;
+using rispa::daemon::program_spec_from_json;
+
+namespace {
+
+std::string error_of(const char* json_text) {
+  try {
+    (void)program_spec_from_json(nlohmann::json::parse(json_text), 5, "request");
+  } catch (const rispa::config::ConfigError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("JSON programs: valid ones", "[daemon][program]") {
+  auto spec = program_spec_from_json(nlohmann::json::parse(R"({"cmd":"program","type":"regulation","target_mm":[12],"time_s":3})"), 5, "r");
+  CHECK(spec.kind == ProgramKind::regulation);
+  REQUIRE(spec.target_mm.size() == 5);
+  CHECK(spec.target_mm[4] == 12.0);
+  spec = program_spec_from_json(nlohmann::json::parse(R"({"type":"peristalsis","frequency_hz":1,"amplitude_mm":15,"pattern":"symmetric","on_end":"idle","duration_s":10})"), 5, "r");
+  CHECK(spec.kind == ProgramKind::peristalsis);
+  CHECK(spec.symmetric);
+  CHECK(spec.on_end == rispa::daemon::ProgramEnd::idle);
+  CHECK(spec.duration_s == 10.0);
+  spec = program_spec_from_json(nlohmann::json::parse(R"({"type":"preset","name":"gastroparesis"})"), 5, "r");
+  CHECK(spec.preset == "gastroparesis");
+}
+
+TEST_CASE("JSON programs: every mistake names its key", "[daemon][program]") {
+  CHECK(error_of(R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":15,"speed":2})").find("key 'program.speed': unknown key") != std::string::npos);
+  CHECK(error_of(R"({"type":"peristalsis","frequency_hz":50,"amplitude_mm":15})").find("key 'program.frequency_hz'") != std::string::npos);
+  CHECK(error_of(R"({"type":"regulation","target_mm":[1,2],"time_s":3})").find("key 'program.target_mm'") != std::string::npos);
+  CHECK(error_of(R"({"type":"regulation","target_mm":[15]})").find("key 'program.time_s': required key is missing") != std::string::npos);
+  CHECK(error_of(R"({"type":"preset","name":"fast"})").find("key 'program.name'") != std::string::npos);
+  CHECK(error_of(R"({"type":"dance"})").find("key 'program.type'") != std::string::npos);
+  CHECK(error_of(R"({"type":"preset","name":{"a":1}})").find("key 'program.name'") != std::string::npos);
+  CHECK(error_of(R"({"type":"regulation","target_mm":["x"],"time_s":3})").find("program.target_mm") != std::string::npos);
+  CHECK(error_of(R"([1,2])").find("expected a JSON object") != std::string::npos);
+}
