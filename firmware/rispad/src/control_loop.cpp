@@ -1,5 +1,7 @@
 #include "rispa/daemon/control_loop.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <span>
@@ -410,8 +412,8 @@ void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns)
   if (options_.virtual_time) {
     // Virtual time has no deadline to miss: wait for the writer instead of dropping, so a
     // simulated run's CSV is complete and deterministic. (Real time never waits.)
-    while (telemetry_pushed_ - writer->written() >= kTelemetryCapacity - 1) {
-      struct timespec pause {0, 200'000};
+    while (telemetry_pushed_ - writer->written() - writer->write_errors() >= kTelemetryCapacity - 1) {
+      timespec pause{0, 200'000};
       ::nanosleep(&pause, nullptr);
     }
   }
