@@ -1,0 +1,110 @@
+#!/usr/bin/python3
+"""Writes the README's Results section from what scripts/run-sim and scripts/bench left in results/.
+
+Copies the plots it shows into tests/results/ (committed evidence) and replaces the text between
+<!-- results:begin --> and <!-- results:end --> in README.md. Nothing in the section is typed by hand.
+Usage: scripts/readme_results.py   (after scripts/run-sim for each scenario and scripts/bench)
+"""
+import json
+import os
+import shutil
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RESULTS = os.path.join(ROOT, "results")
+EVIDENCE = os.path.join(ROOT, "tests", "results")
+BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
+
+SCENARIOS = [
+    ("default", "Default: normal 0.05 Hz peristalsis for 60 s, then regulation to 15 mm in 3 s",
+     ["peristalsis_0p05_Hz_position.png", "peristalsis_0p05_Hz_ring.png", "regulation_T3_s_position.png"]),
+    ("frequencies", "Frequency comparison (the paper's Fig. 7; paper: 1.05 / 1.66 / 3.63 mm)",
+     ["peristalsis_1_Hz_position.png"]),
+    ("regulation", "Regulation in a prescribed time T", ["regulation_T1p5_s_commands_error.png"]),
+    ("fh-vs-sdre", "FH-SDRE against conventional SDRE (the paper's Fig. 10: rise 1 s vs about 2 s; "
+     "control norm 669.96 vs 519.69)", ["fh_sdre_T3_s_position.png", "sdre_T3_s_position.png"]),
+    ("dumping", "Dumping syndrome preset", []),
+    ("gastroparesis", "Gastroparesis preset", []),
+    ("dyspepsia", "Functional dyspepsia preset", ["dyspepsia_position.png"]),
+]
+
+
+def bench_section(path):
+    with open(path, encoding="utf-8") as handle:
+        r = json.load(handle)
+    c5, c50, lat, m = r["control_5_hcs"], r["control_50_hcs"], r["latency_us"], r["machine"]
+    rows = [
+        ("(a) control tick, table mode, 5 HCS: median / p99 / max", "{median:.2f} / {p99:.2f} / {max:.2f} µs"
+         .format(**c5["table_tick_us"]), "median < 5 µs"),
+        ("(a) online closed-form solve, 5 HCS", "{median:.1f} / {p99:.1f} / {max:.1f} µs"
+         .format(**c5["online_tick_us"]), "(reference)"),
+        ("(a) control tick, table mode, 50 HCS", "{median:.2f} / {p99:.2f} / {max:.2f} µs"
+         .format(**c50["table_tick_us"]), ""),
+        ("(a) online closed-form solve, 50 HCS", "{median:.1f} / {p99:.1f} / {max:.1f} µs"
+         .format(**c50["online_tick_us"]), ""),
+        ("(a) 50 HCS at 500 Hz", f"{c50['core_share_at_500_hz_percent']:.2f} % of one core", "< 5 %"),
+        ("(b) table build, 3 s horizon, 5 HCS: median / p99", "{median:.2f} / {p99:.2f} ms"
+         .format(**c5["table_build_ms"]), "< 20 ms"),
+        ("(c) plant simulation, 5 HCS", f"{r['plant']['times_real_time']:.0f} × real time", "> 1000 ×"),
+        ("(d) rispad wake-up latency: min / median / p99 / max", "{min:.0f} / {median:.0f} / {p99:.0f} / {max:.0f} µs"
+         .format(**lat["rispad"]), ""),
+        ("(d) cyclictest, same priority and interval", "{min:.0f} / {median:.0f} / {p99:.0f} / {max:.0f} µs"
+         .format(**lat["cyclictest"]), ""),
+        ("(d) ratio rispad / cyclictest: p99, max", f"{lat['ratio_p99']:.2f}, {lat['ratio_max']:.2f}", "≤ 1.5"),
+        ("(e) heap allocations per period after arming", f"{r['loop']['per_period']:g} "
+         f"({r['loop']['allocations']:.0f} in {r['loop']['periods']:.0f} periods)", "0"),
+        ("(e) whole loop compute per period (mock drivers and plant included): median / p99",
+         f"{r['loop']['loop_median_us']:.2f} / {r['loop']['loop_p99_us']:.2f} µs", ""),
+        ("(f) rispad peak resident memory", f"{r['memory']['peak_rss_mib']:.1f} MiB", "< 20 MB"),
+    ]
+    lines = [f"Benchmarks (`scripts/bench`, Release, on {m['cpu']}, {m['cores']} cores, Linux {m['kernel']}; "
+             f"RT set-up: {lat.get('rispad_rt_setup', '').strip() or 'n/a'}):", "",
+             "| figure | measured | target |", "|---|---|---|"]
+    lines += [f"| {name} | {value} | {target} |" for name, value, target in rows]
+    return lines
+
+
+def main():
+    os.makedirs(EVIDENCE, exist_ok=True)
+    lines = [BEGIN, "", "_Written by `scripts/readme_results.py` from `results/`; plots copied to `tests/results/`._", ""]
+    found = False
+    for scenario, title, plots in SCENARIOS:
+        summary = os.path.join(RESULTS, scenario, "summary.md")
+        if not os.path.exists(summary):
+            continue
+        found = True
+        with open(os.path.join(RESULTS, scenario, "summary.json"), encoding="utf-8") as handle:
+            windows = json.load(handle)["windows"]
+        wall = sum({w["telemetry"]: w["wall_s"] for w in windows}.values())
+        lines += [f"### {title}", "", f"`scripts/run-sim {scenario}` (virtual time, wall {wall:.1f} s):", ""]
+        with open(summary, encoding="utf-8") as handle:
+            lines += handle.read().rstrip().splitlines()
+        lines.append("")
+        for plot in plots:
+            source = os.path.join(RESULTS, scenario, plot)
+            if os.path.exists(source):
+                target = f"{scenario}_{plot}"
+                shutil.copyfile(source, os.path.join(EVIDENCE, target))
+                lines.append(f"![{scenario} {plot}](tests/results/{target})")
+        lines.append("")
+    bench = os.path.join(RESULTS, "bench", "bench.json")
+    if os.path.exists(bench):
+        found = True
+        lines += ["### Benchmarks", ""] + bench_section(bench) + [""]
+    if not found:
+        sys.exit("readme_results: nothing in results/: run scripts/run-sim and scripts/bench first")
+    lines.append(END)
+    readme = os.path.join(ROOT, "README.md")
+    with open(readme, encoding="utf-8") as handle:
+        text = handle.read()
+    if BEGIN not in text or END not in text:
+        sys.exit(f"readme_results: README.md has no {BEGIN} ... {END} markers")
+    head, rest = text.split(BEGIN, 1)
+    tail = rest.split(END, 1)[1]
+    with open(readme, "w", encoding="utf-8") as handle:
+        handle.write(head + "\n".join(lines) + tail)
+    print("readme_results: README.md Results section updated")
+
+
+if __name__ == "__main__":
+    main()
