@@ -7,6 +7,8 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <memory>
+#include <system_error>
 #include <thread>
 
 #include <catch2/catch.hpp>
@@ -46,7 +48,17 @@ TEST_CASE("command socket: status, programs, stream, stop, arm, disarm, reset, b
   REQUIRE(::stat(socket.c_str(), &info) == 0);
   CHECK((info.st_mode & 0777) == 0660);
 
-  rispa::service::CommandClient client(socket);
+  // The file appears at bind(), a moment before listen(): retry the first connection.
+  std::unique_ptr<rispa::service::CommandClient> connection;
+  for (int i = 0; i < 300 && !connection; ++i) {
+    try {
+      connection = std::make_unique<rispa::service::CommandClient>(socket);
+    } catch (const std::system_error&) {
+      std::this_thread::sleep_for(10ms);
+    }
+  }
+  REQUIRE(connection);
+  rispa::service::CommandClient& client = *connection;
   json status = wait_for_state(client, "running");  // sim.toml arms its program at start
   CHECK(status["program"]["type"] == "peristalsis");
   CHECK(status["backend"] == "sim");
