@@ -2,16 +2,22 @@
 //
 // normal         0.05 Hz, 15 mm, travelling: the antral contraction wave of a healthy stomach, 3 per minute,
 //                the paper's base frequency; 15 mm is its contraction depth (its regulation target), inside
-//                the 20 mm stroke. A 5 s ramp starts the wave from rest.
+//                the 20 mm stroke.
 // dumping        0.5 Hz, 15 mm: dumping syndrome accelerates motility and empties the stomach too fast. 0.5 Hz
 //                (30 per minute) is the paper's "rapid" wave and the top of the 3–30 per minute range it
 //                reports; the depth stays normal (the contractions are vigorous, not weak). Tracking it
-//                needs at most ≈ 40 kPa on the model, inside the 50 kPa bound. Ramp: one period.
-// gastroparesis  0.025 Hz, 6 mm, starting 20 s late with a 20 s ramp: the partly paralysed stomach (vagus
-//                damage) contracts late, slowly (1.5 per minute, bradygastric) and weakly (40 % depth).
+//                needs at most ≈ 40 kPa on the model, inside the 50 kPa bound.
+// gastroparesis  0.025 Hz, 6 mm: the partly paralysed stomach (vagus damage) contracts late, slowly
+//                (1.5 per minute, bradygastric: each contraction comes 20 s after the normal one would)
+//                and weakly (40 % depth).
 // dyspepsia      the normal wave with irregular timing and depth: each cycle's frequency is drawn in
 //                ±50 % of 0.05 Hz (periods 13–40 s) and its depth in 20–100 % of 15 mm, from the seed:
 //                functional dyspepsia disturbs peristalsis with abnormal, irregular antral contractions.
+//                It lasts kDyspepsiaDurationS (then the program ends), because an irregular reference is
+//                planned over its whole duration.
+//
+// The periodic presets start at t = 0 with no delay or ramp: the controller's plan for a periodic reference
+// covers one period and wraps, so the reference must be periodic from its first sample.
 
 #include <array>
 
@@ -22,6 +28,7 @@ namespace {
 
 constexpr double kNormalFrequencyHz = 0.05;
 constexpr double kNormalDepthM = 0.015;
+constexpr double kDyspepsiaDurationS = 300.0;  // 15 irregular cycles
 
 constexpr std::array<std::pair<Preset, std::string_view>, 4> kNames{{
     {Preset::normal, "normal"},
@@ -35,7 +42,6 @@ PeristalsisSettings normal_wave() {
   s.frequency_hz = kNormalFrequencyHz;
   s.amplitude_m = kNormalDepthM;
   s.pattern = WavePattern::travelling;
-  s.ramp_s = 5.0;
   return s;
 }
 
@@ -48,19 +54,17 @@ std::unique_ptr<Reference> make_preset(Preset preset, std::size_t hcs_count, std
       break;
     case Preset::dumping:
       wave.frequency_hz = 0.5;
-      wave.ramp_s = 2.0;
       break;
     case Preset::gastroparesis:
       wave.frequency_hz = 0.025;
       wave.amplitude_m = 0.4 * kNormalDepthM;
-      wave.start_s = 20.0;
-      wave.ramp_s = 20.0;
       break;
     case Preset::dyspepsia: {
       IrregularPeristalsisSettings irregular;
       irregular.nominal = wave;
       irregular.frequency_spread = 0.5;
       irregular.amplitude_min_fraction = 0.2;
+      irregular.generated_s = kDyspepsiaDurationS;
       irregular.seed = seed;
       return std::make_unique<IrregularPeristalsisReference>(hcs_count, irregular);
     }

@@ -86,6 +86,10 @@ class IrregularPeristalsisReference final : public Reference {
 
   [[nodiscard]] std::size_t hcs_count() const noexcept override { return phases_rad_.size(); }
   void sample(double t_s, std::span<ReferenceSample> out) const noexcept override;
+  // The irregular part: after it the wave goes on regular, so a program ends here.
+  [[nodiscard]] double duration_s() const noexcept override {
+    return settings_.nominal.start_s + settings_.generated_s;
+  }
 
  private:
   struct Knot {
