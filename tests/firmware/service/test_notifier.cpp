@@ -60,3 +60,17 @@ TEST_CASE("watchdog stays off when WATCHDOG_PID names another process") {
   CHECK(notifier.ready());  // notifications still work
   CHECK(listener.wait_for("READY=1", 2s));
 }
+
+TEST_CASE("a watchdog kick never blocks when nobody reads the notify socket") {
+  NotifySocketListener listener;  // never read in this test: its datagram queue fills up
+  listener.export_environment(2'000'000);
+  Notifier notifier;
+  REQUIRE(notifier.watchdog_enabled());
+  const auto start = std::chrono::steady_clock::now();
+  int sent = 0;
+  for (int i = 0; i < 2000; ++i) sent += notifier.kick_watchdog(int64_t{i} * 1'000'000'000) ? 1 : 0;
+  // The queue holds some kicks, then sendto fails with EAGAIN instead of stalling the control thread.
+  CHECK(sent > 0);
+  CHECK(sent < 2000);
+  CHECK(std::chrono::steady_clock::now() - start < 2s);
+}

@@ -5,8 +5,12 @@
 // Watchdog: the daemon calls kick_watchdog(now) from its loop only while the loop is healthy; the
 // notifier sends WATCHDOG=1 at most once per half of WatchdogSec (from sd_watchdog_enabled, read
 // once at construction), so a stalled or unhealthy loop lets systemd restart the service.
-// kick_watchdog is noexcept and allocation-free (sd_notify builds the datagram on the stack; the
-// send costs a few system calls once per interval, not per period).
+// kick_watchdog is noexcept, allocation-free and never blocks: it sends on a socket opened once at
+// construction with MSG_DONTWAIT (sd_notify opens a blocking socket per call, and a full datagram
+// queue would stall the control thread); a kick that cannot be queued is counted as failed.
+
+#include <sys/socket.h>
+#include <sys/un.h>
 
 #include <atomic>
 #include <cstdint>
@@ -17,6 +21,9 @@ namespace rispa::service {
 class Notifier {
  public:
   Notifier();
+  ~Notifier();
+  Notifier(const Notifier&) = delete;
+  Notifier& operator=(const Notifier&) = delete;
 
   // True when the message reached the notification socket.
   bool ready() noexcept;                      // READY=1
@@ -32,7 +39,12 @@ class Notifier {
   [[nodiscard]] uint64_t watchdog_kicks() const noexcept { return kicks_.load(std::memory_order_relaxed); }
 
  private:
+  void open_watchdog_socket() noexcept;
+
   int64_t watchdog_interval_ns_ = 0;
+  int watchdog_fd_ = -1;
+  sockaddr_un watchdog_address_{};
+  socklen_t watchdog_address_size_ = 0;
   int64_t last_kick_ns_ = 0;
   std::atomic<uint64_t> kicks_{0};  // read by status queries on other threads
 };
