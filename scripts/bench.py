@@ -14,10 +14,9 @@ import json
 import os
 import platform
 import re
-import resource
 import subprocess
 import sys
-import tempfile
+import time
 
 import numpy as np
 
@@ -73,15 +72,32 @@ def rispad_real_time(build, duration_s, out_dir):
         sys.exit(f"bench: config/sim.toml no longer sets [rt] priority = {PRIORITY}")
     with open(config, "w", encoding="utf-8") as handle:
         handle.write(text)
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    log = run([f"{build}/firmware/rispad/rispad", "--config", config, "--duration", str(duration_s),
-               "--telemetry", telemetry, "--socket", os.path.join(out_dir, "bench.sock")])
-    peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    command = [f"{build}/firmware/rispad/rispad", "--config", config, "--duration", str(duration_s),
+               "--telemetry", telemetry, "--socket", os.path.join(out_dir, "bench.sock")]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    peak_kib = 0
+    while process.poll() is None:  # VmHWM: the process's own peak resident set, read while it runs
+        peak_kib = max(peak_kib, vm_hwm_kib(process.pid))
+        time.sleep(0.2)
+    log = process.stdout.read()
+    if process.returncode != 0:
+        sys.exit(f"bench: rispad failed ({process.returncode}):\n{log}")
     columns, _ = analyze_run.load(telemetry)
     running = columns["t"] > 0.5  # after self-test and arming
     latency = percentiles(columns["latency_us"][running])
     rt_line = next((line for line in log.splitlines() if "real-time set-up" in line), "")
-    return latency, {"peak_rss_mib": peak_kib / 1024.0, "peak_rss_before_kib": before}, rt_line
+    return latency, {"peak_rss_mib": peak_kib / 1024.0}, rt_line
+
+
+def vm_hwm_kib(pid):
+    try:
+        with open(f"/proc/{pid}/status", encoding="utf-8") as handle:
+            for line in handle:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return 0
 
 
 def cyclictest(duration_s):
@@ -118,7 +134,15 @@ def main():
     os.makedirs(out_dir, exist_ok=True)
 
     report = {"machine": {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count(),
-                          "kernel": platform.release()}}
+                          "kernel": platform.release(), "load_average_1_5_15": list(os.getloadavg())}}
+    print(f"bench: (d, f) rispad real-time loop, {args.latency_s:g} s ...", flush=True)
+    latency, memory, rt_line = rispad_real_time(args.build, args.latency_s, out_dir)
+    print(f"bench: (d) cyclictest, {args.latency_s:g} s ...", flush=True)
+    reference = cyclictest(args.latency_s)
+    report["latency_us"] = {"rispad": latency, "cyclictest": reference, "rispad_rt_setup": rt_line,
+                            "ratio_p99": latency["p99"] / max(reference["p99"], 1.0),
+                            "ratio_max": latency["max"] / max(reference["max"], 1.0)}
+    report["memory"] = memory
     print("bench: (a, b) control compute ...", flush=True)
     report["control_5_hcs"] = control_compute(args.build, 5)
     report["control_50_hcs"] = control_compute(args.build, 50)
@@ -128,14 +152,6 @@ def main():
     report["plant"] = plant_speed(args.build)
     print("bench: (e) allocations per period ...", flush=True)
     report["loop"] = loop_allocations(args.build)
-    print(f"bench: (d, f) rispad real-time loop, {args.latency_s:g} s ...", flush=True)
-    latency, memory, rt_line = rispad_real_time(args.build, args.latency_s, out_dir)
-    print(f"bench: (d) cyclictest, {args.latency_s:g} s ...", flush=True)
-    reference = cyclictest(args.latency_s)
-    report["latency_us"] = {"rispad": latency, "cyclictest": reference, "rispad_rt_setup": rt_line,
-                            "ratio_p99": latency["p99"] / max(reference["p99"], 1.0),
-                            "ratio_max": latency["max"] / max(reference["max"], 1.0)}
-    report["memory"] = memory
     with open(args.json, "w", encoding="utf-8") as handle:
         json.dump(report, handle, indent=2)
     print_table(report)
@@ -179,7 +195,7 @@ def print_table(r):
     for name, value, target in rows:
         print(f"{name:<{width}}  {value:<28} {target}")
     m = r["machine"]
-    print(f"machine: {m['cpu']}, {m['cores']} cores, Linux {m['kernel']}")
+    print(f"machine: {m['cpu']}, {m['cores']} cores, Linux {m['kernel']}, load average at start {m['load_average_1_5_15']}")
 
 
 if __name__ == "__main__":
