@@ -3,6 +3,9 @@
 //   rispad --check-config FILE
 // Exit codes: 0 normal end, 1 fault or refused start, 2 usage or configuration error.
 
+#include <pthread.h>
+
+#include <cstddef>
 #include <iostream>
 #include <string>
 
@@ -36,7 +39,20 @@ int check_config(const std::string& path) {
 
 }  // namespace
 
+// mlockall(MCL_FUTURE) makes every thread's whole stack resident: at glibc's default of 8 MiB (from
+// RLIMIT_STACK) the four threads alone would pin 32 MiB. The non-real-time threads need far less; the
+// control thread prefaults [rt] prefault_stack_kib of it (at most 512 KiB, checked in section_parsers).
+constexpr std::size_t kThreadStackBytes = std::size_t{1} << 20;
+
+static void set_default_thread_stack() {
+  pthread_attr_t attributes;
+  if (pthread_attr_init(&attributes) != 0) return;
+  if (pthread_attr_setstacksize(&attributes, kThreadStackBytes) == 0) (void)pthread_setattr_default_np(&attributes);
+  pthread_attr_destroy(&attributes);
+}
+
 int main(int argc, char** argv) {
+  set_default_thread_stack();
   CLI::App app{"rispad: real-time FH-SDRE controller of the RiSPA soft gastric simulator"};
   std::string config_path;
   std::string check_path;

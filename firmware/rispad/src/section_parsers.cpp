@@ -65,7 +65,7 @@ RtConfig parse_rt(SectionReader& section, RtFailurePolicy default_policy) {
   rt.priority = to_int(section.integer_or("priority", 80, 1, 99));
   rt.cpu = to_int(section.integer_or("cpu", -1, -1, 1023));
   rt.lock_memory = section.boolean_or("lock_memory", true);
-  rt.prefault_stack_bytes = section.integer_or("prefault_stack_kib", 256, 0, 65536) * 1024;
+  rt.prefault_stack_bytes = section.integer_or("prefault_stack_kib", 256, 0, 512) * 1024;
   const std::string fallback = default_policy == RtFailurePolicy::refuse ? "refuse" : "degrade";
   rt.on_failure = section.choice_or("on_failure", fallback, {"refuse", "degrade"}) == "refuse"
                       ? RtFailurePolicy::refuse
