@@ -18,9 +18,4 @@ rispa_add_test(NAME drivers_allocation_tests LABEL drivers
   SOURCES test_hot_path_allocation.cpp
   LIBS rispa::drivers_sim)
 
-# Label kernel: the Linux-backend tests inside Debian's kernel under qemu (vcan0, i2c-stub);
-# skipped where qemu-system-x86, linux-image-amd64 or busybox-static are missing. About 10 s.
-add_test(NAME "kernel:linux backends under qemu with vcan0 and i2c-stub"
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run_in_qemu.sh $<TARGET_FILE:drivers_tests>)
-set_tests_properties("kernel:linux backends under qemu with vcan0 and i2c-stub" PROPERTIES
-  LABELS kernel SKIP_RETURN_CODE 4 TIMEOUT 150)
+add_subdirectory(kernel)
