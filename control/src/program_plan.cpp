@@ -217,16 +217,26 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
   const auto* regulation = dynamic_cast<const model::RegulationReference*>(&reference);
   const double period = reference.period_s();
   double t_f = c.horizon_s;
+  std::int64_t n = 0;
   if (period > 0.0 && std::isfinite(period)) {
     p.periodic_ = true;
-    t_f = period;
-  } else if (std::isfinite(reference.duration_s()) && reference.duration_s() > 0.0) {
-    t_f = reference.duration_s();
+    const double startup_s = reference.periodic_from_s();
+    if (!(startup_s >= 0.0) || startup_s + period > ProgramPlan::kMaxProgramS) {
+      result.error = "the periodic reference's start-up plus one period exceeds " +
+                     std::to_string(static_cast<int>(ProgramPlan::kMaxProgramS)) + " s";
+      return result;
+    }
+    p.wrap_start_ = static_cast<std::int64_t>(std::ceil(startup_s / dt - 1e-9));
+    n = p.wrap_start_ + std::max<std::int64_t>(1, std::llround(period / dt));
+  } else {
+    if (std::isfinite(reference.duration_s()) && reference.duration_s() > 0.0) t_f = reference.duration_s();
+    t_f = std::min(t_f, ProgramPlan::kMaxProgramS);
+    n = std::max<std::int64_t>(1, std::llround(t_f / dt));
   }
-  t_f = std::min(t_f, ProgramPlan::kMaxProgramS);
-  const auto n = std::max<std::int64_t>(1, std::llround(t_f / dt));
   p.samples_ = n;
   const auto n_sz = static_cast<std::size_t>(n);
+  const auto w_sz = static_cast<std::size_t>(p.wrap_start_);
+  const std::size_t period_sz = n_sz - w_sz;  // the repeating samples of a periodic program
 
   // ---- References, sampled at the loop times (samples 0..N, plus one ahead for the lag inversion) ----
   std::vector<model::ReferenceSample> buf(n_hcs);
@@ -240,9 +250,9 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
     }
     ref[k] = buf;
   }
-  if (p.periodic_) {  // the horizon wraps: sample N is sample 0 of the next period
-    ref[n_sz] = ref[0];
-    ref[n_sz + 1] = ref[1];
+  if (p.periodic_) {  // the horizon wraps: sample N is sample W of the next period
+    ref[n_sz] = ref[w_sz];
+    ref[n_sz + 1] = ref[w_sz + 1];
   }
   const double alpha = std::exp(-dt / effective_lag(c.regulator_lag_s));
   auto ref_point = [&](std::size_t i, std::size_t k) {
@@ -288,32 +298,34 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
     bool clipped = false;
     for (std::size_t k = 0; k <= n_sz; ++k) {
       refs[k] = ref_point(i, k);
-      clipped = clipped || refs[k].clip_kpa > 0.02 * (c.pressure_max_pa - c.pressure_min_pa) * 1e-3;
+      if (k >= w_sz) clipped = clipped || refs[k].clip_kpa > 0.02 * (c.pressure_max_pa - c.pressure_min_pa) * 1e-3;
     }
-    if (p.periodic_ && clipped && c.saturation_aware && n_sz <= kMaxBoundedSamples) {
-      // The model inversion needs pressures outside the limits: follow the best feasible periodic motion.
+    if (p.periodic_ && clipped && c.saturation_aware && period_sz <= kMaxBoundedSamples) {
+      // The model inversion needs pressures outside the limits: follow the best feasible periodic motion over
+      // the repeating samples [W, N) (a start-up before W keeps the clamped inversion).
       const Discrete mid = discretise(hcs[i], 0.5 * (c.grid_r_min_m + c.grid_r_max_m), 0.0, c);
-      std::vector<double> z(n_sz), u(n_sz);
-      for (std::size_t k = 0; k < n_sz; ++k) {
-        z[k] = refs[k].z_mm;
-        u[k] = refs[k].b;
+      const std::size_t m = period_sz;
+      std::vector<double> z(m), u(m);
+      for (std::size_t k = 0; k < m; ++k) {
+        z[k] = refs[w_sz + k].z_mm;
+        u[k] = refs[w_sz + k].b;
       }
       std::vector<DesignVector> xs;
       bool solved = false;
       // A travelling wave on identical HCS is one problem shifted in time: reuse a solved one.
       for (const SolvedReference& prev : solved_refs) {
         if (!(hcs[prev.hcs] == hcs[i])) continue;
-        for (std::size_t shift = 0; shift < n_sz && !solved; ++shift) {
+        for (std::size_t shift = 0; shift < m && !solved; ++shift) {
           bool same = true;
-          for (std::size_t k = 0; k < n_sz && same; ++k)
-            same = std::abs(prev.z[(k + shift) % n_sz] - z[k]) <= 1e-9 * (1.0 + std::abs(z[k]));
+          for (std::size_t k = 0; k < m && same; ++k)
+            same = std::abs(prev.z[(k + shift) % m] - z[k]) <= 1e-9 * (1.0 + std::abs(z[k]));
           if (!same) continue;
-          xs.resize(n_sz + 1);
-          for (std::size_t k = 0; k < n_sz; ++k) {
-            u[k] = prev.u[(k + shift) % n_sz];
-            xs[k] = prev.x[(k + shift) % n_sz];
+          xs.resize(m + 1);
+          for (std::size_t k = 0; k < m; ++k) {
+            u[k] = prev.u[(k + shift) % m];
+            xs[k] = prev.x[(k + shift) % m];
           }
-          xs[n_sz] = xs[0];
+          xs[m] = xs[0];
           solved = true;
         }
         if (solved) break;
@@ -325,11 +337,12 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
       if (solved) {
         // State reference: the feasible motion's velocity, angle and pressure, but the wanted position z itself
         // (measured: tracking z rather than the fitted r* is 0.1-0.2 mm better on a 10 %-off plant).
-        for (std::size_t k = 0; k <= n_sz; ++k) {
-          const double z_k = refs[k].a(0);
-          refs[k].a = xs[k];
-          refs[k].a(0) = z_k;
-          refs[k].b = u[k % n_sz];
+        for (std::size_t k = 0; k <= m; ++k) {
+          RefPoint& rp = refs[w_sz + k];
+          const double z_k = rp.a(0);
+          rp.a = xs[k];
+          rp.a(0) = z_k;
+          rp.b = u[k % m];
         }
       }
     }
@@ -351,16 +364,17 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
       }
       const DesignMatrix& p_ss = dare.value;
       const GainRow k_ss = (d.b.transpose() * p_ss * d.a) / (rw + d.b.dot(p_ss * d.b));
-      const DesignMatrix a_cl_ss = d.a - d.b * k_ss;
       p.k_ss_[cell] = k_ss;
       for (std::size_t k = 0; k < n_sz; ++k) p.sdre_uff_[cell * n_sz + k] = refs[k].b + k_ss.dot(refs[k].a);
       p.hold_uff_[cell] = refs[n_sz].b + k_ss.dot(refs[n_sz].a);
 
       // ---- Finite-horizon backward recursion with the tracker's g ----
-      auto sweep = [&](const DesignMatrix& p_end, const DesignVector& g_end, bool stationary) {
+      // Backward over samples [from, to), from the terminal (P, g) at `to`; returns g at `from`.
+      auto sweep = [&](const DesignMatrix& p_end, const DesignVector& g_end, bool stationary, std::size_t from,
+                       std::size_t to) {
         DesignMatrix pk = p_end;
         DesignVector g = g_end;
-        for (std::size_t kk = n_sz; kk-- > 0;) {
+        for (std::size_t kk = to; kk-- > from;) {
           GainRow kg;
           double s;
           if (stationary) {
@@ -383,18 +397,19 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
         return g;
       };
       if (p.periodic_ && c.periodic_terminal == PeriodicTerminal::cost_to_go) {
-        // Periodic solution: P = P_ss, g(t_f) = g(0) of the next period; iterate sweeps to the fixed point.
-        DesignVector g_end = p_ss * refs[0].a;
+        // Periodic solution: P = P_ss, g(t_f) = g(W) of the next period; iterate sweeps over [W, N) to the fixed
+        // point, then go on backwards through the start-up [0, W).
+        DesignVector g_end = p_ss * refs[w_sz].a;
         for (int it = 0; it < 200; ++it) {
-          const DesignVector g0 = sweep(p_ss, g_end, true);
-          const double change = (g0 - g_end).norm();
-          g_end = g0;
-          if (change <= 1e-12 * std::max(1.0, g0.norm())) break;
+          const DesignVector g_w = sweep(p_ss, g_end, true, w_sz, n_sz);
+          const double change = (g_w - g_end).norm();
+          g_end = g_w;
+          if (change <= 1e-12 * std::max(1.0, g_w.norm())) break;
         }
-        sweep(p_ss, g_end, true);
-        (void)a_cl_ss;
+        const DesignVector g_w = sweep(p_ss, g_end, true, w_sz, n_sz);
+        sweep(p_ss, g_w, true, 0, w_sz);
       } else {
-        sweep(f, DesignVector(f * refs[n_sz].a), false);
+        sweep(f, DesignVector(f * refs[n_sz].a), false, 0, n_sz);
       }
       // Gains equal to the earliest one to 1e-12 need not be stored.
       const GainRow& first = k_all[cell * n_sz];
@@ -441,7 +456,7 @@ double ProgramPlan::grid_r_mm(int j) const noexcept {
 std::int64_t ProgramPlan::table_index(std::int64_t sample, bool& hold) const noexcept {
   hold = false;
   if (sample < 0) return 0;
-  if (periodic_) return sample % samples_;
+  if (periodic_) return sample < samples_ ? sample : wrap_start_ + (sample - wrap_start_) % (samples_ - wrap_start_);
   if (sample >= samples_) {
     hold = true;
     return samples_ - 1;

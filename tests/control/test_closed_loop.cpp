@@ -1,6 +1,8 @@
 // Closed loop against model/'s simulated plant (50 Hz ZOH, 0-50 kPa, sensor noise, 50 ms regulator lag, DAC),
 // with every plant parameter 10 % off the controller's model (control::mismatched_ring).
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -115,6 +117,45 @@ TEST_CASE("Peristalsis, 15 mm travelling wave: RMSE after the first period at 0.
                 "without preview/saturation awareness %.3f mm, conventional SDRE %.3f mm\n",
                 k.f_hz, r.metrics.mean_rmse_m * 1e3, k.limit_mm, r.plan_build_s * 1e3, np.metrics.mean_rmse_m * 1e3,
                 s.metrics.mean_rmse_m * 1e3);
+    CHECK(r.metrics.mean_rmse_m < k.limit_mm * 1e-3);
+  }
+}
+
+TEST_CASE("Peristalsis that rests, then ramps in: only the period after the start-up repeats") {
+  // A user program with start_s / ramp_s: planned over the start-up and one period, wrapping back to the end of
+  // the start-up. (Wrapping to t = 0 would replay the rest and the ramp every period.)
+  const ControllerConfig c;
+  struct Case {
+    double f_hz, start_s, ramp_s, periods, limit_mm;
+  };
+  for (const Case& k : {Case{0.05, 2.0, 10.0, 3.0, 0.3}, Case{0.5, 0.0, 3.0, 6.0, 1.5}}) {
+    model::PeristalsisSettings s;
+    s.frequency_hz = k.f_hz;
+    s.amplitude_m = 0.015;
+    s.start_s = k.start_s;
+    s.ramp_s = k.ramp_s;
+    const model::PeristalsisReference ref(5, s);
+    ClosedLoopOptions o;
+    o.duration_s = k.start_s + k.ramp_s + k.periods / k.f_hz;
+    o.metrics_from_s = k.start_s + k.ramp_s + 1.0 / k.f_hz;  // after the start-up and one period, as without it
+    const auto r = run_closed_loop(kModel, kPlant, model::PlantRealism{}, c, ref, o);
+    REQUIRE(r.error.empty());
+    REQUIRE(r.metrics.failed_ticks == 0);
+    // The plan's own reference is the wave itself at every sample, also periods later.
+    const auto plan = ProgramPlan::build(kModel, c, ref).plan;
+    REQUIRE(plan);
+    const double dt = plan->sample_period_s();
+    CHECK(plan->wrap_start_samples() == std::llround((k.start_s + k.ramp_s) / dt));
+    std::vector<model::ReferenceSample> z(5);
+    double worst_mm = 0.0;
+    for (std::int64_t n = 0; n < std::llround(o.duration_s / dt); n += 7) {
+      ref.sample(static_cast<double>(n) * dt, z);
+      for (std::size_t i = 0; i < 5; ++i) worst_mm = std::max(worst_mm, std::abs(plan->reference_r_mm(i, n) - z[i].z_m * 1e3));
+    }
+    std::printf("[peristalsis %.2f Hz, start %.0f s, ramp %.0f s] RMSE mean over 5 HCS %.3f mm (limit %.1f); plan "
+                "reference off the wave by at most %.2g mm\n",
+                k.f_hz, k.start_s, k.ramp_s, r.metrics.mean_rmse_m * 1e3, k.limit_mm, worst_mm);
+    CHECK(worst_mm < 1e-6);
     CHECK(r.metrics.mean_rmse_m < k.limit_mm * 1e-3);
   }
 }

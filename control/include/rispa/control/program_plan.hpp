@@ -9,7 +9,9 @@
 //     u_k = u_ff,k(r) - K_k(r) x_k - d_k        (controller units, interpolated linearly in r)
 //
 // After t_f: a non-periodic program (regulation in T, a trajectory) holds P_ss and the steady feed-forward of the
-// reference's final value; a periodic program restarts its horizon every period (see PeriodicTerminal).
+// reference's final value; a periodic program restarts its horizon every period (see PeriodicTerminal). A periodic
+// reference with a start-up (a wave that rests, then ramps in) is planned over the start-up followed by one period,
+// and only that period repeats: the table wraps from t_f back to the end of the start-up, not to 0.
 // The conventional SDRE entries (P_ss gain, present-value feed-forward) are in the same plan.
 //
 // A plan is immutable once built: the control thread reads it through a const reference, and a program switch is a
@@ -83,9 +85,11 @@ class ProgramPlan {
   [[nodiscard]] const ControllerConfig& config() const noexcept { return config_; }
   [[nodiscard]] double sample_period_s() const noexcept { return config_.sample_period_s; }
   [[nodiscard]] bool periodic() const noexcept { return periodic_; }
-  // t_f of the horizon (the period for a periodic program) and its sample count.
+  // t_f of the horizon (start-up + one period for a periodic program) and its sample count.
   [[nodiscard]] double horizon_s() const noexcept { return static_cast<double>(samples_) * sample_period_s(); }
   [[nodiscard]] std::int64_t horizon_samples() const noexcept { return samples_; }
+  // Periodic programs: the first sample of the repeating period (0 without a start-up).
+  [[nodiscard]] std::int64_t wrap_start_samples() const noexcept { return wrap_start_; }
   [[nodiscard]] const model::HcsParameters& hcs(std::size_t i) const noexcept { return hcs_[i]; }
 
   // Table lookup, allocation-free. `sample` = round(t / dt) since the program started; r in mm.
@@ -121,6 +125,7 @@ class ProgramPlan {
   ControllerConfig config_;
   bool periodic_ = false;
   std::int64_t samples_ = 0;     // N: samples of the horizon
+  std::int64_t wrap_start_ = 0;  // W: a periodic table repeats [W, N)
   std::int64_t gain_start_ = 0;  // FH gains stored for samples [gain_start_, N); before, K = K[gain_start_]
   // Per cell = (hcs, grid point):
   std::vector<double> fh_uff_;        // [cell][N]

@@ -33,6 +33,8 @@ class Reference {
   [[nodiscard]] virtual double duration_s() const noexcept { return std::numeric_limits<double>::infinity(); }
   // Period of a periodic reference once its start-up ramp is over (0 if not periodic).
   [[nodiscard]] virtual double period_s() const noexcept { return 0.0; }
+  // When that start-up is over: from here on z(t + period_s()) = z(t).
+  [[nodiscard]] virtual double periodic_from_s() const noexcept { return 0.0; }
 };
 
 // ---- Peristalsis: z_i = e(t) · (r0 + (S/2)(1 − cos(2π f (t − t0) − φ_i))) ----
@@ -61,6 +63,10 @@ class PeristalsisReference final : public Reference {
   [[nodiscard]] std::size_t hcs_count() const noexcept override { return phases_rad_.size(); }
   void sample(double t_s, std::span<ReferenceSample> out) const noexcept override;
   [[nodiscard]] double period_s() const noexcept override { return 1.0 / settings_.frequency_hz; }
+  // The rest before start_s and the ramp are not repeated.
+  [[nodiscard]] double periodic_from_s() const noexcept override {
+    return settings_.start_s + settings_.ramp_s > 0.0 ? settings_.start_s + settings_.ramp_s : 0.0;
+  }
   [[nodiscard]] const PeristalsisSettings& settings() const noexcept { return settings_; }
 
  private:
