@@ -228,6 +228,7 @@ TEST_CASE("can: feedback TPDO1 and TPDO2 are read per channel and the node vents
   // No RPDO for more than 100 ms: the node vents and reports 0 kPa, then its TPDOs stop, so the
   // driver's feedback ages out; the late write is counted.
   bool saw_vented = false;
+  const std::uint64_t late_before = rig.node.late_writes();
   const auto start = Clock::now();
   while (Clock::now() - start < 400ms) {
     (void)rig.node.poll(now());
@@ -237,7 +238,7 @@ TEST_CASE("can: feedback TPDO1 and TPDO2 are read per channel and the node vents
   CHECK(saw_vented);
   CHECK(rig.node.feedback(4).status == ChannelStatus::no_feedback);
   (void)rig.cycle();
-  CHECK(rig.node.late_writes() == 1);
+  CHECK(rig.node.late_writes() == late_before + 1);
 }
 
 TEST_CASE("can: a heartbeat timeout is detected when the node goes quiet and the link recovers") {
