@@ -31,7 +31,9 @@ struct TelemetryRecord {
   uint64_t missed_periods = 0;
 };
 
-inline constexpr std::size_t kTelemetryCapacity = 8192;
+// 2048 rows = 41 s at 50 Hz: rides out an SD card's write stalls (seconds) while keeping the ring, locked
+// in memory like everything else, at 1.1 MB (8192 rows took 4.4 MB, a fifth of rispad's resident set).
+inline constexpr std::size_t kTelemetryCapacity = 2048;
 using TelemetryWriter = service::TelemetryWriter<TelemetryRecord, kTelemetryCapacity>;
 
 // Columns: t,state,ref1..N,meas1..N,est1..N,[true1..N,]cmd1..N,p1..N,faults,valve_enable,
