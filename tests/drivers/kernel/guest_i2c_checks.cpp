@@ -1,6 +1,7 @@
 // The i2c-dev backend and the VCNL4040 / TCA9548A drivers against i2c-stub in a real kernel:
 // i2c-stub chip_addr=0x60,0x70 is an SMBus register file at the sensor's and the mux's address.
-// Each check sets the registers it relies on, so the checks run in any order.
+// The guest's init preloads the VCNL4040 ID word; the init check relies on it and runs first (Catch2
+// runs test cases in declaration order). Every other check sets the registers it relies on.
 #include <catch2/catch.hpp>
 
 #include <array>
@@ -62,7 +63,10 @@ TEST_CASE("i2c: SMBus word transfers to i2c-stub at 0x60 and an absent address r
 TEST_CASE("i2c: VCNL4040 init checks the ID and writes and reads back every register of its table") {
   rispa::kernel_checks::require_i2c();
   linux_backend::LinuxI2cBus bus(i2c_bus_path());
-  REQUIRE(bus.write_word(kSensor, v::reg::kId, v::kDeviceId) == IoStatus::ok);
+  {
+    INFO("the ID word is preloaded by the guest's init: i2cset -y N 0x60 0x0c 0x0186 w");
+    REQUIRE(bus.read_word(kSensor, v::reg::kId).value == v::kDeviceId);
+  }
   // Power-up values that the init must overwrite whole.
   for (const auto& w : v::init_table(sensor_config())) REQUIRE(bus.write_word(kSensor, w.reg, 0xA5A5) == IoStatus::ok);
   v::Vcnl4040 sensor(sensor_config(), bus, nullptr);
