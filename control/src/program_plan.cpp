@@ -291,7 +291,14 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
     std::vector<DesignVector> x;
   };
   std::vector<SolvedReference> solved_refs;
-  std::vector<GainRow> k_all(cells * n_sz);
+  // FH gains of the cell being built; each cell keeps only the samples from which its gains differ from its
+  // first one (a long regulation or trajectory plan varies in its last seconds only).
+  std::vector<GainRow> k_cell(n_sz);
+  struct GainSuffix {
+    std::size_t start = 0;  // gains [0, start] equal the first one
+    std::vector<GainRow> from_start;
+  };
+  std::vector<GainSuffix> k_suffix(cells);
   std::int64_t gain_start = n;
 
   for (std::size_t i = 0; i < n_hcs; ++i) {
@@ -384,7 +391,7 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
             s = rw + d.b.dot(pk * d.b);
             kg = (d.b.transpose() * pk * d.a) / s;
           }
-          k_all[cell * n_sz + kk] = kg;
+          k_cell[kk] = kg;
           const RefPoint& rp = refs[kk];
           p.fh_uff_[cell * n_sz + kk] = c.preview ? (rw * rp.b + d.b.dot(g)) / s : rp.b + kg.dot(rp.a);
           const DesignMatrix a_cl = d.a - d.b * kg;
@@ -412,13 +419,15 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
         sweep(f, DesignVector(f * refs[n_sz].a), false, 0, n_sz);
       }
       // Gains equal to the earliest one to 1e-12 need not be stored.
-      const GainRow& first = k_all[cell * n_sz];
-      std::int64_t start = 0;
-      for (std::int64_t kk = 0; kk < n; ++kk) {
-        if ((k_all[cell * n_sz + static_cast<std::size_t>(kk)] - first).norm() > 1e-12 * first.norm()) break;
+      const GainRow& first = k_cell[0];
+      std::size_t start = 0;
+      for (std::size_t kk = 0; kk < n_sz; ++kk) {
+        if ((k_cell[kk] - first).norm() > 1e-12 * first.norm()) break;
         start = kk;
       }
-      gain_start = std::min(gain_start, start);
+      k_suffix[cell].start = start;
+      k_suffix[cell].from_start.assign(k_cell.begin() + static_cast<std::ptrdiff_t>(start), k_cell.end());
+      gain_start = std::min(gain_start, static_cast<std::int64_t>(start));
 
       // ---- Estimator model: [x5, d], d entering like the pressure ----
       const DesignModel m = design_model(hcs[i], r_m, 0.0, c.regulator_lag_s);
@@ -434,9 +443,13 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
   p.gain_start_ = gain_start;
   const std::size_t stored = n_sz - static_cast<std::size_t>(gain_start);
   p.fh_k_.assign(cells * stored, GainRow::Zero());
-  for (std::size_t cell = 0; cell < cells; ++cell)
-    for (std::size_t kk = 0; kk < stored; ++kk)
-      p.fh_k_[cell * stored + kk] = k_all[cell * n_sz + static_cast<std::size_t>(gain_start) + kk];
+  for (std::size_t cell = 0; cell < cells; ++cell) {
+    const GainSuffix& g = k_suffix[cell];
+    for (std::size_t kk = 0; kk < stored; ++kk) {
+      const std::size_t sample = static_cast<std::size_t>(gain_start) + kk;
+      p.fh_k_[cell * stored + kk] = sample <= g.start ? g.from_start.front() : g.from_start[sample - g.start];
+    }
+  }
 
   EstimatorVector qd;
   qd << std::pow(c.kf_position_noise_m * 1e3, 2), std::pow(c.kf_velocity_noise_m_s * 1e3, 2), 1e-12, 1e-10,
