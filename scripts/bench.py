@@ -4,12 +4,13 @@
   (a) per-period control compute (table mode and the online closed form), 5 and 50 HCS
   (b) Riccati table build time for the default horizon
   (c) plant simulation speed, in multiples of real time
-  (d) wake-up latency of rispad's real-time loop and of cyclictest, same priority and interval
+  (d) wake-up latency of rispad's real-time loop and of cyclictest, same priority and interval, run side by side
   (e) heap allocations per period after arming (the whole loop, mock drivers and plant)
   (f) peak resident memory of rispad
 Called by scripts/bench, which builds the binaries first.
 """
 import argparse
+import concurrent.futures
 import json
 import os
 import platform
@@ -135,10 +136,13 @@ def main():
 
     report = {"machine": {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count(),
                           "kernel": platform.release(), "load_average_1_5_15": list(os.getloadavg())}}
-    print(f"bench: (d, f) rispad real-time loop, {args.latency_s:g} s ...", flush=True)
-    latency, memory, rt_line = rispad_real_time(args.build, args.latency_s, out_dir)
-    print(f"bench: (d) cyclictest, {args.latency_s:g} s ...", flush=True)
-    reference = cyclictest(args.latency_s)
+    # Side by side, not one after the other: a shared machine's noise changes from minute to minute, and both
+    # sleep more than 99.9 % of each 20 ms period, so neither disturbs the other measurably.
+    print(f"bench: (d, f) rispad real-time loop and cyclictest side by side, {args.latency_s:g} s ...", flush=True)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+        reference_future = pool.submit(cyclictest, args.latency_s)
+        latency, memory, rt_line = rispad_real_time(args.build, args.latency_s, out_dir)
+        reference = reference_future.result()
     report["latency_us"] = {"rispad": latency, "cyclictest": reference, "rispad_rt_setup": rt_line,
                             "ratio_p99": latency["p99"] / max(reference["p99"], 1.0),
                             "ratio_max": latency["max"] / max(reference["max"], 1.0)}

@@ -172,7 +172,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   std::thread thread(control_thread, std::ref(rt));
   while (!rt.rt_done.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   if (rt.rt_report.all_ok()) {
-    log_line("real-time set-up: " + rt.rt_report.summary());
+    log_line(rt.rt_report.summary());  // "real-time set-up ok: ..."
   } else {
     const bool refuse = configuration.daemon.rt.on_failure == RtFailurePolicy::refuse;
     log_line(std::string(refuse ? "error" : "warning") + ": real-time set-up failed (" + rt.rt_report.summary() +
