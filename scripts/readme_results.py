@@ -20,7 +20,8 @@ SCENARIOS = [
      ["peristalsis_0p05_Hz_position.png", "peristalsis_0p05_Hz_ring.png", "regulation_T3_s_position.png"]),
     ("frequencies", "Frequency comparison (the paper's Fig. 7; paper: 1.05 / 1.66 / 3.63 mm)",
      ["peristalsis_1_Hz_position.png"]),
-    ("regulation", "Regulation in a prescribed time T", ["regulation_T1p5_s_commands_error.png"]),
+    ("regulation", "Regulation in a prescribed time T: there by T, or paced over T",
+     ["regulation_T1p5_s_commands_error.png", "paced_T6_s_position.png"]),
     ("fh-vs-sdre", "FH-SDRE against conventional SDRE (the paper's Fig. 10: rise 1 s vs about 2 s; "
      "control norm 669.96 vs 519.69)", ["fh_sdre_T3_s_position.png", "sdre_T3_s_position.png"]),
     ("dumping", "Dumping syndrome preset", []),

@@ -25,8 +25,8 @@ def peristalsis(frequency_hz):
     return dict(TRAVELLING_15MM, frequency_hz=frequency_hz)
 
 
-def regulation(time_s):
-    return dict(REGULATION_15MM, time_s=time_s)
+def regulation(time_s, shape="finite_time"):
+    return dict(REGULATION_15MM, time_s=time_s, shape=shape)
 
 
 # Each run: name, program(s), duration, optional controller mode, and the windows to score.
@@ -52,10 +52,14 @@ SCENARIOS = {
                             "duration_s": 120.0,
                             "windows": [{"label": "dyspepsia", "from": ARM_AT, "skip_s": 20.0}]}]},
     "regulation": {
-        "about": "contractive regulation 0 -> 15 mm in a prescribed time T = 1.5, 3 and 6 s",
+        "about": "contractive regulation 0 -> 15 mm in a prescribed time T = 1.5, 3 and 6 s (there by T), "
+                 "and paced over T = 3 and 6 s (the contraction takes T)",
         "runs": [{"name": f"regulation_T{t:g}s", "programs": [regulation(t)], "duration_s": ARM_AT + t + 2.0,
                   "windows": [{"label": f"regulation T={t:g} s", "from": ARM_AT, "to": ARM_AT + t,
-                               "target_mm": 15.0, "terminal_at": ARM_AT + t}]} for t in (1.5, 3.0, 6.0)],
+                               "target_mm": 15.0, "terminal_at": ARM_AT + t}]} for t in (1.5, 3.0, 6.0)]
+        + [{"name": f"paced_T{t:g}s", "programs": [regulation(t, "paced")], "duration_s": ARM_AT + t + 2.0,
+            "windows": [{"label": f"paced T={t:g} s", "from": ARM_AT, "to": ARM_AT + t,
+                         "target_mm": 15.0, "terminal_at": ARM_AT + t}]} for t in (3.0, 6.0)],
     },
     "frequencies": {
         "about": "the paper's Fig. 7: a 15 mm travelling wave at 0.05, 0.5 and 1 Hz over 100 s",

@@ -244,8 +244,9 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
   for (std::size_t k = 0; k < n_sz + 2; ++k) {
     const double t = static_cast<double>(k) * dt;
     reference.sample(t, buf);
-    if (regulation != nullptr && t >= regulation->start_time_s()) {
-      // FH-SDRE regulation: regulate straight to the targets, with t_f = start + T.
+    if (regulation != nullptr && regulation->shape() == model::RegulationShape::finite_time &&
+        t >= regulation->start_time_s()) {
+      // FH-SDRE regulation: regulate straight to the targets, with t_f = start + T. (Paced: track the path.)
       for (std::size_t i = 0; i < n_hcs; ++i) buf[i] = {regulation->targets_m()[i], 0.0, 0.0};
     }
     ref[k] = buf;

@@ -7,11 +7,12 @@
 namespace rispa::model {
 
 RegulationReference::RegulationReference(std::vector<double> start_m, std::vector<double> targets_m,
-                                         double prescribed_time_s, double start_time_s)
+                                         double prescribed_time_s, double start_time_s, RegulationShape shape)
     : start_m_(std::move(start_m)),
       targets_m_(std::move(targets_m)),
       prescribed_time_s_(prescribed_time_s),
-      start_time_s_(start_time_s) {
+      start_time_s_(start_time_s),
+      shape_(shape) {
   if (start_m_.size() != targets_m_.size()) {
     throw std::invalid_argument("regulation reference: " + std::to_string(start_m_.size()) + " start positions for " +
                                 std::to_string(targets_m_.size()) + " targets");

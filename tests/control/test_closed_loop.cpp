@@ -88,6 +88,50 @@ TEST_CASE("Regulation in T = 1.5 s and T = 6 s reaches within 0.3 mm at T") {
   }
 }
 
+TEST_CASE("Paced regulation: the contraction takes T along the minimum-jerk path instead of arriving early") {
+  const ControllerConfig c;
+  for (double t_prescribed : {3.0, 6.0}) {
+    ClosedLoopOptions o;
+    o.duration_s = t_prescribed + 1.0;
+    o.terminal_time_s = t_prescribed;
+    ClosedLoopResult by_shape[2];
+    for (const auto shape : {model::RegulationShape::finite_time, model::RegulationShape::paced}) {
+      const model::RegulationReference ref(std::vector<double>(5, 0.0), std::vector<double>(5, 0.015), t_prescribed,
+                                           0.0, shape);
+      auto r = run_closed_loop(kModel, kPlant, model::PlantRealism{}, c, ref, o);
+      REQUIRE(r.error.empty());
+      REQUIRE(r.metrics.failed_ticks == 0);
+      by_shape[shape == model::RegulationShape::paced ? 1 : 0] = std::move(r);
+    }
+    // Mean true r over the HCS at time t, and the minimum-jerk path 15 mm (10 s^3 - 15 s^4 + 6 s^5), s = t / T.
+    const auto r_at = [](const ClosedLoopResult& r, double t) {
+      const std::size_t n = r.log.hcs_count;
+      const auto k = static_cast<std::size_t>(std::llround(t / (r.log.t_s[1] - r.log.t_s[0])));
+      double sum = 0.0;
+      for (std::size_t i = 0; i < n; ++i) sum += r.log.true_r_m[k * n + i];
+      return sum / static_cast<double>(n) * 1e3;
+    };
+    const auto path = [&](double t) {
+      const double s = t / t_prescribed;
+      return 15.0 * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+    };
+    const ClosedLoopResult& fast = by_shape[0];
+    const ClosedLoopResult& paced = by_shape[1];
+    double worst_mm = 0.0;
+    for (double t = 0.5; t <= t_prescribed; t += 0.25) worst_mm = std::max(worst_mm, std::abs(r_at(paced, t) - path(t)));
+    std::printf("[regulation T=%.0f s] at T/4, T/2: finite_time %.2f, %.2f mm; paced %.2f, %.2f mm (path %.2f, %.2f); "
+                "paced off the path by at most %.2f mm, |r(T)-15| %.3f mm, |r'(T)| %.2f mm/s\n",
+                t_prescribed, r_at(fast, t_prescribed / 4), r_at(fast, t_prescribed / 2), r_at(paced, t_prescribed / 4),
+                r_at(paced, t_prescribed / 2), path(t_prescribed / 4), path(t_prescribed / 2), worst_mm,
+                paced.metrics.max_terminal_error_m * 1e3, paced.metrics.max_terminal_velocity_m_s * 1e3);
+    CHECK(r_at(fast, t_prescribed / 2) > 14.0);   // "there by T": long before T
+    CHECK(r_at(paced, t_prescribed / 2) == Approx(7.5).margin(1.0));
+    CHECK(worst_mm < 1.0);
+    CHECK(paced.metrics.max_terminal_error_m < 0.3e-3);
+    CHECK(paced.metrics.max_terminal_velocity_m_s < 2e-3);
+  }
+}
+
 TEST_CASE("Offset-free: plain state feedback leaves a static offset on the 10 %-off plant, the disturbance state removes it") {
   ControllerConfig plain;
   plain.kf_disturbance_walk_pa = 0.0;  // no disturbance state: plain state feedback on the estimate

@@ -29,7 +29,9 @@ std::unique_ptr<const model::Reference> ProgramBuilder::make_reference(const Pro
   const std::size_t n = configuration_->hcs_count();
   switch (spec.kind) {
     case ProgramKind::regulation:
-      return std::make_unique<model::RegulationReference>(to_metres(start_mm), to_metres(spec.target_mm), spec.time_s);
+      return std::make_unique<model::RegulationReference>(
+          to_metres(start_mm), to_metres(spec.target_mm), spec.time_s, 0.0,
+          spec.paced ? model::RegulationShape::paced : model::RegulationShape::finite_time);
     case ProgramKind::peristalsis: {
       model::PeristalsisSettings wave;
       wave.frequency_hz = spec.frequency_hz;

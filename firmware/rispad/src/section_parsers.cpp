@@ -199,6 +199,7 @@ ProgramSpec parse_program_spec(SectionReader& section, std::size_t channel_count
     spec.kind = ProgramKind::regulation;
     spec.target_mm = per_channel("target_mm", section.number_array("target_mm", 0.0, 100.0));
     spec.time_s = section.number("time_s", 0.05, 600.0);
+    spec.paced = section.choice_or("shape", "finite_time", {"finite_time", "paced"}) == "paced";
   } else if (type == "peristalsis") {
     spec.kind = ProgramKind::peristalsis;
     spec.frequency_hz = section.number("frequency_hz", 0.001, 5.0);

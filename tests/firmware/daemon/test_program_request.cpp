@@ -28,6 +28,9 @@ TEST_CASE("JSON programs: valid ones", "[daemon][program]") {
   CHECK(spec.kind == ProgramKind::regulation);
   REQUIRE(spec.target_mm.size() == 5);
   CHECK(spec.target_mm[4] == 12.0);
+  CHECK_FALSE(spec.paced);  // finite_time unless asked
+  spec = program_spec_from_json(nlohmann::json::parse(R"({"type":"regulation","target_mm":[12],"time_s":6,"shape":"paced"})"), 5, "r");
+  CHECK(spec.paced);
   spec = program_spec_from_json(nlohmann::json::parse(R"({"type":"peristalsis","frequency_hz":1,"amplitude_mm":15,"pattern":"symmetric","on_end":"idle","duration_s":10})"), 5, "r");
   CHECK(spec.kind == ProgramKind::peristalsis);
   CHECK(spec.symmetric);
@@ -43,6 +46,7 @@ TEST_CASE("JSON programs: every mistake names its key", "[daemon][program]") {
   CHECK(error_of(R"({"type":"regulation","target_mm":[1,2],"time_s":3})").find("key 'program.target_mm'") != std::string::npos);
   CHECK(error_of(R"({"type":"regulation","target_mm":[15]})").find("key 'program.time_s': required key is missing") != std::string::npos);
   CHECK(error_of(R"({"type":"preset","name":"fast"})").find("key 'program.name'") != std::string::npos);
+  CHECK(error_of(R"({"type":"regulation","target_mm":[15],"time_s":3,"shape":"slow"})").find("key 'program.shape'") != std::string::npos);
   CHECK(error_of(R"({"type":"dance"})").find("key 'program.type'") != std::string::npos);
   CHECK(error_of(R"({"type":"preset","name":{"a":1}})").find("key 'program.name'") != std::string::npos);
   CHECK(error_of(R"({"type":"regulation","target_mm":["x"],"time_s":3})").find("program.target_mm") != std::string::npos);

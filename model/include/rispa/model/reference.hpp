@@ -110,12 +110,19 @@ class IrregularPeristalsisReference final : public Reference {
 };
 
 // ---- Contractive regulation: from start positions to targets in a prescribed time, then hold ----
+// How the controller gets there:
+enum class RegulationShape {
+  finite_time,  // the FH-SDRE regulates straight to the targets with horizon T: there by T, as fast as the
+                // weights and the pressure limits allow (the paper's Fig. 10)
+  paced,        // it tracks the minimum-jerk path: the contraction takes T and arrives at rest
+};
+
 class RegulationReference final : public Reference {
  public:
   // The transition is a minimum-jerk quintic from start_m (at rest) at start_time_s to targets_m (at rest)
   // at start_time_s + prescribed_time_s. Throws std::invalid_argument for different sizes or T ≤ 0.
   RegulationReference(std::vector<double> start_m, std::vector<double> targets_m, double prescribed_time_s,
-                      double start_time_s = 0.0);
+                      double start_time_s = 0.0, RegulationShape shape = RegulationShape::finite_time);
 
   [[nodiscard]] std::size_t hcs_count() const noexcept override { return targets_m_.size(); }
   void sample(double t_s, std::span<ReferenceSample> out) const noexcept override;
@@ -125,12 +132,14 @@ class RegulationReference final : public Reference {
   [[nodiscard]] std::span<const double> targets_m() const noexcept { return targets_m_; }
   [[nodiscard]] double prescribed_time_s() const noexcept { return prescribed_time_s_; }
   [[nodiscard]] double start_time_s() const noexcept { return start_time_s_; }
+  [[nodiscard]] RegulationShape shape() const noexcept { return shape_; }
 
  private:
   std::vector<double> start_m_;
   std::vector<double> targets_m_;
   double prescribed_time_s_;
   double start_time_s_;
+  RegulationShape shape_;
 };
 
 // ---- Presets (numbers and their reasoning in presets.cpp) ----

@@ -106,6 +106,7 @@ struct ProgramSpec {
   // regulation
   std::vector<double> target_mm;
   double time_s = 3.0;
+  bool paced = false;  // shape = "paced": the contraction takes time_s (min-jerk path), not "there by time_s"
   // peristalsis
   double frequency_hz = 0.05;
   double amplitude_mm = 15.0;
