@@ -120,6 +120,23 @@ RiccatiStatus check_psd(const Mat& m, RiccatiStatus not_symmetric, RiccatiStatus
   return RiccatiStatus::ok;
 }
 
+// What both closed forms check before using the ARE solution: F's size and values, the ARE's outcome, F symmetric
+// and positive semi-definite. True when all hold; otherwise `out` carries the first failure.
+template <class Solution, class Are, class MatA, class MatF>
+bool terminal_problem_ok(const MatA& a, const MatF& f, const Are& are, Solved<Solution>& out) {
+  if (f.rows() != a.rows() || f.cols() != a.rows()) {
+    out.status = RiccatiStatus::bad_dimensions;
+  } else if (!f.allFinite()) {
+    out.status = RiccatiStatus::non_finite;
+  } else if (!are.ok()) {
+    out.status = are.status;
+    out.residual = are.residual;
+  } else {
+    out.status = check_psd(f, RiccatiStatus::f_not_symmetric, RiccatiStatus::f_not_psd);
+  }
+  return out.ok();
+}
+
 template <class Mat>
 RiccatiStatus check_pd(const Mat& m) {
   if (!symmetric(m)) return RiccatiStatus::r_not_symmetric;
@@ -446,24 +463,8 @@ class ContinuousDre {
                                       const Eigen::Matrix<double, N, N>& q, const Eigen::Matrix<double, M, M>& r,
                                       const Eigen::Matrix<double, N, N>& f) {
     Solved<ContinuousDre> out;
-    if (f.rows() != a.rows() || f.cols() != a.rows()) {
-      out.status = RiccatiStatus::bad_dimensions;
-      return out;
-    }
-    if (!f.allFinite()) {
-      out.status = RiccatiStatus::non_finite;
-      return out;
-    }
-    auto care = solve_care<N, M>(a, b, q, r);
-    if (!care.ok()) {
-      out.status = care.status;
-      out.residual = care.residual;
-      return out;
-    }
-    if (auto s = detail::check_psd(f, RiccatiStatus::f_not_symmetric, RiccatiStatus::f_not_psd); s != RiccatiStatus::ok) {
-      out.status = s;
-      return out;
-    }
+    const auto care = solve_care<N, M>(a, b, q, r);
+    if (!detail::terminal_problem_ok(a, f, care, out)) return out;
     // D: A_cl D + D A_cl^T = E (D <= 0).
     auto d = solve_lyapunov<N>(care.value.a_cl, care.value.e);
     if (!d.ok()) {
@@ -508,24 +509,8 @@ class DiscreteDre {
                                     const Eigen::Matrix<double, N, N>& q, const Eigen::Matrix<double, M, M>& r,
                                     const Eigen::Matrix<double, N, N>& f) {
     Solved<DiscreteDre> out;
-    if (f.rows() != a.rows() || f.cols() != a.rows()) {
-      out.status = RiccatiStatus::bad_dimensions;
-      return out;
-    }
-    if (!f.allFinite()) {
-      out.status = RiccatiStatus::non_finite;
-      return out;
-    }
-    auto dare = solve_dare<N, M>(a, b, q, r);
-    if (!dare.ok()) {
-      out.status = dare.status;
-      out.residual = dare.residual;
-      return out;
-    }
-    if (auto s = detail::check_psd(f, RiccatiStatus::f_not_symmetric, RiccatiStatus::f_not_psd); s != RiccatiStatus::ok) {
-      out.status = s;
-      return out;
-    }
+    const auto dare = solve_dare<N, M>(a, b, q, r);
+    if (!detail::terminal_problem_ok(a, f, dare, out)) return out;
     const Mat& p = dare.value;
     const Eigen::Matrix<double, M, M> s = r + b.transpose() * p * b;
     const Mat a_cl = a - b * s.ldlt().solve(Eigen::Matrix<double, M, N>(b.transpose() * p * a));
