@@ -7,7 +7,7 @@ target_link_libraries(kernel_checks PRIVATE rispa_catch_main rispa::drivers risp
 add_executable(valve_node_peer valve_node_peer.cpp)
 target_link_libraries(valve_node_peer PRIVATE rispa_warnings)
 
-# Label kernel, one ctest entry for the whole boot (about 20 s under software emulation).
+# Label kernel, one ctest entry for the whole boot (10-20 s under software emulation).
 # Skipped (exit 4) with the reason where qemu, busybox-static or the kernel package are missing
 # and the package registry cannot be reached.
 add_test(NAME "kernel:linux backends under qemu (vcan0, i2c-stub)"

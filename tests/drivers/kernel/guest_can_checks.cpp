@@ -140,13 +140,20 @@ struct Rig {
     std::this_thread::sleep_for(kPeriod);
     return status;
   }
-  // Cycles until the link reports `wanted`; the time it took, or nullopt after the timeout.
-  std::optional<std::chrono::milliseconds> cycle_until(LinkStatus wanted, std::chrono::milliseconds timeout) {
+  // Cycles until the link reports `wanted`: the time of the poll that reported it, or nullopt.
+  std::optional<Clock::time_point> cycle_until(LinkStatus wanted, std::chrono::milliseconds timeout) {
     const auto start = Clock::now();
     while (Clock::now() - start < timeout) {
-      if (cycle() == wanted) return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - start);
+      const auto polled = Clock::now();
+      if (cycle() == wanted) return polled;
     }
     return std::nullopt;
+  }
+  // `periods` loop periods with the current set-points, then everything on the bus since just before them.
+  std::vector<CanFrame> cycles_then_capture(int periods) {
+    (void)capture(0ms);
+    for (int i = 0; i < periods; ++i) (void)cycle();
+    return capture(30ms);
   }
 
   void bring_up() {
@@ -158,11 +165,17 @@ struct Rig {
   }
 };
 
-std::optional<CanFrame> first_with_id(const std::vector<CanFrame>& frames, std::uint32_t id) {
-  for (const CanFrame& f : frames) {
-    if (f.id == id) return f;
+// The newest frame with that id: after several periods with the same set-points it reflects them even if
+// the first period's answer was late.
+std::optional<CanFrame> last_with_id(const std::vector<CanFrame>& frames, std::uint32_t id) {
+  for (auto f = frames.rbegin(); f != frames.rend(); ++f) {
+    if (f->id == id) return *f;
   }
   return std::nullopt;
+}
+
+bool heartbeat_with_state(const CanFrame& f, std::uint8_t state) {
+  return f.id == 0x700U + kNode && f.length == 1 && f.data[0] == state;
 }
 
 void check_data(const std::optional<CanFrame>& f, std::uint8_t length, std::array<std::uint8_t, 8> data) {
@@ -178,17 +191,18 @@ void check_data(const std::optional<CanFrame>& f, std::uint8_t length, std::arra
 TEST_CASE("can: NMT start brings the booted node to operational and NMT stop stops it") {
   rispa::kernel_checks::require_can();
   Rig rig;
-  REQUIRE(rig.sniff([](const CanFrame& f) { return f.id == 0x710 && f.length == 1 && f.data[0] == 0x00; }, 3000ms));
+  REQUIRE(rig.sniff([](const CanFrame& f) { return heartbeat_with_state(f, 0x00); }, 3000ms));  // boot-up
   CHECK(rig.node.poll(now()) == LinkStatus::not_started);
   REQUIRE(rig.node.start(now()) == IoStatus::ok);
-  check_data(rig.sniff_id(0x000, 1000ms), 2, {0x01, kNode});
+  check_data(rig.sniff_id(0x000, 1000ms), 2, {0x01, kNode});  // only the driver sends NMT
   const auto up = rig.cycle_until(LinkStatus::ok, 3000ms);
   INFO(rig.node.status());
   REQUIRE(up);
-  check_data(rig.sniff_id(0x710, 500ms), 1, {0x05});  // operational
+  (void)rig.capture(0ms);  // older heartbeats may still say pre-operational
+  CHECK(rig.sniff([](const CanFrame& f) { return heartbeat_with_state(f, 0x05); }, 500ms));
   REQUIRE(rig.node.stop() == IoStatus::ok);
   check_data(rig.sniff_id(0x000, 500ms), 2, {0x02, kNode});
-  check_data(rig.sniff_id(0x710, 500ms), 1, {0x04});  // stopped
+  CHECK(rig.sniff([](const CanFrame& f) { return heartbeat_with_state(f, 0x04); }, 500ms));  // stopped
 }
 
 TEST_CASE("can: RPDO set-points go out little-endian on 0x210 and 0x310 scaled 0..65535 over 100 kPa") {
@@ -197,20 +211,42 @@ TEST_CASE("can: RPDO set-points go out little-endian on 0x210 and 0x310 scaled 0
   rig.bring_up();
   // Expected bytes worked by hand: round(p / 100 * 65535), clamped, NaN vents.
   rig.setpoints_kpa = {25.0, 0.0, 100.0, -5.0, 50.0};  // 0x4000, 0, 0xFFFF, 0 | 0x8000
-  (void)rig.capture(0ms);                             // what the bring-up periods sent
-  (void)rig.cycle();
-  auto frames = rig.capture(50ms);
-  check_data(first_with_id(frames, 0x210), 8, {0x00, 0x40, 0x00, 0x00, 0xFF, 0xFF, 0x00, 0x00});
-  check_data(first_with_id(frames, 0x310), 8, {0x00, 0x80, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00});
+  auto frames = rig.cycles_then_capture(3);
+  check_data(last_with_id(frames, 0x210), 8, {0x00, 0x40, 0x00, 0x00, 0xFF, 0xFF, 0x00, 0x00});
+  check_data(last_with_id(frames, 0x310), 8, {0x00, 0x80, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00});
   // 12.3456 -> 8091 = 0x1F9B, NaN -> 0, 150 -> 0xFFFF, 99.999 -> 65534 = 0xFFFE | 0.0008 -> 1
   rig.setpoints_kpa = {12.3456, std::numeric_limits<double>::quiet_NaN(), 150.0, 99.999, 0.0008};
-  (void)rig.cycle();
-  frames = rig.capture(50ms);
-  check_data(first_with_id(frames, 0x210), 8, {0x9B, 0x1F, 0x00, 0x00, 0xFF, 0xFF, 0xFE, 0xFF});
-  check_data(first_with_id(frames, 0x310), 8, {0x01, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00});
-  // The peer decoded them with its own coding and echoes them as measured pressures.
-  check_data(first_with_id(frames, 0x190), 8, {0x9B, 0x1F, 0x00, 0x00, 0xFF, 0xFF, 0xFE, 0xFF});
-  check_data(first_with_id(frames, 0x290), 8, {0x01, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00});
+  frames = rig.cycles_then_capture(3);
+  check_data(last_with_id(frames, 0x210), 8, {0x9B, 0x1F, 0x00, 0x00, 0xFF, 0xFF, 0xFE, 0xFF});
+  check_data(last_with_id(frames, 0x310), 8, {0x01, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00});
+  // The node took them as its outputs: it reports them back as its measured pressures.
+  check_data(last_with_id(frames, 0x190), 8, {0x9B, 0x1F, 0x00, 0x00, 0xFF, 0xFF, 0xFE, 0xFF});
+  check_data(last_with_id(frames, 0x290), 8, {0x01, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00});
+}
+
+TEST_CASE("can: feedback words from the node decode exactly (0xFFFF is 100 kPa; 0x8000 and 0x0001 their share)") {
+  rispa::kernel_checks::require_can();
+  Rig rig;
+  rig.bring_up();
+  // No more set-points: the node's echoes stop (it vents once after 100 ms), then it sends chosen words.
+  std::this_thread::sleep_for(200ms);
+  (void)rig.node.poll(now());
+  (void)rig.capture(0ms);
+  CanFrame words = harness_command('F');
+  words.length = 7;
+  words.data = {'F', 0xFF, 0xFF, 0x00, 0x80, 0x01, 0x00, 0x00};
+  REQUIRE(rig.sniffer.send(words) == IoStatus::ok);
+  check_data(rig.sniff_id(0x190, 1000ms), 8, {0xFF, 0xFF, 0x00, 0x80, 0x01, 0x00, 0x00, 0x00});
+  (void)rig.node.poll(now());
+  CHECK(rig.node.feedback(0).pressure_kpa == Approx(100.0).margin(1e-9));
+  CHECK(rig.node.feedback(1).pressure_kpa == Approx(32768.0 * 100.0 / 65535.0).margin(1e-9));
+  CHECK(rig.node.feedback(2).pressure_kpa == Approx(100.0 / 65535.0).margin(1e-12));
+  CHECK(rig.node.feedback(3).pressure_kpa == 0.0);
+  // 100 kPa measured while 0 was commanded: the driver reports that valve stuck open, the one at 50 kPa
+  // too; 0.0015 kPa is within the margin.
+  CHECK(rig.node.feedback(0).status == ChannelStatus::stuck_open);
+  CHECK(rig.node.feedback(1).status == ChannelStatus::stuck_open);
+  CHECK(rig.node.feedback(2).status == ChannelStatus::ok);
 }
 
 TEST_CASE("can: feedback TPDO1 and TPDO2 are read per channel and the node vents without RPDOs") {
@@ -246,13 +282,19 @@ TEST_CASE("can: a heartbeat timeout is detected when the node goes quiet and the
   Rig rig;
   rig.bring_up();
   for (int i = 0; i < 10; ++i) CHECK(rig.cycle() == LinkStatus::ok);
+  // Silence the node right after one of its beats, so the timeout counts from a known heartbeat.
+  (void)rig.capture(0ms);
+  REQUIRE(rig.sniff_id(0x710, 500ms));
+  const auto last_beat = Clock::now();
   REQUIRE(rig.sniffer.send(harness_command('Q')) == IoStatus::ok);
   const auto lost = rig.cycle_until(LinkStatus::heartbeat_lost, 3000ms);
   REQUIRE(lost);
-  // heartbeat_timeout_ms 250 after the last beat, which came at most 100 ms before the silence.
-  std::printf("heartbeat loss detected %lld ms after the node went quiet\n", static_cast<long long>(lost->count()));
-  CHECK(lost->count() >= 150);
-  CHECK(lost->count() <= 600);
+  // heartbeat_timeout_ms 250 after that beat, reported by the first poll after it (20 ms periods).
+  const auto after_ms = std::chrono::duration_cast<std::chrono::milliseconds>(*lost - last_beat).count();
+  std::printf("heartbeat loss detected %lld ms after the last beat (timeout 250 ms)\n", static_cast<long long>(after_ms));
+  std::fflush(stdout);
+  CHECK(after_ms >= 240);
+  CHECK(after_ms <= 600);
   REQUIRE(rig.sniffer.send(harness_command('R')) == IoStatus::ok);
   REQUIRE(rig.cycle_until(LinkStatus::recovering, 1000ms));
   REQUIRE(rig.cycle_until(LinkStatus::ok, 1000ms));
@@ -289,6 +331,9 @@ TEST_CASE("can: the id filter keeps another node's traffic and unrelated ids out
   REQUIRE(rig.sniff_id(0x091, 1000ms));
   check_data(rig.sniff_id(0x191, 1000ms), 8, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF});
   REQUIRE(rig.sniff_id(0x123, 1000ms));
+  // (our TPDO1 id as an extended frame and as a remote request: the filter's flag bits)
+  REQUIRE(rig.sniff_id(0x190U | CAN_EFF_FLAG, 1000ms));
+  REQUIRE(rig.sniff_id(0x190U | CAN_RTR_FLAG, 1000ms));
   // ... and none of them, nor the harness frames on 0x7F0, reached the driver's socket.
   (void)rig.node.poll(now());
   CHECK(counter_in_status(rig.node.status(), "frames received") == received);

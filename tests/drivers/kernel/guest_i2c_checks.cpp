@@ -1,7 +1,9 @@
 // The i2c-dev backend and the VCNL4040 / TCA9548A drivers against i2c-stub in a real kernel:
 // i2c-stub chip_addr=0x60,0x70 is an SMBus register file at the sensor's and the mux's address.
-// The guest's init preloads the VCNL4040 ID word; the init check relies on it and runs first (Catch2
-// runs test cases in declaration order). Every other check sets the registers it relies on.
+// The guest's init preloads the VCNL4040 ID word and the init check relies on it: the checks before it
+// leave register 0x0C alone, and a check that changes it restores it. Every other check sets the
+// registers it relies on. Expected register values are literals from the datasheet, not the driver's
+// own tables, so a wrong bit in the driver cannot agree with itself.
 #include <catch2/catch.hpp>
 
 #include <array>
@@ -35,12 +37,11 @@ v::SensorConfig sensor_config() {
 }
 
 // i2c-stub answers SMBus receive byte with the low byte of the register its pointer (set by send
-// byte) points at. Storing each control byte in the register of the same number makes a channel
-// write read back like the real mux's control register.
+// byte) points at, then advances the pointer. With register r holding r, a control byte written reads
+// back as itself, like the real mux's control register, and a second raw read gives it plus one.
 void make_stub_answer_like_a_mux(linux_backend::LinuxI2cBus& bus) {
-  for (std::uint8_t ch = 0; ch < 8; ++ch) {
-    const std::uint8_t control = tca9548a::Tca9548a::control_byte(ch);
-    REQUIRE(bus.write_word(kMux, control, control) == IoStatus::ok);
+  for (unsigned r = 0; r < 256; ++r) {
+    REQUIRE(bus.write_word(kMux, static_cast<std::uint8_t>(r), static_cast<std::uint16_t>(r)) == IoStatus::ok);
   }
 }
 }  // namespace
@@ -79,6 +80,10 @@ TEST_CASE("i2c: VCNL4040 init checks the ID and writes and reads back every regi
     INFO("register 0x" << std::hex << int{w.reg});
     CHECK(bus.read_word(kSensor, w.reg).value == w.value);
   }
+  // The words themselves (datasheet): ALS_CONF 0x0001 (ALS shut down); PS_CONF1/2 0x0800 = PS_SD 0
+  // (on), 1T, duty 1/40, persistence 1, PS_HD 1 (16-bit output).
+  CHECK(bus.read_word(kSensor, 0x00).value == 0x0001);
+  CHECK(bus.read_word(kSensor, 0x03).value == 0x0800);
 }
 
 TEST_CASE("i2c: VCNL4040 PS_DATA values written into the stub are read as counts and distances") {
@@ -140,11 +145,16 @@ TEST_CASE("i2c: TCA9548A channel writes are read back and a differing read-back 
   make_stub_answer_like_a_mux(bus);
   tca9548a::MuxBus shared;
   tca9548a::Tca9548a mux(bus, kMux, shared);
-  for (std::uint8_t ch = 0; ch < 8; ++ch) CHECK(mux.select(ch) == IoStatus::ok);
+  for (std::uint8_t ch = 0; ch < 8; ++ch) {
+    INFO("channel " << int{ch});
+    CHECK(mux.select(ch) == IoStatus::ok);
+    // The byte on the wire was bit `ch` alone: the stub's pointer sits just past it.
+    CHECK(int{bus.read_byte(kMux).value} == (1 << ch) + 1);
+  }
   CHECK(mux.select_writes() == 8);
   CHECK(mux.select(7) == IoStatus::ok);
   CHECK(mux.select_writes() == 8);  // already selected: no bus traffic
-  REQUIRE(bus.write_word(kMux, tca9548a::Tca9548a::control_byte(6), 0x00) == IoStatus::ok);
+  REQUIRE(bus.write_word(kMux, 0x40, 0x00) == IoStatus::ok);  // channel 6 reads back 0
   CHECK(mux.select(6) == IoStatus::mismatch);
   CHECK(mux.errors() == 1);
   CHECK(mux.select(6) == IoStatus::mismatch);  // the cache was dropped: selected again

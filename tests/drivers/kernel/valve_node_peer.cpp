@@ -12,14 +12,16 @@
 //     no RPDO for 100 ms vents the outputs.
 // Test-harness commands on id 0x7F0 (outside the driver's receive filter), data[0]:
 //   'Q' go quiet (send nothing), 'R' resume, 'E' send EMCY with code data[1..2] (LE) and error
-//   register data[3], 'O' send another node's traffic (node N+1: boot-up heartbeat, EMCY, TPDO1,
-//   and an unrelated id 0x123), 'X' exit.
+//   register data[3], 'F' send TPDO1 with the words in data[1..6] (channels 1-3, LE; channel 4 = 0),
+//   'O' send traffic the driver must not see (node N+1's boot-up heartbeat, EMCY and TPDO1, id 0x123,
+//   and our TPDO1 id as an extended frame and as a remote request), 'X' exit.
 // Every event is printed on stderr prefixed "peer:".
 //   valve_node_peer <interface> [node id, default 0x10]
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
 #include <poll.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -157,6 +159,15 @@ class Peer {
         std::fprintf(stderr, "peer: EMCY 0x%02x%02x sent\n", f.data[2], f.data[1]);
         break;
       }
+      case 'F': {
+        can_frame tpdo{};
+        tpdo.can_id = 0x180U + node_id_;
+        tpdo.len = 8;
+        std::memcpy(tpdo.data, f.data + 1, 6);
+        send(tpdo);
+        std::fprintf(stderr, "peer: TPDO1 with chosen words sent\n");
+        break;
+      }
       case 'O': other_traffic(); break;
       case 'X': g_stop = 1; break;
       default: std::fprintf(stderr, "peer: unknown harness command 0x%02x\n", f.data[0]);
@@ -182,6 +193,13 @@ class Peer {
     f = {};
     f.can_id = 0x123;
     f.len = 3;
+    send(f);
+    f = {};
+    f.can_id = (0x180U + node_id_) | CAN_EFF_FLAG;
+    f.len = 8;
+    send(f);
+    f = {};
+    f.can_id = (0x180U + node_id_) | CAN_RTR_FLAG;
     send(f);
     std::fprintf(stderr, "peer: node 0x%02x traffic sent\n", other);
   }
@@ -248,6 +266,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "peer: CAN_RAW socket on %s: %s\n", argv[1], std::strerror(errno));
     return 1;
   }
+  // Never outlive the checks that started us (an aborted check must not leave a node beating on the bus).
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
 
