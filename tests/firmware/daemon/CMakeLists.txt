@@ -11,7 +11,7 @@ add_dependencies(daemon_e2e_tests rispad)
 target_compile_definitions(daemon_e2e_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")
 
 rispa_add_test(NAME daemon_loop_tests LABEL firmware
-  SOURCES test_faults.cpp test_programs.cpp test_sim_calibration.cpp
+  SOURCES test_faults.cpp test_programs.cpp test_sim_calibration.cpp test_safety_hooks.cpp
   LIBS rispa_daemon)
 
 # Its own executable: the allocation counter replaces the global operator new.

@@ -1,0 +1,82 @@
+// The last resort (safety_hooks.hpp): an exception escaping any thread while armed ends in
+// std::terminate, whose handler vents every channel and drops valve_enable before the process
+// aborts. Run in a forked child, since the process does not survive; the handler that was in place
+// before the hook (the hook calls it after venting) reports what the simulated rig saw to the parent.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include <catch2/catch.hpp>
+
+#include "rispa/daemon/safety_hooks.hpp"
+#include "sim_rig.hpp"
+
+namespace {
+
+int g_report_fd = -1;
+rispa::testing::SimRig* g_rig = nullptr;
+
+// What the valve node and the enable line hold when the hook has run: one line for the parent.
+std::string rig_state(rispa::testing::SimRig& rig) {
+  auto& board = rig.sim().board();
+  std::string line = "enable=" + std::to_string(board.valve_enable().value() ? 1 : 0) + " setpoints=";
+  for (std::size_t i = 0; i < rig.configuration().hcs_count(); ++i) {
+    line += std::to_string(board.node().setpoint_raw(i)) + (i + 1 < rig.configuration().hcs_count() ? "," : "");
+  }
+  return line + "\n";
+}
+
+void write_line(const std::string& line) { (void)!::write(g_report_fd, line.data(), line.size()); }
+
+[[noreturn]] void report_and_exit() {
+  write_line("after " + rig_state(*g_rig));
+  ::_exit(0);
+}
+
+// The child: a rig regulating to 15 mm (valves open, enable high), then a thread that throws.
+[[noreturn]] void child(int fd) {
+  g_report_fd = fd;
+  rispa::testing::SimRig rig(R"({"type":"regulation","target_mm":[15],"time_s":3})");
+  g_rig = &rig;
+  rig.step(50);
+  write_line("before " + rig_state(rig));
+  std::set_terminate(report_and_exit);  // becomes the handler the hook calls after venting
+  rispa::daemon::set_last_resort_hardware(&rig.hardware());
+  std::thread([] { throw std::runtime_error("escaped a thread"); }).join();
+  write_line("not terminated\n");
+  ::_exit(1);
+}
+
+}  // namespace
+
+TEST_CASE("an exception escaping a thread while armed vents every channel and drops valve_enable", "[daemon][safety]") {
+  int fds[2];
+  REQUIRE(::pipe(fds) == 0);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::close(fds[0]);
+    child(fds[1]);
+  }
+  ::close(fds[1]);
+  std::string report;
+  char buffer[512];
+  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) > 0;) report.append(buffer, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  INFO(report);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  // Regulating: enable high and pressure commanded; after the hook: enable low, every set-point 0.
+  CHECK(report.find("before enable=1 setpoints=") != std::string::npos);
+  CHECK(report.find("before enable=1 setpoints=0,0,0,0,0") == std::string::npos);
+  CHECK(report.find("after enable=0 setpoints=0,0,0,0,0\n") != std::string::npos);
+}
