@@ -62,7 +62,7 @@ def bench_section(path):
              f"{lat.get('rispad_rt_setup', '').strip().removeprefix('rispad: ') or 'real-time set-up n/a'}):", "",
              "| figure | measured | target |", "|---|---|---|"]
     lines += [f"| {name} | {value} | {target} |" for name, value, target in rows]
-    lines += ["", f"(d) runs rispad and cyclictest side by side for the same {lat['rispad']['count'] / 50:.0f} s "
+    lines += ["", "(d) runs rispad and cyclictest side by side for the same time "
               f"(load average {m['load_average_1_5_15'][0]:.2f} at the start). A maximum is one sample: on a shared "
               "virtual machine it is set by whichever program a host preemption happens to hit, so the max ratio "
               "changes from run to run while the p99 ratio is stable; judge the loop on a board by its p99 and "

@@ -82,6 +82,10 @@ std::uint64_t counter_in_status(const std::string& status, const std::string& na
   return std::stoull(status.substr(at + name.size() + 1));
 }
 
+bool heartbeat_with_state(const CanFrame& f, std::uint8_t state) {
+  return f.id == 0x700U + kNode && f.length == 1 && f.data[0] == state;
+}
+
 // The driver as rispad uses it (its own filtered socket), the peer, and a sniffer that sees
 // everything. The sockets exist before the peer starts, so its boot-up message is seen.
 struct Rig {
@@ -157,7 +161,7 @@ struct Rig {
   }
 
   void bring_up() {
-    REQUIRE(sniff([](const CanFrame& f) { return f.id == 0x700U + kNode && f.length == 1 && f.data[0] == 0x00; }, 3000ms));
+    REQUIRE(sniff([](const CanFrame& f) { return heartbeat_with_state(f, 0x00); }, 3000ms));  // boot-up
     REQUIRE(node.start(now()) == IoStatus::ok);
     const auto up = cycle_until(LinkStatus::ok, 3000ms);
     INFO(node.status());
@@ -174,9 +178,6 @@ std::optional<CanFrame> last_with_id(const std::vector<CanFrame>& frames, std::u
   return std::nullopt;
 }
 
-bool heartbeat_with_state(const CanFrame& f, std::uint8_t state) {
-  return f.id == 0x700U + kNode && f.length == 1 && f.data[0] == state;
-}
 
 void check_data(const std::optional<CanFrame>& f, std::uint8_t length, std::array<std::uint8_t, 8> data) {
   REQUIRE(f);
