@@ -1,4 +1,5 @@
 add_library(rispa_model
+  src/bounded_text.cpp
   src/hcs_dynamics.cpp
   src/hcs_parameters.cpp
   src/irregular_peristalsis_reference.cpp
@@ -10,6 +11,7 @@ add_library(rispa_model
   src/section_reader.cpp
   src/sensor_curve.cpp
   src/simulated_plant.cpp
+  src/text_file.cpp
   src/trajectory_reference.cpp
 )
 add_library(rispa::model ALIAS rispa_model)

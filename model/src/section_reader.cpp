@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "rispa/config/bounded_text.hpp"
+
 namespace rispa::config {
 namespace {
 
@@ -10,8 +12,9 @@ int64_t line_of_node(const toml::node& node) { return static_cast<int64_t>(node.
 
 std::string format_location(const std::string& file, int64_t line, const std::string& key, const std::string& msg) {
   std::ostringstream out;
-  out << file << ':' << line << ": ";
-  if (!key.empty()) out << "key '" << key << "': ";
+  // A key or a file name from a socket request can be as long as the request: quoted bounded.
+  out << bounded(file, kMaxQuotedPathBytes) << ':' << line << ": ";
+  if (!key.empty()) out << "key '" << bounded(key) << "': ";
   out << msg;
   return out.str();
 }
@@ -146,7 +149,7 @@ std::string SectionReader::choice_or(std::string_view key, std::string fallback,
   }
   std::string allowed;
   for (const auto& choice : choices) allowed += (allowed.empty() ? "" : ", ") + choice;
-  fail(key, "'" + value + "' is not one of: " + allowed);
+  fail(key, "'" + bounded(value) + "' is not one of: " + allowed);
 }
 
 std::vector<double> SectionReader::number_array(std::string_view key, double min, double max) {

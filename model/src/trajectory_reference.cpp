@@ -1,10 +1,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include "rispa/model/reference.hpp"
+#include "rispa/model/text_file.hpp"
 
 namespace rispa::model {
 namespace {
@@ -35,10 +35,6 @@ std::optional<double> parse_number(std::string_view field) {
   return value;
 }
 
-[[noreturn]] void fail(const std::string& path, std::size_t line, const std::string& problem) {
-  throw TrajectoryError(path + ":" + std::to_string(line) + ": " + problem);
-}
-
 std::string column_name(std::size_t column) { return column == 0 ? "t" : "z" + std::to_string(column); }
 
 // Fritsch–Carlson slopes: zero where the data turn or at the ends, else a weighted harmonic mean of the
@@ -63,43 +59,50 @@ std::vector<double> monotone_slopes(const std::vector<double>& t, const std::vec
 
 }  // namespace
 
-TrajectoryReference TrajectoryReference::load(const std::string& path, std::size_t hcs_count, double stroke_m) {
-  std::ifstream in(path);
-  if (!in) throw TrajectoryError(path + ": cannot open the trajectory file");
+// Messages name the line and the column, never what the file holds there: the daemon may be asked to
+// load any file it can read (a socket request naming /etc/shadow must not learn its first field).
+TrajectoryReference TrajectoryReference::load(const std::string& path, std::size_t hcs_count, double stroke_m,
+                                              const FileLimits& limits) {
+  try {
+    return read(path, hcs_count, stroke_m, limits);
+  } catch (const FileError& error) {
+    throw TrajectoryError(error.what());
+  }
+}
+
+TrajectoryReference TrajectoryReference::read(const std::string& path, std::size_t hcs_count, double stroke_m,
+                                              const FileLimits& limits) {
+  LineReader in(path, limits);
   const std::size_t columns = hcs_count + 1;
   const auto describe_columns = [columns](std::size_t got) {
     return "expected " + std::to_string(columns) + " columns (t,z1,...,z" + std::to_string(columns - 1) + "), got " +
            std::to_string(got);
   };
+  std::ostringstream stroke_range;
+  stroke_range << "[0, " << stroke_m * 1e3 << "] mm";
 
   std::vector<double> times;
   std::vector<double> values;
   std::string text;
-  std::size_t line = 0;
   bool first_content = true;
-  while (std::getline(in, text)) {
-    ++line;
+  while (in.next(text)) {
     std::string_view content = trim(text);
     // A UTF-8 byte-order mark (spreadsheets write one) would make a first data row look like a
     // header and drop it silently.
-    if (line == 1 && content.starts_with("\xEF\xBB\xBF")) content = trim(content.substr(3));
+    if (in.line_number() == 1 && content.starts_with("\xEF\xBB\xBF")) content = trim(content.substr(3));
     if (content.empty() || content.front() == '#') continue;
     const std::vector<std::string_view> fields = split_fields(content);
     const bool header = first_content && !parse_number(fields.front());
     first_content = false;
-    if (fields.size() < columns) fail(path, line, "missing columns: " + describe_columns(fields.size()));
-    if (fields.size() > columns) fail(path, line, "extra columns: " + describe_columns(fields.size()));
+    if (fields.size() < columns) in.fail("missing columns: " + describe_columns(fields.size()));
+    if (fields.size() > columns) in.fail("extra columns: " + describe_columns(fields.size()));
     if (header) continue;
     for (std::size_t c = 0; c < columns; ++c) {
       const std::optional<double> value = parse_number(fields[c]);
-      if (!value) fail(path, line, column_name(c) + ": '" + std::string(fields[c]) + "' is not a number");
-      if (!std::isfinite(*value)) fail(path, line, column_name(c) + ": '" + std::string(fields[c]) + "' is not finite");
+      if (!value) in.fail(column_name(c) + ": not a number");
+      if (!std::isfinite(*value)) in.fail(column_name(c) + ": not finite");
       if (c == 0) {
-        if (!times.empty() && !(*value > times.back())) {
-          std::ostringstream problem;
-          problem << "time " << *value << " s does not increase (previous " << times.back() << " s)";
-          fail(path, line, problem.str());
-        }
+        if (!times.empty() && !(*value > times.back())) in.fail("t: the time does not increase");
         times.push_back(*value);
         continue;
       }
@@ -107,15 +110,12 @@ TrajectoryReference TrajectoryReference::load(const std::string& path, std::size
       // double 0.018, and a file reaching exactly the configured stroke must load.
       const double z_m = std::min(*value * 1e-3, stroke_m);
       if (*value < 0.0 || *value * 1e-3 > stroke_m * (1.0 + 1e-12)) {
-        std::ostringstream problem;
-        problem << column_name(c) << " = " << *value << " mm is outside the stroke [0, " << stroke_m * 1e3 << "] mm";
-        fail(path, line, problem.str());
+        in.fail(column_name(c) + ": outside the stroke " + stroke_range.str());
       }
       values.push_back(z_m);
     }
   }
-  if (in.bad()) fail(path, line, "read error");
-  if (times.empty()) fail(path, line, "no data rows");
+  if (times.empty()) in.fail("no data rows");
   return TrajectoryReference(hcs_count, std::move(times), std::move(values));
 }
 

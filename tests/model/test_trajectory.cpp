@@ -1,3 +1,8 @@
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
 #include <string>
 
 #include <catch2/catch.hpp>
@@ -96,15 +101,15 @@ TEST_CASE("Trajectory file: each problem is named with the file and line") {
   check_rejected("t,z1,z2\n0,1,2\n1,1\n", 3, "missing columns");
   check_rejected("t,z1,z2\n0,1,2\n1,1,2,3\n", 3, "extra columns");
   check_rejected("t,z1\n0,1,2\n", 1, "missing columns");  // header too short
-  check_rejected("0,1,2\n1,abc,2\n", 2, "z1: 'abc' is not a number");
-  check_rejected("0,1,2\n1,2,\n", 2, "z2: '' is not a number");
-  check_rejected("0,1,2\n1,2,3x\n", 2, "is not a number");
-  check_rejected("# c\n\n0,1,2\n1,nan,2\n", 4, "z1: 'nan' is not finite");
-  check_rejected("0,1,2\ninf,1,2\n", 2, "t: 'inf' is not finite");
-  check_rejected("0,1,2\n1,1,2\n1,1,2\n", 3, "does not increase");
-  check_rejected("0,1,2\n1,1,2\n0.5,1,2\n", 3, "does not increase");
-  check_rejected("0,1,2\n1,25,2\n", 2, "z1 = 25 mm is outside the stroke");
-  check_rejected("0,1,-0.5\n", 1, "z2 = -0.5 mm is outside the stroke");
+  check_rejected("0,1,2\n1,abc,2\n", 2, "z1: not a number");
+  check_rejected("0,1,2\n1,2,\n", 2, "z2: not a number");
+  check_rejected("0,1,2\n1,2,3x\n", 2, "z2: not a number");
+  check_rejected("# c\n\n0,1,2\n1,nan,2\n", 4, "z1: not finite");
+  check_rejected("0,1,2\ninf,1,2\n", 2, "t: not finite");
+  check_rejected("0,1,2\n1,1,2\n1,1,2\n", 3, "t: the time does not increase");
+  check_rejected("0,1,2\n1,1,2\n0.5,1,2\n", 3, "t: the time does not increase");
+  check_rejected("0,1,2\n1,25,2\n", 2, "z1: outside the stroke [0, 20] mm");
+  check_rejected("0,1,-0.5\n", 1, "z2: outside the stroke [0, 20] mm");
   check_rejected("t,z1,z2\n# nothing else\n", 2, "no data rows");
 }
 
@@ -117,7 +122,7 @@ TEST_CASE("Trajectory file: a value at exactly the configured stroke loads (no r
   CHECK(end[1].z_m <= 0.018);
   const TempFile over("over.csv", "0,0,0\n1,18.001,0\n");
   CHECK_THROWS_WITH(TrajectoryReference::load(over.path(), 2, 0.018),
-                    Catch::Contains("z1 = 18.001 mm is outside the stroke"));
+                    Catch::Contains("z1: outside the stroke [0, 18] mm"));
 }
 
 TEST_CASE("Trajectory file: a UTF-8 byte-order mark does not swallow the first data row") {
@@ -135,5 +140,66 @@ TEST_CASE("Trajectory file: a missing file is named") {
     FAIL("no error");
   } catch (const TrajectoryError& error) {
     CHECK(std::string(error.what()).find("/nonexistent/dir/traj.csv") == 0);
+  }
+}
+
+TEST_CASE("Trajectory file: messages never quote the file's contents") {
+  // The daemon loads any file it may read when asked: /etc/passwd's first field must not come back.
+  std::string path;
+  for (const std::string& secret : {std::string("root:x:0:0,s3cret,42\n"), std::string("0,1,2\n1,hunter2,2\n"),
+                                    std::string("0,1,2\n1,5,2\n0.5,1,2\n"), std::string("0,1,2\n1,1234,2\n")}) {
+    const std::string message = load_error(secret, path);
+    INFO(message);
+    for (const char* content : {"root", "s3cret", "hunter2", "0.5", "1234"}) CHECK(message.find(content) == std::string::npos);
+  }
+}
+
+TEST_CASE("Trajectory file: only regular files, within the size and time limits") {
+  const auto error_of = [](const std::string& path, const rispa::model::FileLimits& limits) -> std::string {
+    try {
+      (void)TrajectoryReference::load(path, 2, kStrokeM, limits);
+    } catch (const TrajectoryError& error) {
+      return error.what();
+    }
+    return "loaded";
+  };
+  const rispa::model::FileLimits defaults;
+  // A directory read as a stream used to end in ":0: read error"; a FIFO blocked the reader until a
+  // writer came; /dev/zero was read until memory ran out.
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  CHECK(error_of(dir, defaults) == dir + ": is a directory, not a regular file");
+  CHECK(error_of("/dev/zero", defaults) == "/dev/zero: is a character device, not a regular file");
+  const std::string fifo = dir + "/rispa-model-" + std::to_string(::getpid()) + "-trajectory.fifo";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  const auto started = std::chrono::steady_clock::now();
+  CHECK(error_of(fifo, defaults) == fifo + ": is a FIFO, not a regular file");
+  CHECK(std::chrono::steady_clock::now() - started < std::chrono::seconds(1));
+  std::filesystem::remove(fifo);
+  CHECK(error_of("/nonexistent/dir/traj.csv", defaults) ==
+        "/nonexistent/dir/traj.csv: cannot open: No such file or directory");
+
+  std::string rows;
+  for (int k = 0; k < 40000; ++k) rows += std::to_string(k) + ",1.000,2.000\n";  // about 600 kB
+  const TempFile big("big.csv", rows);
+  CHECK(error_of(big.path(), defaults) == "loaded");
+  rispa::model::FileLimits small;
+  small.max_bytes = 100000;
+  CHECK(error_of(big.path(), small) == big.path() + ": is larger than the limit of 100000 bytes");
+  // /proc files report size 0: the bytes actually read count as well.
+  CHECK_THAT(error_of("/proc/self/maps", rispa::model::FileLimits{16, defaults.max_time}),
+             Catch::Contains("larger than the limit of 16 bytes"));
+  rispa::model::FileLimits hasty;
+  hasty.max_time = std::chrono::milliseconds(0);
+  CHECK_THAT(error_of(big.path(), hasty), Catch::Contains("reading took longer than the limit of 0 ms"));
+}
+
+TEST_CASE("Trajectory file: a long path is shown bounded") {
+  const std::string path = "/nonexistent/" + std::string(5000, 'd') + "/traj.csv";
+  try {
+    (void)TrajectoryReference::load(path, 2, kStrokeM);
+    FAIL("no error");
+  } catch (const TrajectoryError& error) {
+    CHECK(std::string(error.what()).size() < 300);
+    CHECK_THAT(error.what(), Catch::StartsWith("/nonexistent/ddd") && Catch::Contains("\u2026: cannot open"));
   }
 }

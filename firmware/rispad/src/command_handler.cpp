@@ -2,6 +2,7 @@
 
 #include <thread>
 
+#include "rispa/config/bounded_text.hpp"
 #include "rispa/daemon/program_request.hpp"
 
 namespace rispa::daemon {
@@ -83,32 +84,78 @@ nlohmann::json DaemonCommands::post(Request request) {
   return {{"ok", true}, {"state", to_string(status_.state.get())}};
 }
 
-nlohmann::json DaemonCommands::arm() {
-  const State state = status_.state.get();
-  if (state != State::idle && state != State::hold) {
-    nlohmann::json reply = service::error_reply(to_string(Refusal::wrong_state));
-    reply["state"] = to_string(state);
-    return reply;
-  }
-  // A regulation starts where the ring is now, so it is rebuilt from the measured positions.
-  if (loaded_spec_.kind == ProgramKind::regulation) {
-    mailbox_.post_program(builder_.build(loaded_spec_, published(status_.position_mm)));
-  }
-  return post(Request::arm);
+// A stop or disarm is the operator's last word: a program, stream or arm requested before it but
+// still being built when it arrives is dropped, so nothing starts moving after the operator stopped.
+// The check and the hand-over happen under mutex_, which stop/disarm hold while counting themselves.
+bool DaemonCommands::overtaken(uint64_t stops_seen) const {
+  return operator_stops_.load(std::memory_order_relaxed) != stops_seen;
 }
 
-nlohmann::json DaemonCommands::load_program(const nlohmann::json& request) {
-  const ProgramSpec spec = program_spec_from_json(request, configuration_.hcs_count(), "request");
-  const State state = status_.state.get();
-  // While actuating the new program starts from the current reference; otherwise from the ring.
-  const auto start = is_actuating(state) ? published(status_.reference_mm) : published(status_.position_mm);
-  mailbox_.post_program(builder_.build(spec, start));
-  loaded_spec_ = spec;
-  return {{"ok", true}, {"program", to_string(spec.kind)}, {"state", to_string(state)},
-          {"switched", is_actuating(state)}};
+nlohmann::json DaemonCommands::overtaken_reply() const {
+  nlohmann::json reply = service::error_reply("cancelled: a stop or disarm arrived while it was being built");
+  reply["state"] = to_string(status_.state.get());
+  return reply;
 }
 
-nlohmann::json DaemonCommands::stream(const nlohmann::json& request) {
+service::CommandResult DaemonCommands::later(std::function<nlohmann::json(uint64_t stops_seen)> work) {
+  const uint64_t stops_seen = operator_stops_.load(std::memory_order_relaxed);
+  builds_pending_.fetch_add(1, std::memory_order_relaxed);
+  return service::CommandResult::later([this, work = std::move(work), stops_seen] {
+    struct Done {
+      std::atomic<int>& pending;
+      ~Done() { pending.fetch_sub(1, std::memory_order_relaxed); }
+    } done{builds_pending_};
+    return work(stops_seen);
+  });
+}
+
+nlohmann::json DaemonCommands::stopped_by_operator(nlohmann::json reply) {
+  operator_stops_.fetch_add(1, std::memory_order_relaxed);
+  if (const int pending = builds_pending_.load(std::memory_order_relaxed); pending > 0) reply["cancelled"] = pending;
+  return reply;
+}
+
+service::CommandResult DaemonCommands::arm() {
+  return later([this](uint64_t stops_seen) {
+    const State state = status_.state.get();
+    if (state != State::idle && state != State::hold) {
+      nlohmann::json reply = service::error_reply(to_string(Refusal::wrong_state));
+      reply["state"] = to_string(state);
+      return reply;
+    }
+    // A regulation starts where the ring is now, so it is rebuilt from the measured positions.
+    std::unique_ptr<Program> rebuilt;
+    if (loaded_spec_.kind == ProgramKind::regulation) rebuilt = builder_.build(loaded_spec_, published(status_.position_mm));
+    const std::lock_guard lock(mutex_);
+    if (overtaken(stops_seen)) return overtaken_reply();
+    if (rebuilt) mailbox_.post_program(std::move(rebuilt));
+    return post(Request::arm);
+  });
+}
+
+service::CommandResult DaemonCommands::load_program(const nlohmann::json& request) {
+  ProgramSpec spec = program_spec_from_json(request, configuration_.hcs_count(), "request");
+  return later([this, spec = std::move(spec)](uint64_t stops_seen) -> nlohmann::json {
+    // While actuating the new program starts from the current reference; otherwise from the ring.
+    const bool actuating = is_actuating(status_.state.get());
+    const auto start = actuating ? published(status_.reference_mm) : published(status_.position_mm);
+    auto program = builder_.build(spec, start);
+    const std::lock_guard lock(mutex_);
+    if (overtaken(stops_seen)) return overtaken_reply();
+    mailbox_.post_program(std::move(program));
+    loaded_spec_ = spec;
+    const State state = status_.state.get();
+    return {{"ok", true}, {"program", to_string(spec.kind)}, {"state", to_string(state)},
+            {"switched", is_actuating(state)}};
+  });
+}
+
+service::CommandResult DaemonCommands::stream(const nlohmann::json& request) {
+  for (const auto& [key, value] : request.items()) {
+    if (key != "cmd" && key != "z_mm" && key != "time_s") {
+      return service::error_reply("unknown key '" + config::bounded(key) + "'");
+    }
+  }
   if (!request.contains("z_mm") || !request["z_mm"].is_array()) return service::error_reply("stream needs z_mm: [..]");
   std::vector<double> target;
   for (const auto& value : request["z_mm"]) {
@@ -122,17 +169,21 @@ nlohmann::json DaemonCommands::stream(const nlohmann::json& request) {
   for (const double z : target) {
     if (!(z >= 0.0 && z <= stroke_mm)) return service::error_reply("z_mm values lie in [0, stroke]");
   }
-  const double time_s = request.value("time_s", 0.5);
+  const auto time = request.find("time_s");
+  if (time != request.end() && !time->is_number()) return service::error_reply("time_s is a number (s)");
+  const double time_s = time != request.end() ? time->get<double>() : 0.5;
   if (!(time_s >= 0.05 && time_s <= 60.0)) return service::error_reply("time_s lies in [0.05, 60]");
-  for (const auto& [key, value] : request.items()) {
-    if (key != "cmd" && key != "z_mm" && key != "time_s") return service::error_reply("unknown key '" + key + "'");
-  }
-  const State state = status_.state.get();
-  const auto from = is_actuating(state) ? published(status_.reference_mm) : published(status_.position_mm);
-  mailbox_.post_program(builder_.transition(from, target, time_s, ProgramKind::stream));
-  loaded_spec_ = ProgramSpec{};
-  loaded_spec_.kind = ProgramKind::stream;
-  return {{"ok", true}, {"state", to_string(state)}, {"z_mm", target}};
+  return later([this, target = std::move(target), time_s](uint64_t stops_seen) -> nlohmann::json {
+    const auto from = is_actuating(status_.state.get()) ? published(status_.reference_mm)
+                                                        : published(status_.position_mm);
+    auto program = builder_.transition(from, target, time_s, ProgramKind::stream);
+    const std::lock_guard lock(mutex_);
+    if (overtaken(stops_seen)) return overtaken_reply();
+    mailbox_.post_program(std::move(program));
+    loaded_spec_ = ProgramSpec{};
+    loaded_spec_.kind = ProgramKind::stream;
+    return {{"ok", true}, {"state", to_string(status_.state.get())}, {"z_mm", target}};
+  });
 }
 
 nlohmann::json DaemonCommands::stop() {
@@ -150,18 +201,18 @@ nlohmann::json DaemonCommands::stop() {
   return {{"ok", true}, {"state", "hold"}};
 }
 
-nlohmann::json DaemonCommands::handle(const std::string& cmd, const nlohmann::json& request) {
+service::CommandResult DaemonCommands::handle(const std::string& cmd, const nlohmann::json& request) {
   const std::lock_guard lock(mutex_);
   mailbox_.collect_retired();
   if (cmd == "status") return status();
   if (cmd == "stats") return stats_ ? stats_() : nlohmann::json::object();
   if (cmd == "arm") return arm();
-  if (cmd == "disarm") return post(Request::disarm);
+  if (cmd == "disarm") return stopped_by_operator(post(Request::disarm));
   if (cmd == "reset") return post(Request::reset);
   if (cmd == "program") return load_program(request);
   if (cmd == "stream") return stream(request);
-  if (cmd == "stop") return stop();
-  return service::error_reply("unknown command '" + cmd + "'");
+  if (cmd == "stop") return stopped_by_operator(stop());
+  return service::error_reply("unknown command '" + config::bounded(cmd) + "'");
 }
 
 }  // namespace rispa::daemon

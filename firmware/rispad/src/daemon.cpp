@@ -187,6 +187,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     server_options.socket_path = options.socket_path.empty() ? configuration.daemon.socket.path : options.socket_path;
     server_options.mode = static_cast<mode_t>(configuration.daemon.socket.mode);
     server_options.max_request_bytes = static_cast<std::size_t>(configuration.daemon.socket.max_request_bytes);
+    server_options.idle_timeout = std::chrono::seconds(configuration.daemon.socket.idle_timeout_s);
     server = std::make_unique<service::CommandServer>(server_options, commands);
   } catch (const std::exception& error) {
     // The loop keeps the rig vented; without a socket nobody could arm or stop it, so end.

@@ -83,11 +83,9 @@ int main(int argc, char** argv) {
     options.virtual_time = virtual_time || configuration.daemon.loop.virtual_time;
     if (options.duration_s == 0.0) options.duration_s = configuration.daemon.loop.duration_s;
     if (!program_json.empty()) {
-      nlohmann::json request;
-      try {
-        request = nlohmann::json::parse(program_json);
-      } catch (const nlohmann::json::exception& error) {
-        std::cerr << "rispad: --program: not JSON: " << error.what() << '\n';
+      const nlohmann::json request = nlohmann::json::parse(program_json, nullptr, /*allow_exceptions=*/false);
+      if (request.is_discarded()) {
+        std::cerr << "rispad: --program: not valid JSON\n";
         return kExitUsage;
       }
       options.program = rispa::daemon::program_spec_from_json(request, configuration.hcs_count(), "--program");

@@ -45,7 +45,8 @@ std::unique_ptr<const model::Reference> ProgramBuilder::make_reference(const Pro
       return model::make_preset(preset_of(spec.preset), n, configuration_->plant ? configuration_->plant->realism.seed : 1);
     case ProgramKind::trajectory:
       return std::make_unique<model::TrajectoryReference>(
-          model::TrajectoryReference::load(spec.trajectory_file, n, configuration_->model.hcs.front().stroke_m));
+          model::TrajectoryReference::load(spec.trajectory_file, n, configuration_->model.hcs.front().stroke_m,
+                                           trajectory_limits()));
     case ProgramKind::stream:
       // Hold where the ring is; streamed set-points then move it (transition()).
       return std::make_unique<model::RegulationReference>(to_metres(start_mm), to_metres(start_mm), 0.5);
@@ -53,6 +54,12 @@ std::unique_ptr<const model::Reference> ProgramBuilder::make_reference(const Pro
       break;
   }
   throw std::runtime_error("no program to run (type = \"none\")");
+}
+
+model::FileLimits ProgramBuilder::trajectory_limits() const {
+  model::FileLimits limits;
+  limits.max_bytes = static_cast<std::uint64_t>(configuration_->daemon.program.trajectory_max_mib) << 20;
+  return limits;
 }
 
 std::shared_ptr<const control::ProgramPlan> ProgramBuilder::make_plan(const model::Reference& reference) const {

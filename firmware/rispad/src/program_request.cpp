@@ -1,17 +1,26 @@
 #include "rispa/daemon/program_request.hpp"
 
+#include <cstdint>
+
 #include "rispa/config/section_reader.hpp"
 #include "rispa/daemon/section_parsers.hpp"
 
 namespace rispa::daemon {
 namespace {
 
+// Integers that fit TOML's int64 stay integers; a larger unsigned one (up to 2^64 - 1) becomes a
+// floating-point number, so the range check reports it as the large number it is, not wrapped to -1.
+bool fits_int64(const nlohmann::json& value) {
+  return value.is_number_integer() &&
+         (!value.is_number_unsigned() || value.get<uint64_t>() <= static_cast<uint64_t>(INT64_MAX));
+}
+
 void insert(toml::table& table, const std::string& key, const nlohmann::json& value, const std::string& source);
 
 toml::array to_array(const std::string& key, const nlohmann::json& values, const std::string& source) {
   toml::array array;
   for (const auto& element : values) {
-    if (element.is_number_integer()) {
+    if (fits_int64(element)) {
       array.push_back(element.get<int64_t>());
     } else if (element.is_number()) {
       array.push_back(element.get<double>());
@@ -27,7 +36,7 @@ toml::array to_array(const std::string& key, const nlohmann::json& values, const
 }
 
 void insert(toml::table& table, const std::string& key, const nlohmann::json& value, const std::string& source) {
-  if (value.is_number_integer()) {
+  if (fits_int64(value)) {
     table.insert(key, value.get<int64_t>());
   } else if (value.is_number()) {
     table.insert(key, value.get<double>());

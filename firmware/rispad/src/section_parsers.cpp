@@ -175,6 +175,7 @@ SocketConfig parse_socket(SectionReader& section) {
   if (socket.path.empty() || socket.path.size() > 107) section.fail("path", "must be 1 to 107 characters");
   socket.mode = to_int(section.integer_or("mode", 0660, 0, 0777));
   socket.max_request_bytes = section.integer_or("max_request_bytes", 65536, 64, 1 << 24);
+  socket.idle_timeout_s = to_int(section.integer_or("idle_timeout_s", 60, 1, 86400));
   section.reject_unknown_keys();
   return socket;
 }
@@ -222,6 +223,7 @@ ProgramSpec parse_program_spec(SectionReader& section, std::size_t channel_count
 ProgramConfig parse_program(SectionReader& section, std::size_t channel_count) {
   ProgramConfig program;
   program.arm_at_start = section.boolean_or("arm_at_start", false);
+  program.trajectory_max_mib = to_int(section.integer_or("trajectory_max_mib", 64, 1, 1024));
   program.spec = parse_program_spec(section, channel_count);
   section.reject_unknown_keys();
   return program;

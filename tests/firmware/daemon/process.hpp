@@ -77,6 +77,7 @@ class Process {
   Process& operator=(const Process&) = delete;
 
   void signal(int sig) const { ::kill(pid_, sig); }
+  [[nodiscard]] pid_t pid() const noexcept { return pid_; }
   // Exit code, or -N when killed by signal N.
   int wait() {
     int status = 0;

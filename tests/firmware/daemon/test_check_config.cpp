@@ -1,8 +1,12 @@
 // rispad --check-config on the shipped configurations and on broken ones: every broken file makes
 // it exit 2 with a message naming the file, the line and the key.
 
+#include <sys/stat.h>
+
+#include <chrono>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include <catch2/catch.hpp>
 
@@ -85,4 +89,34 @@ TEST_CASE("check-config: usage errors exit 2, the valid base exits 0", "[daemon]
   CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", kConfigs + "valid_base.toml"}, scratch.file("base"), nullptr,
                             &err) == 0);
   INFO(err);
+}
+
+TEST_CASE("check-config and start-up refuse a trajectory that is not a regular file, at once", "[daemon][config][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  // valid_base.toml with its [program] replaced by a trajectory at `file`.
+  const auto config_with_trajectory = [&](const std::string& file) {
+    std::string base = rispa::testing::read_text(kConfigs + "valid_base.toml");
+    base.erase(base.find("[program]"));
+    const std::string path = scratch.file("trajectory.toml");
+    std::ofstream(path) << base << "[program]\ntype = \"trajectory\"\nfile = \"" << file << "\"\n";
+    return path;
+  };
+  const std::string fifo = scratch.file("trajectory.fifo");
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  // A FIFO blocked the reader until a writer came (for ever: --check-config never returned); a
+  // directory read as an empty stream was "...:0: read error".
+  for (const auto& [file, why] : {std::pair{fifo, "is a FIFO, not a regular file"},
+                                  std::pair{scratch.path(), "is a directory, not a regular file"}}) {
+    const std::string config = config_with_trajectory(file);
+    std::string err;
+    const int code = rispa::testing::run({RISPAD_PATH, "--check-config", config}, scratch.file("check"), nullptr, &err,
+                                         std::chrono::milliseconds(10000));
+    INFO(file << ": " << err);
+    CHECK(code == 2);
+    CHECK(err.find(file + ": " + why) != std::string::npos);
+    const int start = rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "1"},
+                                          scratch.file("start"), nullptr, &err, std::chrono::milliseconds(10000));
+    CHECK(start == 1);
+    CHECK(err.find("cannot start: " + file + ": " + why) != std::string::npos);
+  }
 }

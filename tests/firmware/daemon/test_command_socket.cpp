@@ -3,8 +3,12 @@
 // disturb the loop, and SIGTERM ending in the safe state.
 
 #include <sys/stat.h>
+#include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
+#include <fstream>
+#include <future>
 #include <csignal>
 #include <filesystem>
 #include <memory>
@@ -13,6 +17,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "adversary_clients.hpp"
 #include "process.hpp"
 #include "rispa/service/command_client.hpp"
 
@@ -32,6 +37,58 @@ json wait_for_state(rispa::service::CommandClient& client, const std::string& st
   } while (std::chrono::steady_clock::now() < end);
   FAIL("state stayed " << status.value("state", "?") << ", wanted " << state);
   return status;
+}
+
+// Connects, retrying while rispad is still starting.
+std::unique_ptr<rispa::service::CommandClient> connect_when_up(const std::string& socket,
+                                                              std::chrono::milliseconds timeout = 5000ms) {
+  for (int i = 0; i < 500; ++i) {
+    try {
+      return std::make_unique<rispa::service::CommandClient>(socket, timeout);
+    } catch (const std::system_error&) {
+      std::this_thread::sleep_for(10ms);
+    }
+  }
+  FAIL("rispad did not listen on " << socket);
+  return nullptr;
+}
+
+long resident_kib(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return -1;
+}
+
+struct CtlResult {
+  int code = -1;
+  std::string out;
+  std::chrono::milliseconds took{0};
+};
+
+// The real rispactl, as the operator runs it.
+CtlResult rispactl(const std::string& socket, const std::string& command, const std::string& out_path) {
+  const auto start = std::chrono::steady_clock::now();
+  const int status = std::system((std::string(RISPACTL_PATH) + " --socket " + socket + " --timeout-ms 3000 " + command +
+                                  " > " + out_path + " 2>&1").c_str());
+  CtlResult result;
+  result.took = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
+  result.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.out = rispa::testing::read_text(out_path);
+  return result;
+}
+
+// A trajectory of `duration_s` at 50 Hz for 5 HCS: its plan takes a while to build.
+std::string write_long_trajectory(const std::string& path, double duration_s) {
+  std::ofstream out(path);
+  out << "t,z1,z2,z3,z4,z5\n";
+  for (int k = 0; k * 0.02 <= duration_s; ++k) {
+    const double z = 10.0 + 5.0 * std::sin(0.05 * k * 0.02);
+    out << k * 0.02 << ',' << z << ',' << z << ',' << z << ',' << z << ',' << z << '\n';
+  }
+  return path;
 }
 
 }  // namespace
@@ -130,4 +187,116 @@ TEST_CASE("command socket: status, programs, stream, stop, arm, disarm, reset, b
   CHECK(code == 0);
   CHECK(err.find("fault signal: safe state, all channels vented") != std::string::npos);
   CHECK(err.find("ended in state safe") != std::string::npos);
+}
+
+TEST_CASE("command socket: the operator's stop and disarm get through adversarial clients", "[daemon][socket][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  const std::string socket = scratch.file("rispad.sock");
+  rispa::testing::Process rispad({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
+                                  "--socket", socket},
+                                 scratch.file("rispad"));
+  auto client = connect_when_up(socket);
+  REQUIRE(client);
+  wait_for_state(*client, "running");
+
+  // A trajectory path that is a FIFO: refused at once (it blocked the socket thread for ever), as
+  // are /dev/zero (read without bound) and a directory.
+  const std::string fifo = scratch.file("trajectory.fifo");
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  for (const auto& [file, why] : {std::pair{fifo, "is a FIFO, not a regular file"},
+                                  std::pair{std::string("/dev/zero"), "is a character device, not a regular file"},
+                                  std::pair{scratch.path(), "is a directory, not a regular file"}}) {
+    const json reply = client->request({{"cmd", "program"}, {"type", "trajectory"}, {"file", file}});
+    INFO(reply.dump());
+    CHECK(reply["ok"] == false);
+    CHECK(reply["error"] == file + ": " + why);
+  }
+
+  // A long build in flight, a client flooding requests without reading, 16 idle clients.
+  const std::string long_csv = write_long_trajectory(scratch.file("long.csv"), 1800.0);
+  rispa::service::CommandClient builder(socket, 60000ms);
+  rispa::testing::RawConnection flooder(socket);
+  std::vector<std::unique_ptr<rispa::testing::RawConnection>> idle;
+  for (int i = 0; i < 16; ++i) idle.push_back(std::make_unique<rispa::testing::RawConnection>(socket));
+  const long rss_before_kib = resident_kib(rispad.pid());
+  const std::size_t flooded = flooder.flood(std::size_t{1} << 20);
+  std::this_thread::sleep_for(200ms);
+  const long rss_after_kib = resident_kib(rispad.pid());
+  WARN("1 MB unread flood: " << flooded << " bytes taken, rispad RSS " << rss_before_kib << " -> " << rss_after_kib
+                              << " KiB");
+  CHECK(rss_after_kib - rss_before_kib < 20 * 1024);
+
+  auto build = std::async(std::launch::async, [&] {
+    return builder.request({{"cmd", "program"}, {"type", "trajectory"}, {"file", long_csv}});
+  });
+  std::this_thread::sleep_for(100ms);
+  const CtlResult stop = rispactl(socket, "stop", scratch.file("stop.out"));
+  INFO("rispactl stop: " << stop.out);
+  CHECK(stop.code == 0);
+  CHECK(stop.took < 1000ms);
+  CHECK(json::parse(stop.out)["state"] == "hold");
+  const json built = build.get();
+  INFO(built.dump());
+  // The stop came while the program was being built: the build is dropped, the rig stays held.
+  CHECK(built["ok"] == false);
+  CHECK(built["error"].get<std::string>().rfind("cancelled", 0) == 0);
+  std::this_thread::sleep_for(300ms);
+  const CtlResult status = rispactl(socket, "status", scratch.file("status.out"));
+  CHECK(status.code == 0);
+  CHECK(status.took < 1000ms);
+  CHECK(json::parse(status.out)["state"] == "hold");
+  const CtlResult disarm = rispactl(socket, "disarm", scratch.file("disarm.out"));
+  INFO("rispactl disarm: " << disarm.out);
+  CHECK(disarm.code == 0);
+  CHECK(disarm.took < 1000ms);
+
+  rispad.signal(SIGTERM);
+  CHECK(rispad.wait_for(5000ms) == 0);
+}
+
+TEST_CASE("command socket: error replies name what and where, bounded, never quoting a file", "[daemon][socket][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  const std::string socket = scratch.file("rispad.sock");
+  rispa::testing::Process rispad({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
+                                  "--socket", socket},
+                                 scratch.file("rispad"));
+  auto client = connect_when_up(socket);
+  REQUIRE(client);
+  const auto error_of = [&](const json& request) {
+    const json reply = client->request(request);
+    INFO(request.dump().substr(0, 200) << " -> " << reply.dump());
+    CHECK(reply["ok"] == false);
+    const std::string error = reply.value("error", "");
+    CHECK(error.size() < 400);
+    CHECK(error.find("json.exception") == std::string::npos);
+    return error;
+  };
+  const auto trajectory = [](const std::string& file) {
+    return json{{"cmd", "program"}, {"type", "trajectory"}, {"file", file}};
+  };
+
+  // A file's contents: "t: 'root' is not a number" read /etc/passwd through the daemon.
+  const std::string secret_file = scratch.file("secret.csv");
+  std::ofstream(secret_file) << "root,x,0,0,root,bash\n0,1,2,3,4,5\n1,hunter2,2,3,4,5\n";
+  const std::string secret = error_of(trajectory(secret_file));
+  CHECK(secret == secret_file + ":3: z1: not a number");
+  const std::string passwd = error_of(trajectory("/etc/passwd"));
+  CHECK(passwd.rfind("/etc/passwd:1: ", 0) == 0);
+  CHECK(passwd.find("root") == std::string::npos);
+  // A directory was ":0: read error".
+  CHECK(error_of(trajectory(scratch.path())) == scratch.path() + ": is a directory, not a regular file");
+  // A long path, a long key: quoted bounded.
+  CHECK_THAT(error_of(trajectory("/nonexistent/" + std::string(30000, 'p'))),
+             Catch::StartsWith("/nonexistent/ppp") && Catch::Contains("\u2026: cannot open"));
+  CHECK_THAT(error_of({{"cmd", "program"}, {"type", "preset"}, {"name", "normal"}, {std::string(60000, 'k'), 1}}),
+             Catch::Contains("key 'program.kkk") && Catch::EndsWith("\u2026': unknown key"));
+  CHECK(error_of({{"cmd", "stream"}, {"z_mm", {5}}, {std::string(60000, 'k'), 1}}).size() < 100);
+  // nlohmann's "[json.exception.type_error.302] type must be number, but is string".
+  CHECK(error_of({{"cmd", "stream"}, {"z_mm", {5}}, {"time_s", "soon"}}) == "time_s is a number (s)");
+  // 2^64 - 1 was "value -1".
+  CHECK_THAT(error_of(json::parse(R"({"cmd":"program","type":"peristalsis","frequency_hz":18446744073709551615,
+                                      "amplitude_mm":5})")),
+             Catch::Contains("key 'program.frequency_hz': value 1.84467e+19 is out of range"));
+  rispad.signal(SIGTERM);
+  CHECK(rispad.wait_for(5000ms) == 0);
 }

@@ -52,3 +52,24 @@ TEST_CASE("JSON programs: every mistake names its key", "[daemon][program]") {
   CHECK(error_of(R"({"type":"regulation","target_mm":["x"],"time_s":3})").find("program.target_mm") != std::string::npos);
   CHECK(error_of(R"([1,2])").find("expected a JSON object") != std::string::npos);
 }
+
+TEST_CASE("JSON programs: numbers beyond int64 and long names are reported as they are, bounded", "[daemon][program]") {
+  // 2^64 - 1 was converted to int64 as -1: "value -1 is out of range".
+  const std::string huge = error_of(R"({"type":"peristalsis","frequency_hz":18446744073709551615,"amplitude_mm":5})");
+  INFO(huge);
+  CHECK(huge.find("key 'program.frequency_hz'") != std::string::npos);
+  CHECK(huge.find("value 1.84467e+19 is out of range") != std::string::npos);
+  CHECK(huge.find("-1") == std::string::npos);
+  CHECK(error_of(R"({"type":"regulation","target_mm":[18446744073709551615],"time_s":1})")
+            .find("element 1: value 1.84467e+19 is out of range") != std::string::npos);
+  // A key or a choice of a megabyte came back whole.
+  const std::string long_key(1 << 20, 'k');
+  const std::string unknown =
+      error_of((R"({"type":"preset","name":"normal",")" + long_key + R"(":1})").c_str());
+  CHECK(unknown.size() < 200);
+  CHECK(unknown.find("key 'program.kkkk") != std::string::npos);
+  CHECK(unknown.find("\u2026': unknown key") != std::string::npos);
+  const std::string choice = error_of((R"({"type":"preset","name":")" + long_key + R"("})").c_str());
+  CHECK(choice.size() < 300);
+  CHECK(choice.find("is not one of: normal, dumping, gastroparesis, dyspepsia") != std::string::npos);
+}

@@ -4,6 +4,10 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <future>
+#include <mutex>
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <fstream>
@@ -15,18 +19,20 @@
 
 #include "rispa/service/command_client.hpp"
 #include "rispa/service/command_server.hpp"
+#include "adversary_clients.hpp"
 #include "test_helpers.hpp"
 
 using nlohmann::json;
 using rispa::service::CommandClient;
 using rispa::service::CommandServer;
 using rispa::service::CommandServerOptions;
+using namespace std::chrono_literals;
 
 namespace {
 
 class EchoHandler : public rispa::service::CommandHandler {
  public:
-  json handle(const std::string& cmd, const json& request) override {
+  rispa::service::CommandResult handle(const std::string& cmd, const json& request) override {
     ++calls;
     if (cmd == "arm") throw std::runtime_error("cannot arm: e-stop pressed");
     if (cmd == "stop") return {{"ok", false}, {"error", "nothing to stop"}};
@@ -135,6 +141,7 @@ TEST_CASE("several clients are served concurrently") {
 
   auto limited = options_for(dir.file("limited.sock"));
   limited.max_clients = 1;
+  limited.reserve_clients = 0;
   CommandServer small(limited, handler);
   CommandClient first(small.path());
   CHECK(first.request({{"cmd", "status"}})["ok"] == true);
@@ -161,4 +168,164 @@ TEST_CASE("socket path: stale file replaced, live socket and other files refused
   CHECK_THROWS_WITH(CommandServer(options_for(dir.file("missing/rispad.sock")), handler),
                     Catch::Contains("does not exist"));
   CHECK_THROWS_AS(CommandClient(dir.file("nobody.sock")), std::system_error);
+}
+
+namespace {
+
+// "program" takes until release() (a long build); "stop" answers at once; "leak" throws what a
+// careless json access throws.
+class SlowHandler : public rispa::service::CommandHandler {
+ public:
+  rispa::service::CommandResult handle(const std::string& cmd, const json& request) override {
+    if (cmd == "leak") return json{{"x", request.at("missing").get<int>()}};
+    if (cmd != "program") return json{{"cmd", cmd}};
+    return rispa::service::CommandResult::later([this] {
+      std::unique_lock lock(mutex_);
+      ++started_;
+      changed_.notify_all();
+      changed_.wait(lock, [this] { return released_; });
+      return json{{"cmd", "program"}, {"built", true}};
+    });
+  }
+  void wait_started(int count) {
+    std::unique_lock lock(mutex_);
+    REQUIRE(changed_.wait_for(lock, 5s, [&] { return started_ >= count; }));
+  }
+  void release() {
+    const std::lock_guard lock(mutex_);
+    released_ = true;
+    changed_.notify_all();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  int started_ = 0;
+  bool released_ = false;
+};
+
+template <typename F>
+std::chrono::milliseconds time_of(F&& f) {
+  const auto start = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
+}
+
+}  // namespace
+
+TEST_CASE("a slow command is answered later; the other clients are served meanwhile") {
+  rispa::testing::TempDir dir;
+  SlowHandler handler;
+  CommandServer server(options_for(dir.file("rispad.sock")), handler);
+  CommandClient builder(server.path(), 10s);
+  auto program = std::async(std::launch::async, [&] { return builder.request({{"cmd", "program"}}); });
+  handler.wait_started(1);
+  CommandClient operator_client(server.path(), 1s);
+  CHECK(time_of([&] { CHECK(operator_client.request({{"cmd", "stop"}})["cmd"] == "stop"); }) < 500ms);
+  CHECK(operator_client.request({{"cmd", "status"}})["ok"] == true);
+  CHECK(program.wait_for(0s) == std::future_status::timeout);  // still being built
+  handler.release();
+  const json built = program.get();
+  CHECK(built["built"] == true);
+  CHECK(built["ok"] == true);
+  // On its own connection the replies keep the order of the requests.
+  CHECK(builder.request_line(R"({"cmd":"program"})" "\n" R"({"cmd":"status"})").find("built") != std::string::npos);
+  CHECK(builder.read_reply_line().find("status") != std::string::npos);
+}
+
+TEST_CASE("an unknown command's name is quoted bounded") {
+  rispa::testing::TempDir dir;
+  EchoHandler handler;
+  CommandServer server(options_for(dir.file("rispad.sock")), handler);
+  CommandClient client(server.path());
+  const json unknown = client.request({{"cmd", std::string(60000, 'n')}});
+  CHECK(unknown["ok"] == false);
+  CHECK(unknown["error"].get<std::string>().size() < 64);
+  CHECK_THAT(unknown["error"].get<std::string>(), Catch::StartsWith("unknown command 'nnnn"));
+}
+
+TEST_CASE("a handler's library exception is answered without the library's text") {
+  rispa::testing::TempDir dir;
+  SlowHandler handler;
+  auto options = options_for(dir.file("rispad.sock"));
+  options.commands.push_back("leak");
+  CommandServer server(options, handler);
+  CommandClient client(server.path());
+  // at() on a missing key throws nlohmann's "[json.exception.out_of_range.403] key 'missing' not found".
+  const json reply = client.request({{"cmd", "leak"}});
+  CHECK(reply["ok"] == false);
+  CHECK(reply["error"] == "a value in the request has the wrong type");
+}
+
+TEST_CASE("idle clients are closed after the idle timeout; a half-closed client still gets its reply") {
+  rispa::testing::TempDir dir;
+  EchoHandler handler;
+  auto options = options_for(dir.file("rispad.sock"));
+  options.idle_timeout = 300ms;
+  CommandServer server(options, handler);
+  rispa::testing::RawConnection idle(server.path());
+  CHECK(idle.closed_by_server_within(3s));
+  rispa::testing::RawConnection half(server.path());
+  REQUIRE(half.send_line(R"({"cmd":"status"})"));
+  ::shutdown(half.fd(), SHUT_WR);
+  char reply[4096] = {};
+  std::size_t got = 0;
+  pollfd pfd{half.fd(), POLLIN, 0};
+  while (got < sizeof(reply) - 1 && ::poll(&pfd, 1, 2000) > 0) {
+    const ssize_t n = ::recv(half.fd(), reply + got, sizeof(reply) - 1 - got, 0);
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  CHECK(json::parse(std::string(reply, got))["cmd"] == "status");
+}
+
+TEST_CASE("a client that sends without reading is no longer read beyond the output cap, then closed") {
+  rispa::testing::TempDir dir;
+  EchoHandler handler;
+  auto options = options_for(dir.file("rispad.sock"));
+  options.max_output_bytes = 16 * 1024;
+  options.idle_timeout = 1s;
+  CommandServer server(options, handler);
+  rispa::testing::RawConnection flooder(server.path());
+  const std::size_t sent = flooder.flood(std::size_t{1} << 20);
+  const std::size_t requests = sent / std::string(R"({"cmd":"status"})" "\n").size();
+  INFO("sent " << sent << " bytes, served " << server.requests_served());
+  // Only what fits the socket buffers and the cap was answered, not the whole megabyte (61 680
+  // requests): before the cap every request was answered into an unbounded buffer.
+  CHECK(sent < (std::size_t{1} << 20));
+  CHECK(server.requests_served() < requests);
+  CHECK(server.requests_served() < 20000);
+  CommandClient bystander(server.path(), 1s);
+  CHECK(bystander.request({{"cmd", "status"}})["ok"] == true);
+  CHECK(flooder.closed_by_server_within(5s));
+}
+
+TEST_CASE("with every slot taken, a reserve slot still takes the operator's stop") {
+  rispa::testing::TempDir dir;
+  EchoHandler handler;
+  auto options = options_for(dir.file("rispad.sock"));
+  options.max_clients = 3;
+  options.reserve_clients = 1;
+  CommandServer server(options, handler);
+  std::vector<std::unique_ptr<rispa::testing::RawConnection>> idle;
+  for (int i = 0; i < 3; ++i) idle.push_back(std::make_unique<rispa::testing::RawConnection>(server.path()));
+  {
+    CommandClient stop(server.path(), 1s);
+    const json reply = stop.request({{"cmd", "stop"}});
+    CHECK(reply["ok"] == false);  // EchoHandler's "nothing to stop": the handler answered
+    CHECK(reply["error"] == "nothing to stop");
+    CHECK_THROWS(stop.request({{"cmd", "status"}}));  // one reply, then closed
+  }
+  {
+    CommandClient other(server.path(), 1s);
+    CHECK_THAT(other.request({{"cmd", "program"}})["error"].get<std::string>(),
+               Catch::StartsWith("too many clients: this connection may only send status, stop, disarm"));
+  }
+  // The reserve slot held by a silent connection frees itself after reserve_timeout.
+  rispa::testing::RawConnection squatter(server.path());
+  std::this_thread::sleep_for(100ms);
+  CHECK(json::parse(CommandClient(server.path(), 1s).request_line(R"({"cmd":"status"})"))["error"] ==
+        "too many clients");
+  CHECK(squatter.closed_by_server_within(4s));
+  CHECK(CommandClient(server.path(), 1s).request({{"cmd", "status"}})["ok"] == true);
 }

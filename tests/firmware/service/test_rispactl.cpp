@@ -41,7 +41,7 @@ namespace {
 
 class ScriptedHandler : public rispa::service::CommandHandler {
  public:
-  json handle(const std::string& cmd, const json& request) override {
+  rispa::service::CommandResult handle(const std::string& cmd, const json& request) override {
     if (cmd == "arm") throw std::runtime_error("trip latched: reset first");
     return {{"cmd", cmd}, {"request", request}};
   }

@@ -16,6 +16,8 @@
 #include <string_view>
 #include <vector>
 
+#include "rispa/model/text_file.hpp"
+
 namespace rispa::model {
 
 struct ReferenceSample {
@@ -152,7 +154,7 @@ enum class Preset { normal, dumping, gastroparesis, dyspepsia };
 // ---- Trajectory file: CSV `t,z1,...,zN`, seconds and millimetres ----
 class TrajectoryError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;  // what() is "FILE:LINE: problem"
+  using std::runtime_error::runtime_error;  // what() is "FILE:LINE: problem" or "FILE: problem", never the file's text
 };
 
 // An optional header line (first non-blank, non-comment line whose first field is not a number) must have
@@ -162,7 +164,9 @@ class TrajectoryError : public std::runtime_error {
 // last values outside the time range keeps ż continuous.
 class TrajectoryReference final : public Reference {
  public:
-  [[nodiscard]] static TrajectoryReference load(const std::string& path, std::size_t hcs_count, double stroke_m);
+  // The file is read within `limits` (regular files only, bounded size and time: text_file.hpp).
+  [[nodiscard]] static TrajectoryReference load(const std::string& path, std::size_t hcs_count, double stroke_m,
+                                                const FileLimits& limits = {});
 
   [[nodiscard]] std::size_t hcs_count() const noexcept override { return hcs_count_; }
   void sample(double t_s, std::span<ReferenceSample> out) const noexcept override;
@@ -171,6 +175,8 @@ class TrajectoryReference final : public Reference {
 
  private:
   TrajectoryReference(std::size_t hcs_count, std::vector<double> times_s, std::vector<double> values_m);
+  [[nodiscard]] static TrajectoryReference read(const std::string& path, std::size_t hcs_count, double stroke_m,
+                                                const FileLimits& limits);
 
   std::size_t hcs_count_;
   std::vector<double> times_s_;

@@ -1,8 +1,13 @@
 #pragma once
 // The socket's commands, answered on the server thread: never on the control thread. Requests
-// that change the loop's state go through the mailbox and wait (bounded) for its answer;
-// programs are built here and handed over by pointer.
+// that change the loop's state go through the mailbox and wait (bounded) for its answer.
+// program, stream and arm build a program (a trajectory file, the FH-SDRE plan: up to about a
+// second) on the server's worker thread and hand it over by pointer; status, stop, disarm and
+// reset are answered meanwhile. A stop or disarm cancels every build requested before it that has
+// not been handed over yet (its reply: "cancelled: ..."): the operator's stop is never undone by a
+// program that happened to finish building after it.
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <mutex>
@@ -25,17 +30,22 @@ class DaemonCommands final : public service::CommandHandler {
                  std::function<nlohmann::json()> status_extra, std::function<nlohmann::json()> stats,
                  std::chrono::milliseconds answer_timeout = std::chrono::milliseconds(2000));
 
-  nlohmann::json handle(const std::string& cmd, const nlohmann::json& request) override;
+  service::CommandResult handle(const std::string& cmd, const nlohmann::json& request) override;
 
   // The status object (also used by the daemon for its STATUS= line and tests).
   [[nodiscard]] nlohmann::json status() const;
 
  private:
   nlohmann::json post(Request request);
-  nlohmann::json load_program(const nlohmann::json& request);
-  nlohmann::json stream(const nlohmann::json& request);
+  service::CommandResult load_program(const nlohmann::json& request);
+  service::CommandResult stream(const nlohmann::json& request);
   nlohmann::json stop();
-  nlohmann::json arm();
+  service::CommandResult arm();
+  // Work for the worker thread; it receives the count of stops/disarms seen when it was requested.
+  service::CommandResult later(std::function<nlohmann::json(uint64_t stops_seen)> work);
+  nlohmann::json stopped_by_operator(nlohmann::json reply);
+  [[nodiscard]] bool overtaken(uint64_t stops_seen) const;
+  [[nodiscard]] nlohmann::json overtaken_reply() const;
   [[nodiscard]] std::vector<double> published(const std::array<Relaxed<double>, kMaxHcs>& values) const;
 
   const Configuration& configuration_;
@@ -45,8 +55,10 @@ class DaemonCommands final : public service::CommandHandler {
   std::function<nlohmann::json()> stats_;
   std::chrono::milliseconds answer_timeout_;
   ProgramBuilder builder_;
-  std::mutex mutex_;  // one command at a time reaches the mailbox (server thread and main thread)
-  ProgramSpec loaded_spec_;  // what `arm` rebuilds a regulation from (it starts where the ring is)
+  std::mutex mutex_;  // one command at a time reaches the mailbox (server, worker and main thread)
+  ProgramSpec loaded_spec_;  // what `arm` rebuilds a regulation from (only the worker thread uses it)
+  std::atomic<uint64_t> operator_stops_{0};  // stops and disarms so far
+  std::atomic<int> builds_pending_{0};       // program/stream/arm requested, not finished
 };
 
 }  // namespace rispa::daemon

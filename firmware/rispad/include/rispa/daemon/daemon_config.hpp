@@ -94,6 +94,7 @@ struct SocketConfig {
   std::string path = "/run/rispa/rispad.sock";
   int mode = 0660;
   int64_t max_request_bytes = 65536;
+  int idle_timeout_s = 60;  // a client that sends nothing and takes no reply for this long is closed
 };
 
 enum class ProgramKind { none, regulation, peristalsis, preset, trajectory, stream };
@@ -122,6 +123,7 @@ struct ProgramSpec {
 struct ProgramConfig {
   ProgramSpec spec;
   bool arm_at_start = false;  // arm as soon as self-test passes (unattended simulation runs)
+  int trajectory_max_mib = 64;  // a trajectory file (at start or from the socket) larger than this is refused
 };
 
 struct DaemonSections {

@@ -49,6 +49,7 @@ class ProgramBuilder {
   [[nodiscard]] std::unique_ptr<const model::Reference> make_reference(const ProgramSpec& spec,
                                                                        std::span<const double> start_mm) const;
   [[nodiscard]] std::shared_ptr<const control::ProgramPlan> make_plan(const model::Reference& reference) const;
+  [[nodiscard]] model::FileLimits trajectory_limits() const;
 
   const Configuration* configuration_;
 };
