@@ -45,9 +45,14 @@ int stream_stdin(rispa::service::CommandClient& client) {
 int main(int argc, char** argv) {
   CLI::App app{"rispactl: control the RiSPA daemon (rispad) through its command socket"};
   std::string socket_path = "/run/rispa/rispad.sock";
+  // program, stream and arm build the controller's plan before rispad replies: a long trajectory
+  // takes seconds on a loaded board, and giving up early would hide that it loads after all.
   int timeout_ms = 5000;
+  constexpr int kBuildTimeoutMs = 30000;
   app.add_option("--socket", socket_path, "command socket of rispad")->capture_default_str();
-  app.add_option("--timeout-ms", timeout_ms, "how long to wait for a reply")->check(CLI::PositiveNumber)->capture_default_str();
+  auto* timeout_option = app.add_option("--timeout-ms", timeout_ms, "how long to wait for a reply (program, stream, arm: 30000)")
+                             ->check(CLI::PositiveNumber)
+                             ->capture_default_str();
   app.require_subcommand(1);
   for (const char* name : {"status", "stats", "arm", "disarm", "stop", "reset"}) app.add_subcommand(name);
   app.get_subcommand("status")->description("state, faults, real-time report");
@@ -82,6 +87,8 @@ int main(int argc, char** argv) {
     } else {
       request = rispa::ctl::simple_request(cmd);
     }
+    const bool builds = cmd == "program" || cmd == "stream" || cmd == "arm";
+    if (builds && timeout_option->count() == 0) timeout_ms = kBuildTimeoutMs;
     rispa::service::CommandClient client(socket_path, std::chrono::milliseconds(timeout_ms));
     return from_stdin ? stream_stdin(client) : print_reply(client.request(request));
   } catch (const rispa::ctl::UsageError& error) {
