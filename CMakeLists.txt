@@ -18,6 +18,12 @@ endif()
 
 option(RISPA_BUILD_TESTS "Build the Catch2 tests and benchmarks" ON)
 option(RISPA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# A separate configuration (scripts/fuzz: build-fuzz/, clang): the libFuzzer harnesses of tests/fuzz/
+# and the libraries they link, all instrumented for coverage with ASan+UBSan. No tests, no executables.
+option(RISPA_FUZZ "Build the libFuzzer harnesses (clang only; implies RISPA_BUILD_TESTS=OFF)" OFF)
+if(RISPA_FUZZ)
+  set(RISPA_BUILD_TESTS OFF CACHE BOOL "Build the Catch2 tests and benchmarks" FORCE)
+endif()
 
 include(GNUInstallDirs)
 
@@ -45,12 +51,23 @@ if(RISPA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(RISPA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RISPA_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage feedback for every library under test; the harnesses link libFuzzer's main().
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(model)
 add_subdirectory(control)
 add_subdirectory(drivers)
 add_subdirectory(firmware)
 add_subdirectory(config)
+if(RISPA_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(RISPA_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)

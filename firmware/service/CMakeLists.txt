@@ -8,6 +8,7 @@ add_library(rispa_service
   src/notifier.cpp
   src/periodic_clock.cpp
   src/rt_setup.cpp
+  src/runtime_dir.cpp
   src/timing_stats.cpp
 )
 add_library(rispa::service ALIAS rispa_service)

@@ -15,6 +15,7 @@
 #include "rispa/service/notifier.hpp"
 #include "rispa/service/periodic_clock.hpp"
 #include "rispa/service/rt_setup.hpp"
+#include "rispa/service/runtime_dir.hpp"
 #include "rispa/service/timing_stats.hpp"
 
 namespace rispa::daemon {
@@ -185,6 +186,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   try {
     service::CommandServerOptions server_options;
     server_options.socket_path = options.socket_path.empty() ? configuration.daemon.socket.path : options.socket_path;
+    server_options.socket_path = service::resolve_socket_path(server_options.socket_path);  // runtime_dir.hpp
     server_options.mode = static_cast<mode_t>(configuration.daemon.socket.mode);
     server_options.max_request_bytes = static_cast<std::size_t>(configuration.daemon.socket.max_request_bytes);
     server = std::make_unique<service::CommandServer>(server_options, commands);
