@@ -31,6 +31,12 @@ include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus>=3.3)
+if(RISPA_FUZZ)
+  # Debian builds toml++ as a shared library (TOML_HEADER_ONLY=0), without coverage or sanitizers: the fuzz
+  # build compiles the parser from its headers instead, so that libFuzzer and ASan/UBSan see inside it.
+  set_target_properties(PkgConfig::TOMLPP PROPERTIES INTERFACE_COMPILE_OPTIONS "-DTOML_HEADER_ONLY=1"
+                                                     INTERFACE_LINK_LIBRARIES "")
+endif()
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod>=1.6 libgpiodcxx>=1.6)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd>=252)
 find_package(CLI11 2.1 REQUIRED)

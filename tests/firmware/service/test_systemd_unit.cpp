@@ -28,6 +28,31 @@ Output run(const std::string& command) {
   return out;
 }
 
+// The value of `key=` in the unit ("" when absent).
+std::string unit_value(const std::string& key) {
+  for (const auto& line : rispa::testing::read_lines(RISPAD_UNIT_PATH)) {
+    if (line.rfind(key + "=", 0) == 0) return line.substr(key.size() + 1);
+  }
+  return "";
+}
+
+// systemd's byte sizes: a number with an optional K, M, G or T suffix (powers of 1024); -1 when not one.
+double mebibytes(const std::string& size) {
+  std::size_t used = 0;
+  double value = -1;
+  try {
+    value = std::stod(size, &used);
+  } catch (const std::exception&) {
+    return -1;
+  }
+  const std::string suffix = size.substr(used);
+  if (suffix == "K") return value / 1024;
+  if (suffix == "M") return value;
+  if (suffix == "G") return value * 1024;
+  if (suffix == "T") return value * 1024 * 1024;
+  return suffix.empty() ? value / (1024 * 1024) : -1;
+}
+
 void require_systemd_analyze() {
   if (std::system("command -v systemd-analyze > /dev/null 2>&1") != 0) {
     rispa::testing::skip_test("systemd-analyze is not installed (package systemd)");
@@ -83,4 +108,25 @@ TEST_CASE("rispad.service keeps real time, devices and CAN") {
   CHECK_FALSE(has("PrivateNetwork=yes"));   // can0 lives in the host network namespace
   CHECK(unit.find("~@resources") == std::string::npos);  // holds sched_setscheduler, sched_setaffinity
   CHECK(unit.find("~@memlock") == std::string::npos);    // holds mlockall
+}
+
+TEST_CASE("rispad.service bounds memory with room for the measured peak") {
+  // README "Running on the board": peak VmHWM of rispad in the simulation, two 1800 s trajectory plans alive
+  // while one replaces the other (rispactl program trajectory while running one).
+  constexpr double kMeasuredPeakMiB = 185;
+  const double high = mebibytes(unit_value("MemoryHigh"));
+  const double max = mebibytes(unit_value("MemoryMax"));
+  INFO("MemoryHigh=" << unit_value("MemoryHigh") << " MemoryMax=" << unit_value("MemoryMax"));
+  CHECK(high >= 1.25 * kMeasuredPeakMiB);  // throttling starts well above what a legitimate program needs
+  CHECK(max > high);                       // the hard stop only after throttling had its chance
+  CHECK(max <= 1024);                      // a bound that means something on the board (an SBC's RAM)
+}
+
+TEST_CASE("rispad.service gives \"other\" no access to the command socket") {
+  const auto lines = rispa::testing::read_lines(RISPAD_UNIT_PATH);
+  const auto has = [&](const std::string& line) { return std::find(lines.begin(), lines.end(), line) != lines.end(); };
+  CHECK(has("RuntimeDirectoryMode=0750"));  // /run/rispa: group rispa may reach the socket, others may not
+  CHECK(has("UMask=0027"));
+  CHECK(has("Group=rispa"));
+  CHECK(has("ProtectProc=invisible"));
 }
