@@ -18,6 +18,10 @@ endif()
 
 option(RISPA_BUILD_TESTS "Build the Catch2 tests and benchmarks" ON)
 option(RISPA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RISPA_TSAN "Build with ThreadSanitizer (scripts/test builds and runs only the daemon and service tests so)" OFF)
+if(RISPA_SANITIZE AND RISPA_TSAN)
+  message(FATAL_ERROR "RISPA_SANITIZE and RISPA_TSAN exclude each other: use two build folders")
+endif()
 
 include(GNUInstallDirs)
 
@@ -44,6 +48,13 @@ target_compile_options(rispa_warnings INTERFACE
 if(RISPA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(RISPA_TSAN)
+  # -Wno-tsan: GCC 12 warns that TSan does not model std::atomic_thread_fence (TimingStats' seqlock).
+  # Every field those fences order is itself a std::atomic, so TSan still sees every access; the
+  # warning only must not fail the -Werror build.
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -Wno-tsan)
+  add_link_options(-fsanitize=thread)
 endif()
 
 add_subdirectory(model)

@@ -13,7 +13,8 @@
 //
 // Faults: board.sensor(i).set_faults(...), board.i2c(path).inject_nack(n), board.can().set_bus_off(true),
 // board.node().set_heartbeat_lost(true) / raise_emcy(code, reg) / set_stuck_open(ch, true),
-// board.can().inject_enobufs(n), board.estop().drive(true).
+// board.can().inject_enobufs(n), board.estop().drive(true), board.i2c(path).set_mux_failed(address, true),
+// board.can().set_error_passive(true), board.node().reset(), board.valve_enable().set_failed(true).
 #include <chrono>
 #include <cstddef>
 #include <map>

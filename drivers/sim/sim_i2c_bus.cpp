@@ -45,6 +45,10 @@ SimI2cBus::Mux* SimI2cBus::find_mux(std::uint8_t address) noexcept {
   return nullptr;
 }
 
+void SimI2cBus::set_mux_failed(std::uint8_t address, bool failed) noexcept {
+  if (Mux* m = find_mux(address)) m->failed = failed;
+}
+
 std::uint8_t SimI2cBus::mux_control(std::uint8_t address) const noexcept {
   for (const Mux& m : muxes_) {
     if (m.address == address) return m.control;
@@ -74,6 +78,7 @@ IoStatus SimI2cBus::write_byte(std::uint8_t address, std::uint8_t value) noexcep
   ++transfers_;
   if (fault_nack()) return IoStatus::data_nack;
   if (Mux* m = find_mux(address)) {
+    if (m->failed) return IoStatus::address_nack;
     ++mux_writes_;
     m->control = value;
     return IoStatus::ok;
@@ -86,7 +91,7 @@ IoStatus SimI2cBus::write_byte(std::uint8_t address, std::uint8_t value) noexcep
 IoResult<std::uint8_t> SimI2cBus::read_byte(std::uint8_t address) noexcept {
   ++transfers_;
   if (fault_nack()) return {IoStatus::data_nack, 0};
-  if (const Mux* m = find_mux(address)) return {IoStatus::ok, m->control};
+  if (const Mux* m = find_mux(address)) return {m->failed ? IoStatus::address_nack : IoStatus::ok, m->failed ? std::uint8_t{0} : m->control};
   SimVcnl4040* device = nullptr;
   return {route(address, device) == Route::none ? IoStatus::address_nack : IoStatus::data_nack, 0};
 }

@@ -40,6 +40,8 @@ class SimI2cBus final : public I2cBus {
     nack_next_ = count;
   }
   void set_nack_rate(double rate, std::uint64_t seed = 1) noexcept;
+  // Fault: the TCA9548A at `address` stops answering (address NACK): channel selects fail.
+  void set_mux_failed(std::uint8_t address, bool failed) noexcept;
 
   [[nodiscard]] std::uint64_t transfers() const noexcept { return transfers_; }
   [[nodiscard]] std::uint64_t mux_writes() const noexcept { return mux_writes_; }
@@ -49,6 +51,7 @@ class SimI2cBus final : public I2cBus {
   struct Mux {
     std::uint8_t address;
     std::uint8_t control = 0;
+    bool failed = false;
   };
   struct Attached {
     std::unique_ptr<SimVcnl4040> device;

@@ -60,6 +60,10 @@ int main(int argc, char** argv) {
   app.add_subcommand("program", "load a motility program: TYPE key=value... or a JSON object")
       ->add_option("args", program_args, "e.g. peristalsis frequency_hz=0.05 amplitude_mm=15")
       ->required();
+  std::vector<std::string> inject_args;
+  app.add_subcommand("inject", "simulated rig only: inject a device fault (FAULT [hcs=N]; `inject list` names them)")
+      ->add_option("args", inject_args, "e.g. sensor_stuck hcs=2")
+      ->required();
   std::vector<std::string> stream_args;
   app.add_subcommand("stream", "send reference values (key=value... or lines from stdin)")
       ->add_option("args", stream_args, "e.g. z_mm=1,2,3,4,5");
@@ -77,6 +81,8 @@ int main(int argc, char** argv) {
     const bool from_stdin = cmd == "stream" && stream_args.empty();
     if (cmd == "program") {
       request = rispa::ctl::program_request(program_args);
+    } else if (cmd == "inject") {
+      request = rispa::ctl::inject_request(inject_args);
     } else if (cmd == "stream" && !from_stdin) {
       request = rispa::ctl::stream_request(stream_args);
     } else {

@@ -104,6 +104,16 @@ nlohmann::json stream_request(const std::vector<std::string>& args) {
   return request;
 }
 
+nlohmann::json inject_request(const std::vector<std::string>& args) {
+  if (args.empty() || args.front().find('=') != std::string::npos) {
+    throw UsageError("inject needs a fault name first (`rispactl inject list` names them)");
+  }
+  nlohmann::json request = {{"fault", args.front()}};
+  add_assignments(request, {args.begin() + 1, args.end()});
+  request["cmd"] = "inject";
+  return request;
+}
+
 nlohmann::json stream_request_from_line(const std::string& line) {
   std::stringstream words(line);
   std::vector<std::string> args;

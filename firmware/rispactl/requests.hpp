@@ -6,6 +6,7 @@
 //     -> {"cmd":"program","type":"peristalsis","frequency_hz":0.05,"amplitude_mm":15}
 //   program '{"type":"preset","name":"dyspepsia"}'   -> the object with "cmd":"program" added
 //   stream z_mm=1,2,3,4,5                            -> {"cmd":"stream","z_mm":[1,2,3,4,5]}
+//   inject sensor_stuck hcs=2                        -> {"cmd":"inject","fault":"sensor_stuck","hcs":2}
 // Values: true/false, numbers (integers stay integers), comma lists -> arrays, [..]/{..} -> JSON,
 // anything else a string.
 
@@ -29,6 +30,7 @@ void add_assignments(nlohmann::json& request, const std::vector<std::string>& as
 nlohmann::json simple_request(const std::string& cmd);
 nlohmann::json program_request(const std::vector<std::string>& args);
 nlohmann::json stream_request(const std::vector<std::string>& args);
+nlohmann::json inject_request(const std::vector<std::string>& args);
 // One line of `rispactl stream` input: a JSON object or whitespace-separated key=value pairs.
 nlohmann::json stream_request_from_line(const std::string& line);
 

@@ -10,6 +10,7 @@ add_library(rispa_daemon
   src/envelope_guard.cpp
   src/fault.cpp
   src/hardware_factory.cpp
+  src/inject_command.cpp
   src/linux_transports.cpp
   src/log_messages.cpp
   src/mailbox.cpp
@@ -18,6 +19,8 @@ add_library(rispa_daemon
   src/program_request.cpp
   src/safety_hooks.cpp
   src/section_parsers.cpp
+  src/signal_policy.cpp
+  src/sim_faults.cpp
   src/sim_transports.cpp
   src/state_machine.cpp
   src/telemetry_record.cpp

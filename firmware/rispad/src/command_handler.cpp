@@ -2,6 +2,7 @@
 
 #include <thread>
 
+#include "rispa/daemon/inject_command.hpp"
 #include "rispa/daemon/program_request.hpp"
 
 namespace rispa::daemon {
@@ -152,7 +153,6 @@ nlohmann::json DaemonCommands::stop() {
 
 nlohmann::json DaemonCommands::handle(const std::string& cmd, const nlohmann::json& request) {
   const std::lock_guard lock(mutex_);
-  mailbox_.collect_retired();
   if (cmd == "status") return status();
   if (cmd == "stats") return stats_ ? stats_() : nlohmann::json::object();
   if (cmd == "arm") return arm();
@@ -161,6 +161,7 @@ nlohmann::json DaemonCommands::handle(const std::string& cmd, const nlohmann::js
   if (cmd == "program") return load_program(request);
   if (cmd == "stream") return stream(request);
   if (cmd == "stop") return stop();
+  if (cmd == "inject") return inject_command(request, sim_faults_, configuration_, status_, answer_timeout_);
   return service::error_reply("unknown command '" + cmd + "'");
 }
 

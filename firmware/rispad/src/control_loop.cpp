@@ -307,7 +307,7 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
     faults_ |= detected;
     status_.faults.set(faults_);
   }
-  if (services_.shutdown != nullptr && services_.shutdown->load(std::memory_order_relaxed)) {
+  if (shutdown_requested()) {
     trip(Fault::signal, 0, 0.0);
     finished_ = true;
   }
@@ -411,8 +411,10 @@ void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns)
   if (writer == nullptr || ticks_ % static_cast<uint64_t>(configuration_.daemon.telemetry.decimation) != 0) return;
   if (options_.virtual_time) {
     // Virtual time has no deadline to miss: wait for the writer instead of dropping, so a
-    // simulated run's CSV is complete and deterministic. (Real time never waits.)
-    while (telemetry_pushed_ - writer->written() - writer->write_errors() >= kTelemetryCapacity - 1) {
+    // simulated run's CSV is complete and deterministic. (Real time never waits.) The writer takes
+    // every record, written or not; a writer stuck in a blocking write (a pipe nobody reads) is
+    // left behind on shutdown, the record then dropped and counted.
+    while (writer->queued() >= kTelemetryCapacity - 1 && !shutdown_requested()) {
       timespec pause{0, 200'000};
       ::nanosleep(&pause, nullptr);
     }
@@ -422,6 +424,10 @@ void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns)
   } else if (services_.log != nullptr) {
     services_.log->post(messages::kTelemetryDrop, {static_cast<double>(writer->dropped())});
   }
+}
+
+bool ControlLoop::shutdown_requested() const noexcept {
+  return services_.shutdown != nullptr && services_.shutdown->load(std::memory_order_relaxed);
 }
 
 void ControlLoop::publish() noexcept {

@@ -2,6 +2,7 @@
 
 #include <csignal>
 #include <iostream>
+#include <system_error>
 #include <thread>
 
 #include "rispa/daemon/command_handler.hpp"
@@ -9,6 +10,8 @@
 #include "rispa/daemon/hardware_factory.hpp"
 #include "rispa/daemon/program.hpp"
 #include "rispa/daemon/safety_hooks.hpp"
+#include "rispa/daemon/signal_policy.hpp"
+#include "rispa/daemon/sim_transports.hpp"
 #include "rispa/daemon/telemetry_record.hpp"
 #include "rispa/service/command_server.hpp"
 #include "rispa/service/log_channel.hpp"
@@ -21,8 +24,13 @@ namespace rispa::daemon {
 namespace {
 
 std::atomic<bool> g_shutdown{false};
+std::atomic<int> g_stop_signal{0};  // the first signal that asked to stop (0: none)
 
-extern "C" void on_signal(int /*signal*/) { g_shutdown.store(true, std::memory_order_relaxed); }
+extern "C" void on_signal(int signal) {
+  int none = 0;
+  (void)g_stop_signal.compare_exchange_strong(none, signal, std::memory_order_relaxed);
+  g_shutdown.store(true, std::memory_order_relaxed);
+}
 
 void log_line(const std::string& line) { std::cerr << "rispad: " << line << '\n'; }
 
@@ -75,32 +83,77 @@ void control_thread(Runtime& rt) {
   rt.loop->finish(rt.clock->now_ns());
 }
 
+std::string error_text(int error) { return std::generic_category().message(error); }
+
+// Where every record went: written, dropped (the queue was full), lost (a write failed).
+nlohmann::json telemetry_json(const TelemetryWriter* telemetry) {
+  nlohmann::json out = {{"file", telemetry ? telemetry->path() : ""},
+                        {"written", telemetry ? telemetry->written() : 0},
+                        {"dropped", telemetry ? telemetry->dropped() : 0},
+                        {"lost", telemetry ? telemetry->lost() : 0},
+                        {"header_failed", telemetry ? telemetry->header_failed() : false}};
+  if (telemetry && telemetry->last_error() != 0) out["error"] = error_text(telemetry->last_error());
+  return out;
+}
+
+bool telemetry_failing(const TelemetryWriter& telemetry) { return telemetry.lost() > 0 || telemetry.header_failed(); }
+
+// At the end of the run: a warning when the file misses records. Returns whether that makes the
+// exit code kExitTelemetryLost: records lost to write errors always, queue drops only in virtual
+// time (real time drops by design rather than wait; status and stats count them).
+bool report_telemetry_loss(const TelemetryWriter& telemetry, bool virtual_time) {
+  const uint64_t dropped = telemetry.dropped();
+  const uint64_t lost = telemetry.lost();
+  if (dropped == 0 && !telemetry_failing(telemetry)) return false;
+  std::string line = "warning: telemetry " + telemetry.path() + " is incomplete: " + std::to_string(telemetry.written()) +
+                     " records written, " + std::to_string(dropped) + " dropped (queue full), " +
+                     std::to_string(lost) + " lost to write errors";
+  if (telemetry.header_failed()) line += ", header not written";
+  if (telemetry.last_error() != 0) line += " (" + error_text(telemetry.last_error()) + ")";
+  log_line(line);
+  return telemetry_failing(telemetry) || (virtual_time && dropped > 0);
+}
+
 nlohmann::json status_extra(Runtime& rt) {
   nlohmann::json extra;
   extra["rt"] = rt.rt_report.to_json();
   extra["rt"]["policy"] = rt.configuration.daemon.rt.on_failure == RtFailurePolicy::refuse ? "refuse" : "degrade";
   extra["virtual_time"] = rt.options.virtual_time;
-  extra["telemetry"] = {{"file", rt.telemetry ? rt.telemetry->path() : ""},
-                        {"written", rt.telemetry ? rt.telemetry->written() : 0},
-                        {"dropped", rt.telemetry ? rt.telemetry->dropped() : 0}};
+  extra["telemetry"] = telemetry_json(rt.telemetry.get());
   extra["watchdog"] = {{"enabled", rt.notifier.watchdog_enabled()}, {"kicks", rt.notifier.watchdog_kicks()}};
   extra["devices"] = rt.hardware->status();
+  if (const auto* sim = dynamic_cast<const SimTransports*>(&rt.hardware->transports())) {
+    extra["rig"] = {{"setpoints_raw", sim->rig_setpoints_raw()},
+                    {"outputs_kpa", sim->rig_outputs_kpa()},
+                    {"valve_enable", sim->rig_valve_enable()}};
+  }
   return extra;
 }
 
 nlohmann::json stats(Runtime& rt) {
   nlohmann::json reply = rt.timing->snapshot().to_json();
   reply["telemetry_dropped"] = rt.telemetry ? rt.telemetry->dropped() : 0;
+  reply["telemetry_lost"] = rt.telemetry ? rt.telemetry->lost() : 0;
   reply["log_dropped"] = rt.log->dropped();
   return reply;
 }
 
-void supervise(Runtime& rt) {
+// The first write error, once (not once per record); also after a virtual-time run that ended
+// before the supervising loop looked.
+void log_telemetry_error_once(Runtime& rt, bool& logged) {
+  if (logged || !rt.telemetry || !telemetry_failing(*rt.telemetry)) return;
+  logged = true;
+  log_line("telemetry: writing " + rt.telemetry->path() + " failed (" + error_text(rt.telemetry->last_error()) +
+           "): records are being lost (counted in status telemetry.lost)");
+}
+
+void supervise(Runtime& rt, bool& telemetry_error_logged) {
   bool ready_sent = false;
   State last_state = State::boot;
   while (!rt.status.finished.get()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    rt.mailbox.collect_retired();
+    rt.mailbox.collect_retired();  // the retire ring's one consumer (mailbox.hpp)
+    log_telemetry_error_once(rt, telemetry_error_logged);
     const State state = rt.status.state.get();
     if (!ready_sent && (state == State::idle || state == State::running)) {
       ready_sent = true;
@@ -118,12 +171,21 @@ void supervise(Runtime& rt) {
 
 std::atomic<bool>& shutdown_flag() noexcept { return g_shutdown; }
 
+int stop_signal() noexcept { return g_stop_signal.load(std::memory_order_relaxed); }
+
 void install_signal_handlers() {
-  struct sigaction action {};
-  action.sa_handler = on_signal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGTERM, &action, nullptr);
-  sigaction(SIGINT, &action, nullptr);
+  for (int signal = 1; signal <= SIGRTMAX; ++signal) {
+    struct sigaction action {};
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESTART;
+    switch (signal_policy(signal)) {
+      case SignalPolicy::stop: action.sa_handler = on_signal; break;
+      case SignalPolicy::ignore: action.sa_handler = SIG_IGN; break;
+      case SignalPolicy::crash: install_crash_handler(signal); continue;
+      case SignalPolicy::keep: continue;
+    }
+    (void)sigaction(signal, &action, nullptr);
+  }
 }
 
 int run_daemon(const Configuration& configuration, const DaemonOptions& options) {
@@ -181,6 +243,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
 
   DaemonCommands commands(
       configuration, rt.mailbox, rt.status, [&rt] { return status_extra(rt); }, [&rt] { return stats(rt); });
+  commands.set_sim_faults(rt.hardware->transports().sim_fault_requests());
   std::unique_ptr<service::CommandServer> server;
   try {
     service::CommandServerOptions server_options;
@@ -194,8 +257,9 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     rt.exception.store(true);
   }
 
+  bool telemetry_error_logged = false;
   try {
-    supervise(rt);
+    supervise(rt, telemetry_error_logged);
   } catch (const std::exception& error) {
     log_line(std::string("exception on the main thread: ") + error.what());
     rt.exception.store(true);
@@ -205,11 +269,15 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   rt.notifier.stopping();
   if (server) server->stop();
   if (rt.telemetry) rt.telemetry->stop();
+  log_telemetry_error_once(rt, telemetry_error_logged);
+  const bool telemetry_lost = rt.telemetry && report_telemetry_loss(*rt.telemetry, options.virtual_time);
   const nlohmann::json final_status = commands.status();
   rt.log->stop();
+  if (const int signal = stop_signal(); signal != 0) log_line("stopped by signal " + signal_name(signal));
   log_line("ended in state " + final_status["state"].get<std::string>() +
            (rt.loop->faults() != 0 ? " (faults: " + describe_faults(rt.loop->faults()) + ")" : ""));
-  return rt.loop->ended_in_fault() || (server == nullptr) ? kExitFault : kExitOk;
+  if (rt.loop->ended_in_fault() || server == nullptr) return kExitFault;
+  return telemetry_lost ? kExitTelemetryLost : kExitOk;
 }
 
 }  // namespace rispa::daemon

@@ -29,6 +29,7 @@ std::vector<std::string> DeviceHardware::initialise(std::chrono::nanoseconds now
 }
 
 void DeviceHardware::read(std::chrono::nanoseconds now, Measurement& out) noexcept {
+  transports_->begin_period();
   out.hcs_count = readings_.size();
   sensors_.read(readings_);
   out.link = valves_.poll(now);

@@ -1,5 +1,7 @@
 #include "rispa/daemon/mailbox.hpp"
 
+#include <stdexcept>
+
 namespace rispa::daemon {
 
 const char* to_string(Refusal refusal) noexcept {
@@ -14,7 +16,7 @@ const char* to_string(Refusal refusal) noexcept {
 }
 
 Mailbox::~Mailbox() {
-  collect_retired();
+  free_retired();  // no other thread is left: whoever destroys the mailbox may drain it
   delete pending_.exchange(nullptr);
 }
 
@@ -29,6 +31,15 @@ void Mailbox::post_program(std::unique_ptr<Program> program) {
 }
 
 void Mailbox::collect_retired() {
+  const std::thread::id self = std::this_thread::get_id();
+  std::thread::id owner{};
+  if (!retired_consumer_.compare_exchange_strong(owner, self) && owner != self) {
+    throw std::logic_error("Mailbox::collect_retired called from a second thread: the retire ring has one consumer");
+  }
+  free_retired();
+}
+
+void Mailbox::free_retired() noexcept {
   while (auto program = retired_.try_pop()) delete *program;
 }
 

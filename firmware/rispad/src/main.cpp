@@ -1,7 +1,7 @@
 // rispad: the RiSPA controller daemon. See firmware/rispad/README.md.
 //   rispad --config FILE [--virtual-time] [--duration S] [--telemetry FILE] [--program JSON] [--socket PATH]
 //   rispad --check-config FILE
-// Exit codes: 0 normal end, 1 fault or refused start, 2 usage or configuration error.
+// Exit codes: 0 normal end, 1 fault or refused start, 2 usage or configuration error, 3 telemetry records lost.
 
 #include <pthread.h>
 

@@ -1,7 +1,7 @@
 # Tests of rispad (config, loop, state machine, faults, end to end). The end-to-end tests run the
 # rispad binary in virtual time against the simulated plant.
 rispa_add_test(NAME daemon_unit_tests LABEL firmware
-  SOURCES test_state_machine.cpp test_envelope_guard.cpp test_output_shaper.cpp test_program_request.cpp
+  SOURCES test_state_machine.cpp test_envelope_guard.cpp test_output_shaper.cpp test_program_request.cpp test_mailbox.cpp test_inject_command.cpp
   LIBS rispa_daemon)
 
 rispa_add_test(NAME daemon_e2e_tests LABEL firmware
@@ -11,7 +11,7 @@ add_dependencies(daemon_e2e_tests rispad)
 target_compile_definitions(daemon_e2e_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")
 
 rispa_add_test(NAME daemon_loop_tests LABEL firmware
-  SOURCES test_faults.cpp test_programs.cpp test_sim_calibration.cpp test_safety_hooks.cpp
+  SOURCES test_faults.cpp test_programs.cpp test_sim_calibration.cpp test_safety_hooks.cpp test_signals.cpp
   LIBS rispa_daemon)
 
 # Its own executable: the allocation counter replaces the global operator new.
@@ -20,7 +20,9 @@ rispa_add_test(NAME daemon_alloc_tests LABEL firmware
   LIBS rispa_daemon rispa_alloc_counter)
 
 rispa_add_test(NAME daemon_process_tests LABEL firmware
-  SOURCES test_systemd.cpp test_command_socket.cpp
+  SOURCES test_systemd.cpp test_command_socket.cpp test_rispad_signals.cpp test_telemetry_loss.cpp test_inject.cpp
+          test_churn.cpp
   LIBS rispa_daemon rispa_notify_listener)
-add_dependencies(daemon_process_tests rispad)
-target_compile_definitions(daemon_process_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")
+add_dependencies(daemon_process_tests rispad rispactl)
+target_compile_definitions(daemon_process_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>"
+  RISPACTL_PATH="$<TARGET_FILE:rispactl>")

@@ -75,6 +75,15 @@ class SimRig {
     return static_cast<daemon::SimTransports&>(hardware_->transports());
   }
   [[nodiscard]] service::VirtualClock& clock() noexcept { return clock_; }
+  // What the valve node and the enable line hold: "enable=1 setpoints=28000,...".
+  [[nodiscard]] std::string devices_line() {
+    auto& board = sim().board();
+    std::string line = "enable=" + std::to_string(board.valve_enable().value() ? 1 : 0) + " setpoints=";
+    for (std::size_t i = 0; i < configuration_.hcs_count(); ++i) {
+      line += std::to_string(board.node().setpoint_raw(i)) + (i + 1 < configuration_.hcs_count() ? "," : "");
+    }
+    return line;
+  }
   [[nodiscard]] service::TimingStats& timing() noexcept { return timing_; }
 
  private:

@@ -1,6 +1,7 @@
 // After arming, the control thread never allocates: 10 000 virtual-time periods of the whole loop
 // (mock drivers, simulated plant, controller, guard, telemetry push, log posts, watchdog kick),
-// with a program switch, a stop into hold and faults along the way, count zero heap allocations.
+// with a program switch, a stop into hold, faults and every run-time fault injection along the way, count zero
+// heap allocations.
 
 #include <memory>
 
@@ -53,6 +54,11 @@ TEST_CASE("the control loop does not allocate after arming", "[daemon][alloc]") 
   rig.sim().board().i2c("/dev/i2c-1").inject_nack(2);  // a fault: the safe path must not allocate either
   counted(2000);
   CHECK(rig.loop().state() == State::safe);
+  // Run-time fault injection: the control thread takes the request and applies it itself.
+  for (const auto& fault : rispa::daemon::sim_faults()) {
+    rig.sim().sim_fault_requests()->post(fault.fault, 1);
+    counted(2);
+  }
   rig.mailbox().collect_retired();
   CHECK(rig.status().ticks.get() >= 10000);
   CHECK(allocations == 0);

@@ -23,20 +23,10 @@ namespace {
 int g_report_fd = -1;
 rispa::testing::SimRig* g_rig = nullptr;
 
-// What the valve node and the enable line hold when the hook has run: one line for the parent.
-std::string rig_state(rispa::testing::SimRig& rig) {
-  auto& board = rig.sim().board();
-  std::string line = "enable=" + std::to_string(board.valve_enable().value() ? 1 : 0) + " setpoints=";
-  for (std::size_t i = 0; i < rig.configuration().hcs_count(); ++i) {
-    line += std::to_string(board.node().setpoint_raw(i)) + (i + 1 < rig.configuration().hcs_count() ? "," : "");
-  }
-  return line + "\n";
-}
-
 void write_line(const std::string& line) { (void)!::write(g_report_fd, line.data(), line.size()); }
 
 [[noreturn]] void report_and_exit() {
-  write_line("after " + rig_state(*g_rig));
+  write_line("after " + g_rig->devices_line() + "\n");
   ::_exit(0);
 }
 
@@ -46,7 +36,7 @@ void write_line(const std::string& line) { (void)!::write(g_report_fd, line.data
   rispa::testing::SimRig rig(R"({"type":"regulation","target_mm":[15],"time_s":3})");
   g_rig = &rig;
   rig.step(50);
-  write_line("before " + rig_state(rig));
+  write_line("before " + rig.devices_line() + "\n");
   std::set_terminate(report_and_exit);  // becomes the handler the hook calls after venting
   rispa::daemon::set_last_resort_hardware(&rig.hardware());
   std::thread([] { throw std::runtime_error("escaped a thread"); }).join();

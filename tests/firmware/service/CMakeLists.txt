@@ -26,4 +26,4 @@ add_dependencies(service_tests rispactl)
 target_compile_definitions(service_tests PRIVATE
   RISPACTL_PATH="$<TARGET_FILE:rispactl>"
   RISPAD_UNIT_PATH="${PROJECT_SOURCE_DIR}/config/rispad.service"
-  RISPA_SANITIZED=$<BOOL:${RISPA_SANITIZE}>)
+  RISPA_SANITIZED=$<OR:$<BOOL:${RISPA_SANITIZE}>,$<BOOL:${RISPA_TSAN}>>)

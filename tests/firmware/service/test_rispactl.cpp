@@ -37,6 +37,14 @@ TEST_CASE("rispactl builds program and stream requests from key=value arguments"
   CHECK_THROWS_AS(rispa::ctl::stream_request({}), UsageError);
 }
 
+TEST_CASE("rispactl builds inject requests: a fault name, then key=value") {
+  CHECK(rispa::ctl::inject_request({"sensor_stuck", "hcs=2"}) ==
+        json{{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 2}});
+  CHECK(rispa::ctl::inject_request({"list"}) == json{{"cmd", "inject"}, {"fault", "list"}});
+  CHECK_THROWS_AS(rispa::ctl::inject_request({}), UsageError);
+  CHECK_THROWS_AS(rispa::ctl::inject_request({"hcs=2"}), UsageError);
+}
+
 namespace {
 
 class ScriptedHandler : public rispa::service::CommandHandler {

@@ -67,7 +67,7 @@ TEST_CASE("full real-time set-up reports every step in order") {
     request.cpus = {0};
     request.thread_name = "rispa-test";
     request.prefault_stack_bytes = 256 * 1024;
-    // ASan reserves terabytes of shadow memory: mlockall there fails or takes very long.
+    // ASan and TSan reserve terabytes of shadow memory: mlockall there fails or takes very long.
     request.lock_memory = !RISPA_SANITIZED;
     const auto report = rispa::service::setup_realtime_thread(request);
     std::vector<std::string> names;

@@ -1,4 +1,11 @@
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
+#include <cerrno>
+#include <csignal>
+#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -80,9 +87,63 @@ TEST_CASE("telemetry writer survives a throwing formatter and reports an unwrita
   auto writer = std::make_unique<TelemetryWriter<Record, 16>>(dir.file("run.csv"), picky);
   for (int64_t i = 0; i < 3; ++i) writer->push(Record{i, 0.0});
   writer->stop();
-  CHECK(writer->write_errors() == 1);
+  CHECK(writer->lost() == 1);
   CHECK(rispa::testing::read_lines(dir.file("run.csv")) == std::vector<std::string>{"tick", "0", "2"});
 
   using Writer = TelemetryWriter<Record, 16>;
   CHECK_THROWS_AS(std::make_unique<Writer>(dir.file("missing/run.csv"), record_format()), std::system_error);
+}
+
+TEST_CASE("telemetry writer counts records lost to a full disk apart from drops and the header") {
+  auto writer = std::make_unique<TelemetryWriter<Record, 64>>("/dev/full", record_format());
+  for (int64_t i = 0; i < 10; ++i) REQUIRE(writer->push(Record{i, 0.0}));
+  writer->stop();
+  CHECK(writer->header_failed());
+  CHECK(writer->written() == 0);
+  CHECK(writer->lost() == 10);
+  CHECK(writer->dropped() == 0);
+  CHECK(writer->queued() == 0);
+  CHECK(writer->last_error() == ENOSPC);
+}
+
+TEST_CASE("telemetry writer to a pipe whose reader left: EPIPE, records counted as lost") {
+  rispa::testing::TempDir dir;
+  const std::string fifo = dir.file("telemetry.fifo");
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  // Without a reader a FIFO is refused at once (no blocking open).
+  using Writer = TelemetryWriter<Record, 64>;
+  CHECK_THROWS_AS(std::make_unique<Writer>(fifo, record_format()), std::system_error);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  REQUIRE(reader >= 0);
+  auto writer = std::make_unique<Writer>(fifo, record_format(), std::chrono::milliseconds(1));
+  REQUIRE(writer->push(Record{0, 0.0}));
+  while (writer->written() != 1) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ::close(reader);
+  struct sigaction ignore {}, previous {};  // as rispad does: SIGPIPE ignored, the write fails with EPIPE
+  ignore.sa_handler = SIG_IGN;
+  REQUIRE(::sigaction(SIGPIPE, &ignore, &previous) == 0);
+  for (int64_t i = 1; i < 5; ++i) REQUIRE(writer->push(Record{i, 0.0}));
+  writer->stop();
+  ::sigaction(SIGPIPE, &previous, nullptr);
+  CHECK(writer->written() == 1);
+  CHECK(writer->lost() == 4);
+  CHECK(writer->last_error() == EPIPE);
+}
+
+TEST_CASE("telemetry writer to a pipe nobody reads: lines are lost after the stall limit, stop() returns") {
+  rispa::testing::TempDir dir;
+  const std::string fifo = dir.file("telemetry.fifo");
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // open, never read
+  REQUIRE(reader >= 0);
+  auto writer = std::make_unique<TelemetryWriter<Record, 8192>>(fifo, record_format(), std::chrono::milliseconds(1));
+  constexpr int64_t kRecords = 8000;  // about 80 kB: more than the 64 kB pipe holds
+  for (int64_t i = 0; i < kRecords; ++i) REQUIRE(writer->push(Record{i, 0.0}));
+  const auto start = std::chrono::steady_clock::now();
+  writer->stop();
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
+  CHECK(writer->lost() > 0);
+  CHECK(writer->written() + writer->lost() == static_cast<uint64_t>(kRecords));
+  CHECK(writer->last_error() == EAGAIN);
+  ::close(reader);
 }

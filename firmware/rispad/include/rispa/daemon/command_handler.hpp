@@ -14,6 +14,7 @@
 #include "rispa/daemon/mailbox.hpp"
 #include "rispa/daemon/program.hpp"
 #include "rispa/daemon/published_status.hpp"
+#include "rispa/daemon/sim_faults.hpp"
 #include "rispa/service/command_server.hpp"
 
 namespace rispa::daemon {
@@ -29,6 +30,9 @@ class DaemonCommands final : public service::CommandHandler {
 
   // The status object (also used by the daemon for its STATUS= line and tests).
   [[nodiscard]] nlohmann::json status() const;
+
+  // Enables "inject" (the simulated rig's fault requests; left null on the board: refused).
+  void set_sim_faults(SimFaultRequests* requests) noexcept { sim_faults_ = requests; }
 
  private:
   nlohmann::json post(Request request);
@@ -47,6 +51,7 @@ class DaemonCommands final : public service::CommandHandler {
   ProgramBuilder builder_;
   std::mutex mutex_;  // one command at a time reaches the mailbox (server thread and main thread)
   ProgramSpec loaded_spec_;  // what `arm` rebuilds a regulation from (it starts where the ring is)
+  SimFaultRequests* sim_faults_ = nullptr;
 };
 
 }  // namespace rispa::daemon

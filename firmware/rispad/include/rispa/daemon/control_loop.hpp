@@ -85,6 +85,7 @@ class ControlLoop {
   void sample_reference(double t_s) noexcept;
   void publish() noexcept;
   void push_telemetry(const service::TickInfo& tick, int64_t exec_ns) noexcept;
+  [[nodiscard]] bool shutdown_requested() const noexcept;
   void reset_latches() noexcept;
 
   const Configuration& configuration_;

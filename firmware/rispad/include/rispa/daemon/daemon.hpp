@@ -21,13 +21,17 @@ struct DaemonOptions {
   std::optional<ProgramSpec> program;      // replaces [program]'s spec
 };
 
-enum ExitCode : int { kExitOk = 0, kExitFault = 1, kExitUsage = 2 };
+enum ExitCode : int { kExitOk = 0, kExitFault = 1, kExitUsage = 2, kExitTelemetryLost = 3 };
 
-// Returns the process exit code: 0 a normal end (duration, signal), 1 a fault or refused start.
+// Returns the process exit code: 0 a normal end (duration, signal), 1 a fault or refused start,
+// 3 a normal end whose telemetry file misses records (write errors; in virtual time also drops).
 int run_daemon(const Configuration& configuration, const DaemonOptions& options);
 
-// SIGTERM / SIGINT set this flag (async-signal-safe); the loop vents and ends.
+// SIGTERM, SIGINT and every other `stop` signal (signal_policy.hpp) set this flag (async-signal-safe);
+// the loop vents and ends. install_signal_handlers() applies signal_policy() to every signal.
 std::atomic<bool>& shutdown_flag() noexcept;
+// The first signal that set the flag (0: none).
+int stop_signal() noexcept;
 void install_signal_handlers();
 
 }  // namespace rispa::daemon

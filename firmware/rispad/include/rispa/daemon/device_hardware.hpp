@@ -14,6 +14,7 @@
 #include "drivers/valve_node/valve_node.hpp"
 #include "drivers/vcnl4040/vcnl4040_array.hpp"
 #include "rispa/daemon/hardware.hpp"
+#include "rispa/daemon/sim_faults.hpp"
 
 namespace rispa::daemon {
 
@@ -26,6 +27,10 @@ class Transports {
   virtual drivers::GpioLine& estop() = 0;
   virtual drivers::GpioLine* status_led() = 0;  // null when the board has none
   virtual void advance(std::chrono::nanoseconds now, std::chrono::nanoseconds period) noexcept = 0;
+  // Start of a period, before the drivers read (the simulated rig applies injected faults here).
+  virtual void begin_period() noexcept {}
+  // Run-time fault injection: only the simulated rig has it (null on the board).
+  virtual SimFaultRequests* sim_fault_requests() noexcept { return nullptr; }
   [[nodiscard]] virtual bool has_truth() const noexcept { return false; }
   virtual void truth(std::span<double> position_mm) const noexcept { (void)position_mm; }
 };

@@ -5,10 +5,13 @@
 //     answered through an acknowledgement word (the control thread never waits);
 //   - a new program as an atomic pointer swap (the control thread takes it between two ticks);
 //   - programs the control thread no longer uses, back through an SPSC ring to be freed off it
-//     (the control thread never frees).
+//     (the control thread never frees). The ring has exactly one consumer: the first thread that
+//     calls collect_retired() (the daemon's supervising main thread) owns it; a call from any other
+//     thread throws std::logic_error instead of racing it (a second consumer double-frees).
 
 #include <atomic>
 #include <cstdint>
+#include <thread>
 
 #include "rispa/daemon/program.hpp"
 #include "rispa/service/spsc_ring.hpp"
@@ -37,7 +40,8 @@ class Mailbox {
   [[nodiscard]] Refusal last_refusal() const noexcept { return static_cast<Refusal>(refusal_.load(std::memory_order_acquire)); }
   // Hands a program over; a previous one the control thread has not taken yet is freed here.
   void post_program(std::unique_ptr<Program> program);
-  // Frees what the control thread retired. Call regularly from a non-RT thread.
+  // Frees what the control thread retired. Call regularly from one non-RT thread, always the same
+  // (throws std::logic_error from another).
   void collect_retired();
 
   // ---- control thread ----
@@ -52,6 +56,8 @@ class Mailbox {
   [[nodiscard]] bool can_retire() const noexcept { return retired_.size() < kRetireCapacity - 1; }
 
  private:
+  void free_retired() noexcept;
+
   static constexpr std::size_t kRetireCapacity = 64;
   std::atomic<uint64_t> request_word_{0};  // sequence << 8 | request
   uint64_t next_sequence_ = 1;             // command side only
@@ -60,6 +66,7 @@ class Mailbox {
   std::atomic<uint8_t> refusal_{0};
   std::atomic<Program*> pending_{nullptr};
   service::SpscRing<Program*, kRetireCapacity> retired_;
+  std::atomic<std::thread::id> retired_consumer_{};  // the one thread that pops retired_
 };
 
 }  // namespace rispa::daemon

@@ -3,6 +3,9 @@
 // node, GPIO lines) wired to model's SimulatedPlant through the PlantPort the mocks ask.
 
 #include <array>
+#include <atomic>
+#include <optional>
+#include <vector>
 #include <chrono>
 #include <memory>
 #include <span>
@@ -10,6 +13,7 @@
 #include "drivers/sim/plant_port.hpp"
 #include "drivers/sim/sim_board.hpp"
 #include "rispa/daemon/device_hardware.hpp"
+#include "rispa/daemon/sim_faults.hpp"
 #include "rispa/model/simulated_plant.hpp"
 
 namespace rispa::daemon {
@@ -38,17 +42,42 @@ class SimTransports final : public Transports {
   drivers::GpioLine& estop() override { return board_.estop(); }
   drivers::GpioLine* status_led() override { return &board_.status_led(); }
   void advance(std::chrono::nanoseconds now, std::chrono::nanoseconds period) noexcept override;
+  void begin_period() noexcept override;
+  SimFaultRequests* sim_fault_requests() noexcept override { return &fault_requests_; }
   [[nodiscard]] bool has_truth() const noexcept override { return true; }
   void truth(std::span<double> position_mm) const noexcept override;
 
-  // Fault injection and inspection (tests, between periods).
+  // Fault injection and inspection (tests, between periods, on the control thread).
   [[nodiscard]] drivers::sim::SimBoard& board() noexcept { return board_; }
   [[nodiscard]] model::SimulatedPlant& plant() noexcept { return *plant_; }
+  void inject(SimFault fault, std::size_t hcs_index) noexcept;
+
+  // What the rig's devices hold after each period, readable from any thread (status "rig"): the
+  // valve node's last set-points (raw 16-bit), the pressures its outputs drive (kPa: 0 once vented,
+  // unpowered or timed out) and the valve_enable line. The mock devices' own state, not what the
+  // loop meant to write.
+  [[nodiscard]] std::vector<uint16_t> rig_setpoints_raw() const;
+  [[nodiscard]] std::vector<double> rig_outputs_kpa() const;
+  [[nodiscard]] bool rig_valve_enable() const noexcept { return rig_enable_.load(std::memory_order_relaxed); }
 
  private:
+  struct SensorRoute {
+    drivers::sim::SimI2cBus* bus;
+    std::optional<uint8_t> mux_address;
+  };
+  void publish_rig() noexcept;
+
   std::unique_ptr<model::SimulatedPlant> plant_;
   PlantAdapter adapter_;
   drivers::sim::SimBoard board_;
+  std::vector<SensorRoute> routes_;  // per HCS, resolved at construction
+  SimFaultRequests fault_requests_;
+  bool error_passive_ = false;       // control thread: what `clear` has to undo
+  bool emcy_raised_ = false;
+  bool estop_pressed_ = false;
+  std::array<std::atomic<uint16_t>, kMaxHcs> rig_setpoints_{};
+  std::array<std::atomic<double>, kMaxHcs> rig_outputs_kpa_{};
+  std::atomic<bool> rig_enable_{false};
 };
 
 }  // namespace rispa::daemon

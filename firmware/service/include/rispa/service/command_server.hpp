@@ -34,7 +34,8 @@ class CommandHandler {
 
 inline const std::vector<std::string>& default_commands() {
   static const std::vector<std::string> commands{"status", "stats", "arm", "disarm",
-                                                 "program", "stream", "stop", "reset"};
+                                                 "program", "stream", "stop", "reset",
+                                                 "inject"};
   return commands;
 }
 

@@ -2,7 +2,8 @@
 // Telemetry leaves the control thread through push() (lock-free, never blocks, drops counted when
 // the ring is full) and is written as CSV by a writer thread: the header, then one line per record
 // produced by a formatter the daemon supplies. stop() (or the destructor) writes what is still
-// queued, flushes and closes the file.
+// queued and closes the file. Every record pushed ends up in exactly one of written(), lost() (the
+// write failed or the formatter threw) or still queued(); dropped() counts those never queued.
 //
 // The ring is stored inline (Capacity records): create the writer with std::make_unique before
 // the loop is armed (and before mlockall), never on the control thread's stack.
@@ -11,7 +12,6 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
 #include <functional>
 #include <memory>
 #include <string>
@@ -22,7 +22,9 @@
 
 namespace rispa::service {
 
-// Non-template part: a buffered file with error accounting. Used by the writer thread only.
+// Non-template part: an unbuffered file with error accounting. Used by the writer thread only.
+// Each line goes to the kernel in one write() loop, so a line counts as written only once the kernel
+// took all of it (a buffered stream would count lines that a failing flush later loses).
 class CsvFile {
  public:
   // Creates or truncates `path`; throws std::system_error naming the path on failure.
@@ -30,14 +32,19 @@ class CsvFile {
   ~CsvFile();
   CsvFile(const CsvFile&) = delete;
   CsvFile& operator=(const CsvFile&) = delete;
-  // Appends text (the caller adds the '\n'); false on a write error.
+  // Appends text (the caller adds the '\n'); false on a write error (errno in last_error()). A
+  // line cut short (disk full, file-size limit) is cut off again, so the file keeps whole lines.
   bool write(const std::string& text) noexcept;
-  bool flush() noexcept;
   [[nodiscard]] const std::string& path() const noexcept { return path_; }
+  // errno of the last failed write, 0 if none failed.
+  [[nodiscard]] int last_error() const noexcept { return last_error_.load(std::memory_order_relaxed); }
 
  private:
   std::string path_;
-  std::FILE* file_;
+  int fd_;
+  int64_t size_ = 0;      // bytes of whole lines written
+  bool stalled_ = false;  // a pipe that took nothing for a whole stall limit
+  std::atomic<int> last_error_{0};
 };
 
 template <typename T>
@@ -53,7 +60,7 @@ class TelemetryWriter {
   TelemetryWriter(const std::string& path, CsvFormat<T> format,
                   std::chrono::milliseconds poll_interval = std::chrono::milliseconds(10))
       : file_(path), format_(std::move(format)), poll_interval_(poll_interval) {
-    if (!file_.write(format_.header + '\n')) ++write_errors_;
+    if (!file_.write(format_.header + '\n')) header_failed_.store(true, std::memory_order_relaxed);
     thread_ = std::thread([this] { run(); });
   }
   ~TelemetryWriter() { stop(); }
@@ -67,7 +74,7 @@ class TelemetryWriter {
     return false;
   }
 
-  // Writes everything queued, flushes, joins the thread. Idempotent; no push() after it.
+  // Writes everything queued, joins the thread. Idempotent; no push() after it.
   void stop() {
     if (!thread_.joinable()) return;
     stopping_.store(true, std::memory_order_release);
@@ -76,8 +83,14 @@ class TelemetryWriter {
 
   [[nodiscard]] uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
   [[nodiscard]] uint64_t written() const noexcept { return written_.load(std::memory_order_relaxed); }
-  // Lines lost to I/O errors or formatter exceptions.
-  [[nodiscard]] uint64_t write_errors() const noexcept { return write_errors_.load(std::memory_order_relaxed); }
+  // Records that reached the writer but not the file: write errors, formatter exceptions.
+  [[nodiscard]] uint64_t lost() const noexcept { return lost_.load(std::memory_order_relaxed); }
+  // Whether the header line could not be written.
+  [[nodiscard]] bool header_failed() const noexcept { return header_failed_.load(std::memory_order_relaxed); }
+  // errno of the last failed write (0: none), for the message.
+  [[nodiscard]] int last_error() const noexcept { return file_.last_error(); }
+  // Records pushed and not yet taken by the writer (exact from the producer, whose pushes it counts).
+  [[nodiscard]] std::size_t queued() const noexcept { return ring_.size(); }
   [[nodiscard]] const std::string& path() const noexcept { return file_.path(); }
 
  private:
@@ -87,7 +100,6 @@ class TelemetryWriter {
       // Read the flag before draining so records pushed before stop() are never left behind.
       const bool last_round = stopping_.load(std::memory_order_acquire);
       while (auto record = ring_.try_pop()) write_record(*record, line);
-      if (!file_.flush()) ++write_errors_;
       if (last_round) return;
       std::this_thread::sleep_for(poll_interval_);
     }
@@ -98,15 +110,11 @@ class TelemetryWriter {
     try {
       format_.line(record, line);
     } catch (...) {  // a formatter bug must not kill the writer thread (and the daemon with it)
-      ++write_errors_;
+      lost_.fetch_add(1, std::memory_order_relaxed);
       return;
     }
     line += '\n';
-    if (file_.write(line)) {
-      written_.fetch_add(1, std::memory_order_relaxed);
-    } else {
-      ++write_errors_;
-    }
+    (file_.write(line) ? written_ : lost_).fetch_add(1, std::memory_order_relaxed);
   }
 
   SpscRing<T, Capacity> ring_;
@@ -115,7 +123,8 @@ class TelemetryWriter {
   std::chrono::milliseconds poll_interval_;
   std::atomic<uint64_t> dropped_{0};
   std::atomic<uint64_t> written_{0};
-  std::atomic<uint64_t> write_errors_{0};
+  std::atomic<uint64_t> lost_{0};
+  std::atomic<bool> header_failed_{false};
   std::atomic<bool> stopping_{false};
   std::thread thread_;
 };

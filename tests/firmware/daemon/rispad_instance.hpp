@@ -1,0 +1,71 @@
+#pragma once
+// A rispad child process on config/sim.toml (real time, its program armed at start) with its own
+// socket in a scratch directory, and a client connected to it.
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "process.hpp"
+#include "rispa/service/command_client.hpp"
+
+namespace rispa::testing {
+
+class RispadInstance {
+ public:
+  // `name` names the socket and the captured output; `extra_args` follow --config and --socket.
+  RispadInstance(const ScratchDir& scratch, const std::string& name, const std::vector<std::string>& extra_args = {},
+                 const std::vector<std::string>& prefix = {})
+      : socket_(scratch.file(name + ".sock")), process_(arguments(prefix, extra_args), scratch.file(name)) {}
+
+  // Connects (the socket file appears at bind(), a moment before listen(): retried).
+  service::CommandClient& client() {
+    for (int i = 0; i < 500 && !client_; ++i) {
+      try {
+        if (std::filesystem::exists(socket_)) client_ = std::make_unique<service::CommandClient>(socket_);
+      } catch (const std::system_error&) {
+      }
+      if (!client_) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    REQUIRE(client_);
+    return *client_;
+  }
+  nlohmann::json request(const nlohmann::json& request) { return client().request(request); }
+  // Polls status until `predicate` holds (false after `timeout`); returns the last status.
+  template <typename Predicate>
+  nlohmann::json wait_status(Predicate predicate, std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    nlohmann::json status;
+    do {
+      status = request({{"cmd", "status"}});
+      if (predicate(status)) return status;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    } while (std::chrono::steady_clock::now() < end);
+    return status;
+  }
+  nlohmann::json wait_state(const std::string& state, std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+    return wait_status([&](const nlohmann::json& s) { return s.value("state", "") == state; }, timeout);
+  }
+  Process& process() noexcept { return process_; }
+  [[nodiscard]] const std::string& socket() const noexcept { return socket_; }
+
+ private:
+  std::vector<std::string> arguments(const std::vector<std::string>& prefix, const std::vector<std::string>& extra) const {
+    std::vector<std::string> args = prefix;
+    args.insert(args.end(), {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml", "--socket", socket_});
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  }
+
+  std::string socket_;
+  Process process_;
+  std::unique_ptr<service::CommandClient> client_;
+};
+
+}  // namespace rispa::testing

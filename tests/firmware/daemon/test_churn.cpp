@@ -1,0 +1,63 @@
+// Program and stream churn over the socket against the running binary, from several clients at
+// once, with status and stats polled alongside: every program switch retires the old one through the
+// mailbox's SPSC ring to the one thread that frees it. Built with ThreadSanitizer (scripts/test's
+// build-tsan), a second consumer of that ring or any other race between the socket, main and
+// control threads ends rispad with a report (halt_on_error=1), which fails the exit-code check.
+
+#include <atomic>
+#include <csignal>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "rispad_instance.hpp"
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+TEST_CASE("program and stream churn from several clients: no race, no lost reply, clean exit", "[daemon][socket][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  rispa::testing::RispadInstance rispad(scratch, "churn");
+  REQUIRE(rispad.wait_state("running")["state"] == "running");
+  const std::vector<json> requests = {
+      {{"cmd", "stream"}, {"z_mm", {4}}, {"time_s", 0.1}},
+      {{"cmd", "program"}, {"type", "regulation"}, {"target_mm", {6}}, {"time_s", 0.5}},
+      {{"cmd", "stream"}, {"z_mm", {2, 3, 4, 5, 6}}, {"time_s", 0.05}},
+      {{"cmd", "program"}, {"type", "peristalsis"}, {"frequency_hz", 0.5}, {"amplitude_mm", 5}},
+      {{"cmd", "stop"}},
+      {{"cmd", "arm"}},
+      {{"cmd", "status"}},
+      {{"cmd", "stats"}},
+  };
+  std::atomic<int> replies{0};
+  std::atomic<int> failures{0};
+  const auto end = std::chrono::steady_clock::now() + 3s;
+  std::vector<std::thread> clients;
+  for (int k = 0; k < 3; ++k) {
+    clients.emplace_back([&, k] {
+      try {
+        rispa::service::CommandClient client(rispad.socket());
+        for (std::size_t i = static_cast<std::size_t>(k); std::chrono::steady_clock::now() < end; ++i) {
+          const json reply = client.request(requests[i % requests.size()]);
+          if (reply.contains("ok")) ++replies;
+        }
+      } catch (const std::exception&) {
+        ++failures;
+      }
+    });
+  }
+  for (auto& client : clients) client.join();
+  CHECK(failures == 0);
+  CHECK(replies > 30);
+  const json status = rispad.request({{"cmd", "status"}});
+  CHECK(status["state"] != "safe");
+  rispad.process().signal(SIGTERM);
+  const int code = rispad.process().wait_for(10000ms);
+  const std::string err = rispad.process().err();
+  INFO(err);
+  CHECK(code == 0);
+  CHECK(err.find("Sanitizer") == std::string::npos);
+  CHECK(err.find("ended in state safe") != std::string::npos);
+}

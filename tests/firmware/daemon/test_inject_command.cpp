@@ -1,0 +1,71 @@
+// The "inject" command at the DaemonCommands level: refused on the board backend (which cannot
+// start here without its devices), and on the simulated rig a request word the control thread takes
+// (a stand-in thread here), never a device touched from the socket thread.
+
+#include <atomic>
+#include <thread>
+
+#include <catch2/catch.hpp>
+
+#include "rispa/daemon/command_handler.hpp"
+#include "rispa/daemon/configuration.hpp"
+#include "rispa/daemon/sim_faults.hpp"
+
+using nlohmann::json;
+
+namespace {
+
+rispa::daemon::Configuration load(const char* name) {
+  return rispa::daemon::load_configuration(std::string(RISPA_SOURCE_DIR) + "/config/" + name);
+}
+
+}  // namespace
+
+TEST_CASE("inject is refused on the board backend", "[daemon][inject]") {
+  const auto configuration = load("rispa.toml");
+  rispa::daemon::Mailbox mailbox;
+  rispa::daemon::PublishedStatus status;
+  rispa::daemon::DaemonCommands commands(configuration, mailbox, status, nullptr, nullptr);
+  const json reply = commands.handle("inject", {{"cmd", "inject"}, {"fault", "estop"}});
+  CHECK(reply["ok"] == false);
+  CHECK(reply["error"] ==
+        "inject works only with the simulated rig ([hardware] backend = \"sim\"); this rispad drives the board "
+        "(backend linux)");
+  CHECK(commands.handle("inject", {{"cmd", "inject"}, {"fault", "list"}})["ok"] == false);
+}
+
+TEST_CASE("inject on the simulated rig posts one request word that the control thread takes", "[daemon][inject]") {
+  const auto configuration = load("sim.toml");
+  rispa::daemon::Mailbox mailbox;
+  rispa::daemon::PublishedStatus status;
+  rispa::daemon::SimFaultRequests requests;
+  rispa::daemon::DaemonCommands commands(configuration, mailbox, status, nullptr, nullptr, std::chrono::milliseconds(200));
+  commands.set_sim_faults(&requests);
+
+  // Nobody takes it: a bounded wait, then an error.
+  CHECK(commands.handle("inject", {{"cmd", "inject"}, {"fault", "estop"}})["ok"] == false);
+
+  std::atomic<bool> done{false};
+  std::atomic<int> taken_fault{-1};
+  std::atomic<std::size_t> taken_index{99};
+  std::thread control([&] {
+    while (!done) {
+      rispa::daemon::SimFault fault{};
+      std::size_t index = 0;
+      if (requests.take(fault, index)) {
+        taken_fault = static_cast<int>(fault);
+        taken_index = index;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  const json reply = commands.handle("inject", {{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 4}});
+  done = true;
+  control.join();
+  INFO(reply.dump());
+  CHECK(reply["ok"] == true);
+  CHECK(reply["trips"] == "sensor_stale");
+  CHECK(reply["hcs"] == 4);
+  CHECK(taken_fault == static_cast<int>(rispa::daemon::SimFault::sensor_stuck));
+  CHECK(taken_index == 3);
+}

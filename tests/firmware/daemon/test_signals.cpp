@@ -1,0 +1,121 @@
+// Signals against a regulating rig (valves pressurised, valve_enable high): every signal either
+// goes through the SIGTERM path (the next period trips `signal`: vented, valve_enable low, the
+// loop ends), is ignored (the loop carries on), or, for the crash signals, vents synchronously in
+// the last-resort handler and ends the process with that signal (signal_policy.hpp). Each signal
+// in a forked child, which installs rispad's handlers and sends the signal to itself; the parent
+// reads what the simulated rig holds afterwards.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "rispa/daemon/daemon.hpp"
+#include "rispa/daemon/safety_hooks.hpp"
+#include "rispa/daemon/signal_policy.hpp"
+#include "sim_rig.hpp"
+
+using rispa::daemon::SignalPolicy;
+
+namespace {
+
+int g_report_fd = -1;
+rispa::testing::SimRig* g_rig = nullptr;
+
+void report(const std::string& line) { (void)!::write(g_report_fd, line.data(), line.size()); }
+
+// Stands in for the default disposition the crash handler re-raises under: report, then die of it.
+extern "C" void report_and_die(int signal) {
+  report("after " + g_rig->devices_line() + "\n");
+  ::signal(signal, SIG_DFL);
+  ::raise(signal);
+}
+
+struct Outcome {
+  std::string report;
+  int status = 0;
+};
+
+// The rig is built (and regulating) in the parent; each child inherits a copy.
+Outcome send_to_child(rispa::testing::SimRig& rig, int signal) {
+  int fds[2];
+  REQUIRE(::pipe(fds) == 0);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::close(fds[0]);
+    g_report_fd = fds[1];
+    g_rig = &rig;
+    report("before " + rig.devices_line() + "\n");
+    ::signal(signal, report_and_die);  // the "previous" disposition of the crash signals
+    rispa::daemon::install_signal_handlers();
+    rispa::daemon::set_last_resort_hardware(&rig.hardware());
+    ::kill(::getpid(), signal);
+    for (int i = 0; i < 5 && !rig.loop().finished(); ++i) rig.step();
+    report("after " + rig.devices_line() + " state=" + rispa::daemon::to_string(rig.loop().state()) +
+           " finished=" + std::to_string(rig.loop().finished() ? 1 : 0) + "\n");
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  Outcome outcome;
+  char buffer[512];
+  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) > 0;) outcome.report.append(buffer, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  REQUIRE(::waitpid(pid, &outcome.status, 0) == pid);
+  return outcome;
+}
+
+}  // namespace
+
+TEST_CASE("every signal whose default action ends the process has a policy", "[daemon][signals]") {
+  // Signals whose default is to ignore, continue, or that cannot be caught: the only ones kept.
+  const auto harmless_or_uncatchable = [](int signal) {
+    return signal == SIGCHLD || signal == SIGCONT || signal == SIGURG || signal == SIGWINCH || signal == SIGKILL ||
+           signal == SIGSTOP;
+  };
+  for (int signal = 1; signal <= SIGRTMAX; ++signal) {
+    if (signal > SIGSYS && signal < SIGRTMIN) continue;  // glibc's internal real-time signals
+    INFO(rispa::daemon::signal_name(signal));
+    CHECK((rispa::daemon::signal_policy(signal) == SignalPolicy::keep) == harmless_or_uncatchable(signal));
+  }
+  CHECK(rispa::daemon::signal_name(SIGHUP) == "SIGHUP");
+  CHECK(rispa::daemon::signal_name(SIGRTMIN + 2) == "SIGRTMIN+2");
+}
+
+TEST_CASE("signals against a regulating rig: vented through the SIGTERM path, ignored, or vented before dying",
+          "[daemon][signals]") {
+  rispa::daemon::LoopServices services;
+  services.shutdown = &rispa::daemon::shutdown_flag();
+  rispa::testing::SimRig rig(R"({"type":"regulation","target_mm":[15],"time_s":3})", services);
+  rig.step(50);
+  REQUIRE(rig.loop().state() == rispa::daemon::State::running);
+  const std::string vented = "after enable=0 setpoints=0,0,0,0,0";
+  for (int signal = 1; signal <= SIGRTMAX; ++signal) {
+    const SignalPolicy policy = rispa::daemon::signal_policy(signal);
+    if (policy == SignalPolicy::keep || (signal > SIGSYS && signal < SIGRTMIN)) continue;
+    const Outcome outcome = send_to_child(rig, signal);
+    INFO(rispa::daemon::signal_name(signal) << ": " << outcome.report);
+    CHECK(outcome.report.find("before enable=1 setpoints=") != std::string::npos);
+    CHECK(outcome.report.find("before enable=1 setpoints=0,0,0,0,0") == std::string::npos);
+    switch (policy) {
+      case SignalPolicy::stop:
+        CHECK(WIFEXITED(outcome.status));
+        CHECK(outcome.report.find(vented + " state=safe finished=1\n") != std::string::npos);
+        break;
+      case SignalPolicy::ignore:  // the loop carries on regulating
+        CHECK(WIFEXITED(outcome.status));
+        CHECK(outcome.report.find("state=running finished=0\n") != std::string::npos);
+        CHECK(outcome.report.find(vented) == std::string::npos);
+        break;
+      case SignalPolicy::crash:  // vented in the handler, then the process dies of the signal
+        CHECK(WIFSIGNALED(outcome.status));
+        CHECK((WIFSIGNALED(outcome.status) && WTERMSIG(outcome.status) == signal));
+        CHECK(outcome.report.find(vented + "\n") != std::string::npos);
+        break;
+      case SignalPolicy::keep: break;
+    }
+  }
+}
