@@ -24,6 +24,10 @@ option(RISPA_FUZZ "Build the libFuzzer harnesses (clang only; implies RISPA_BUIL
 if(RISPA_FUZZ)
   set(RISPA_BUILD_TESTS OFF CACHE BOOL "Build the Catch2 tests and benchmarks" FORCE)
 endif()
+option(RISPA_TSAN "Build with ThreadSanitizer (scripts/test builds and runs only the daemon and service tests so)" OFF)
+if((RISPA_SANITIZE OR RISPA_FUZZ) AND RISPA_TSAN)
+  message(FATAL_ERROR "RISPA_TSAN excludes RISPA_SANITIZE and RISPA_FUZZ: use separate build folders")
+endif()
 
 include(GNUInstallDirs)
 
@@ -64,6 +68,13 @@ if(RISPA_FUZZ)
   # Coverage feedback for every library under test; the harnesses link libFuzzer's main().
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(RISPA_TSAN)
+  # -Wno-tsan: GCC 12 warns that TSan does not model std::atomic_thread_fence (TimingStats' seqlock).
+  # Every field those fences order is itself a std::atomic, so TSan still sees every access; the
+  # warning only must not fail the -Werror build.
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -Wno-tsan)
+  add_link_options(-fsanitize=thread)
 endif()
 
 add_subdirectory(model)

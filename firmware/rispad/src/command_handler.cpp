@@ -3,6 +3,7 @@
 #include <thread>
 
 #include "rispa/config/bounded_text.hpp"
+#include "rispa/daemon/inject_command.hpp"
 #include "rispa/daemon/program_request.hpp"
 
 namespace rispa::daemon {
@@ -203,7 +204,6 @@ nlohmann::json DaemonCommands::stop() {
 
 service::CommandResult DaemonCommands::handle(const std::string& cmd, const nlohmann::json& request) {
   const std::lock_guard lock(mutex_);
-  mailbox_.collect_retired();
   if (cmd == "status") return status();
   if (cmd == "stats") return stats_ ? stats_() : nlohmann::json::object();
   if (cmd == "arm") return arm();
@@ -212,6 +212,7 @@ service::CommandResult DaemonCommands::handle(const std::string& cmd, const nloh
   if (cmd == "program") return load_program(request);
   if (cmd == "stream") return stream(request);
   if (cmd == "stop") return stopped_by_operator(stop());
+  if (cmd == "inject") return inject_command(request, sim_faults_, configuration_, status_, answer_timeout_);
   return service::error_reply("unknown command '" + config::bounded(cmd) + "'");
 }
 

@@ -19,6 +19,7 @@
 #include "rispa/daemon/mailbox.hpp"
 #include "rispa/daemon/program.hpp"
 #include "rispa/daemon/published_status.hpp"
+#include "rispa/daemon/sim_faults.hpp"
 #include "rispa/service/command_server.hpp"
 
 namespace rispa::daemon {
@@ -34,6 +35,9 @@ class DaemonCommands final : public service::CommandHandler {
 
   // The status object (also used by the daemon for its STATUS= line and tests).
   [[nodiscard]] nlohmann::json status() const;
+
+  // Enables "inject" (the simulated rig's fault requests; left null on the board: refused).
+  void set_sim_faults(SimFaultRequests* requests) noexcept { sim_faults_ = requests; }
 
  private:
   nlohmann::json post(Request request);
@@ -59,6 +63,7 @@ class DaemonCommands final : public service::CommandHandler {
   ProgramSpec loaded_spec_;  // what `arm` rebuilds a regulation from (only the worker thread uses it)
   std::atomic<uint64_t> operator_stops_{0};  // stops and disarms so far
   std::atomic<int> builds_pending_{0};       // program/stream/arm requested, not finished
+  SimFaultRequests* sim_faults_ = nullptr;
 };
 
 }  // namespace rispa::daemon
