@@ -152,6 +152,31 @@ bool bounded_reference(const Discrete& d, const std::vector<double>& z_mm, doubl
   return x[0].allFinite();
 }
 
+// The samples a plan covers: [0, N), a periodic one repeating [W, N) (samples = 0: not plannable).
+struct Horizon {
+  bool periodic = false;
+  std::int64_t wrap_start = 0;  // W
+  std::int64_t samples = 0;     // N
+};
+
+Horizon horizon_of(const ControllerConfig& c, const model::Reference& reference) noexcept {
+  const double dt = c.sample_period_s;
+  const double period = reference.period_s();
+  Horizon h;
+  if (period > 0.0 && std::isfinite(period)) {
+    h.periodic = true;
+    const double startup_s = reference.periodic_from_s();
+    if (!(startup_s >= 0.0) || startup_s + period > ProgramPlan::kMaxProgramS) return h;
+    h.wrap_start = static_cast<std::int64_t>(std::ceil(startup_s / dt - 1e-9));
+    h.samples = h.wrap_start + std::max<std::int64_t>(1, std::llround(period / dt));
+    return h;
+  }
+  double t_f = c.horizon_s;
+  if (std::isfinite(reference.duration_s()) && reference.duration_s() > 0.0) t_f = reference.duration_s();
+  h.samples = std::max<std::int64_t>(1, std::llround(std::min(t_f, ProgramPlan::kMaxProgramS) / dt));
+  return h;
+}
+
 }  // namespace
 
 bool online_gain(const model::HcsParameters& hcs, const ControllerConfig& config, double r_m, double theta_dot_rad_s,
@@ -179,6 +204,15 @@ PlanResult ProgramPlan::build(const model::RingParameters& m, const ControllerCo
 PlanResult ProgramPlan::build(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c,
                               const model::Reference& reference) {
   return PlanBuilder::build(hcs, c, reference);
+}
+
+std::int64_t ProgramPlan::horizon_samples_for(const ControllerConfig& config, const model::Reference& reference) noexcept {
+  return horizon_of(config, reference).samples;
+}
+
+std::int64_t ProgramPlan::max_samples(std::size_t hcs_count, int grid_points) noexcept {
+  const auto cells = static_cast<std::int64_t>(hcs_count) * std::max(grid_points, 1);
+  return cells > 0 ? kMaxTableEntries / cells : kMaxTableEntries;
 }
 
 PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c,
@@ -215,24 +249,23 @@ PlanResult PlanBuilder::build(const std::vector<model::HcsParameters>& hcs, cons
 
   // ---- Horizon ----
   const auto* regulation = dynamic_cast<const model::RegulationReference*>(&reference);
-  const double period = reference.period_s();
-  double t_f = c.horizon_s;
-  std::int64_t n = 0;
-  if (period > 0.0 && std::isfinite(period)) {
-    p.periodic_ = true;
-    const double startup_s = reference.periodic_from_s();
-    if (!(startup_s >= 0.0) || startup_s + period > ProgramPlan::kMaxProgramS) {
-      result.error = "the periodic reference's start-up plus one period exceeds " +
-                     std::to_string(static_cast<int>(ProgramPlan::kMaxProgramS)) + " s";
-      return result;
-    }
-    p.wrap_start_ = static_cast<std::int64_t>(std::ceil(startup_s / dt - 1e-9));
-    n = p.wrap_start_ + std::max<std::int64_t>(1, std::llround(period / dt));
-  } else {
-    if (std::isfinite(reference.duration_s()) && reference.duration_s() > 0.0) t_f = reference.duration_s();
-    t_f = std::min(t_f, ProgramPlan::kMaxProgramS);
-    n = std::max<std::int64_t>(1, std::llround(t_f / dt));
+  const Horizon horizon = horizon_of(c, reference);
+  if (horizon.samples == 0) {
+    result.error = "the periodic reference's start-up plus one period exceeds " +
+                   std::to_string(static_cast<int>(ProgramPlan::kMaxProgramS)) + " s";
+    return result;
   }
+  const std::int64_t sample_limit = ProgramPlan::max_samples(hcs.size(), c.grid_points);
+  if (horizon.samples > sample_limit) {
+    result.error = "the plan needs " + std::to_string(horizon.samples) + " samples, above the limit of " +
+                   std::to_string(sample_limit) + " for " + std::to_string(hcs.size()) + " HCS x " +
+                   std::to_string(c.grid_points) + " grid points (" +
+                   std::to_string(ProgramPlan::kMaxTableEntries) + " table entries)";
+    return result;
+  }
+  const std::int64_t n = horizon.samples;
+  p.periodic_ = horizon.periodic;
+  p.wrap_start_ = horizon.wrap_start;
   p.samples_ = n;
   const auto n_sz = static_cast<std::size_t>(n);
   const auto w_sz = static_cast<std::size_t>(p.wrap_start_);

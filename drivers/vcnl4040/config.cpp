@@ -1,5 +1,6 @@
 #include "drivers/vcnl4040/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -10,6 +11,10 @@ namespace rispa::drivers::vcnl4040 {
 std::optional<std::string> validate_calibration(const std::string& sensor_name, std::span<const CalibrationPoint> points) {
   if (points.size() < 2) {
     return "sensor " + sensor_name + ": calibration needs at least 2 points, has " + std::to_string(points.size());
+  }
+  if (points.size() > kMaxCalibrationPoints) {
+    return "sensor " + sensor_name + ": calibration has " + std::to_string(points.size()) + " points, more than " +
+           std::to_string(kMaxCalibrationPoints);
   }
   for (std::size_t i = 0; i < points.size(); ++i) {
     const CalibrationPoint& p = points[i];
@@ -76,10 +81,11 @@ double Calibration::distance_mm(double counts) const noexcept {
   // Counts fall with distance: the first point has the most counts (nearest).
   if (counts >= points_.front().counts) return points_.front().distance_mm;
   if (counts <= points_.back().counts) return points_.back().distance_mm;
-  std::size_t i = 1;
-  while (points_[i].counts > counts) ++i;
-  const CalibrationPoint& a = points_[i - 1];
-  const CalibrationPoint& b = points_[i];
+  // Binary search: the first point with counts <= counts (one exists, the last; the first has more).
+  const auto next = std::partition_point(points_.begin(), points_.end(),
+                                         [counts](const CalibrationPoint& p) { return p.counts > counts; });
+  const CalibrationPoint& a = *(next - 1);
+  const CalibrationPoint& b = *next;
   const double t = (a.counts - counts) / (a.counts - b.counts);
   return a.distance_mm + t * (b.distance_mm - a.distance_mm);
 }

@@ -13,6 +13,10 @@
 
 namespace rispa::drivers::vcnl4040 {
 
+// A table of more points says nothing more: 1000 points are 0.025 mm apart over a 25 mm table, finer than
+// the sensor's noise; the bound keeps the configuration small (the lookup is a binary search, ~10 steps).
+inline constexpr std::size_t kMaxCalibrationPoints = 1000;
+
 struct CalibrationPoint {
   double counts = 0.0;
   double distance_mm = 0.0;
@@ -48,8 +52,8 @@ struct SensorConfig {
 // mux channel, a sensor wired directly to a bus is the only one on that bus (they all answer 0x60).
 [[nodiscard]] std::optional<std::string> validate(std::span<const SensorConfig> sensors);
 
-// Piecewise-linear counts -> mm over a validated table, clamped at both ends. No allocation after
-// construction.
+// Piecewise-linear counts -> mm over a validated table, clamped at both ends; the segment is found by
+// binary search (O(log n) per lookup). No allocation after construction.
 class Calibration {
  public:
   explicit Calibration(std::vector<CalibrationPoint> points) : points_(std::move(points)) {}

@@ -45,12 +45,12 @@ PeristalsisSettings normal_wave() {
   return s;
 }
 
-}  // namespace
-
-std::unique_ptr<Reference> make_preset(Preset preset, std::size_t hcs_count, std::uint64_t seed) {
+// The regular wave of a preset; for dyspepsia the nominal wave its irregular cycles vary below.
+PeristalsisSettings preset_wave(Preset preset) {
   PeristalsisSettings wave = normal_wave();
   switch (preset) {
     case Preset::normal:
+    case Preset::dyspepsia:
       break;
     case Preset::dumping:
       wave.frequency_hz = 0.5;
@@ -59,17 +59,31 @@ std::unique_ptr<Reference> make_preset(Preset preset, std::size_t hcs_count, std
       wave.frequency_hz = 0.025;
       wave.amplitude_m = 0.4 * kNormalDepthM;
       break;
-    case Preset::dyspepsia: {
-      IrregularPeristalsisSettings irregular;
-      irregular.nominal = wave;
-      irregular.frequency_spread = 0.5;
-      irregular.amplitude_min_fraction = 0.2;
-      irregular.generated_s = kDyspepsiaDurationS;
-      irregular.seed = seed;
-      return std::make_unique<IrregularPeristalsisReference>(hcs_count, irregular);
-    }
+  }
+  return wave;
+}
+
+}  // namespace
+
+std::unique_ptr<Reference> make_preset(Preset preset, std::size_t hcs_count, std::uint64_t seed) {
+  const PeristalsisSettings wave = preset_wave(preset);
+  if (preset == Preset::dyspepsia) {
+    IrregularPeristalsisSettings irregular;
+    irregular.nominal = wave;
+    irregular.frequency_spread = 0.5;
+    irregular.amplitude_min_fraction = 0.2;
+    irregular.generated_s = kDyspepsiaDurationS;
+    irregular.seed = seed;
+    return std::make_unique<IrregularPeristalsisReference>(hcs_count, irregular);
   }
   return std::make_unique<PeristalsisReference>(hcs_count, wave);
+}
+
+double preset_depth_m(Preset preset) noexcept {
+  // Every cycle of a preset stays between its wave's offset and offset + amplitude (dyspepsia's irregular
+  // depths are fractions of the nominal amplitude, at most 1).
+  const PeristalsisSettings wave = preset_wave(preset);
+  return wave.offset_m + wave.amplitude_m;
 }
 
 std::optional<Preset> preset_from_name(std::string_view name) {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "rispa/model/reference.hpp"
+#include "rispa/model/stroke.hpp"
 
 namespace rispa::model {
 namespace {
@@ -63,7 +64,8 @@ std::vector<double> monotone_slopes(const std::vector<double>& t, const std::vec
 
 }  // namespace
 
-TrajectoryReference TrajectoryReference::load(const std::string& path, std::size_t hcs_count, double stroke_m) {
+TrajectoryReference TrajectoryReference::load(const std::string& path, std::span<const double> stroke_m) {
+  const std::size_t hcs_count = stroke_m.size();
   std::ifstream in(path);
   if (!in) throw TrajectoryError(path + ": cannot open the trajectory file");
   const std::size_t columns = hcs_count + 1;
@@ -103,15 +105,12 @@ TrajectoryReference TrajectoryReference::load(const std::string& path, std::size
         times.push_back(*value);
         continue;
       }
-      // Compared with a relative tolerance and then clamped: 18 mm * 1e-3 is one ulp above the
-      // double 0.018, and a file reaching exactly the configured stroke must load.
-      const double z_m = std::min(*value * 1e-3, stroke_m);
-      if (*value < 0.0 || *value * 1e-3 > stroke_m * (1.0 + 1e-12)) {
-        std::ostringstream problem;
-        problem << column_name(c) << " = " << *value << " mm is outside the stroke [0, " << stroke_m * 1e3 << "] mm";
-        fail(path, line, problem.str());
+      // Clamped after the check: within_stroke() lets a value in mm that reaches the stroke exactly pass.
+      const double column_stroke_m = stroke_m[c - 1];
+      if (!within_stroke(*value * 1e-3, column_stroke_m)) {
+        fail(path, line, column_name(c) + ": " + outside_stroke_message(*value * 1e-3, column_stroke_m));
       }
-      values.push_back(z_m);
+      values.push_back(std::min(*value * 1e-3, column_stroke_m));
     }
   }
   if (in.bad()) fail(path, line, "read error");

@@ -3,3 +3,4 @@
 include(${CMAKE_CURRENT_SOURCE_DIR}/model.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/control.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/firmware.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/drivers.cmake OPTIONAL)

@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "drivers/vcnl4040/config.hpp"
 #include "drivers/vcnl4040/registers.hpp"
@@ -176,4 +178,41 @@ TEST_CASE("counts -> mm: piecewise linear - clamped at both ends") {
   CHECK(cal.distance_mm(1250) == Approx(12.5));
   CHECK(cal.distance_mm(500) == 20.0);
   CHECK(cal.distance_mm(0) == 20.0);
+}
+
+TEST_CASE("counts -> mm: the binary search agrees with a scan of the table, at every point and between") {
+  // 1000 points, counts falling as the sensor's curve does; the scan is the definition of the lookup.
+  std::vector<CalibrationPoint> points;
+  for (int k = 0; k < 1000; ++k) {
+    const double d_mm = 0.025 * k;
+    points.push_back({1.5e6 / ((d_mm + 5.0) * (d_mm + 5.0)), d_mm});
+  }
+  const Calibration cal(points);
+  const auto scanned = [&](double counts) {
+    if (counts >= points.front().counts) return points.front().distance_mm;
+    if (counts <= points.back().counts) return points.back().distance_mm;
+    std::size_t i = 1;
+    while (points[i].counts > counts) ++i;
+    const double t = (points[i - 1].counts - counts) / (points[i - 1].counts - points[i].counts);
+    return points[i - 1].distance_mm + t * (points[i].distance_mm - points[i - 1].distance_mm);
+  };
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    CHECK(cal.distance_mm(points[k].counts) == scanned(points[k].counts));
+    if (k + 1 < points.size()) {
+      const double between = 0.5 * (points[k].counts + points[k + 1].counts);
+      CHECK(cal.distance_mm(between) == scanned(between));
+    }
+  }
+}
+
+TEST_CASE("calibration validation bounds the table's size") {
+  std::vector<CalibrationPoint> points;
+  for (std::size_t k = 0; k <= kMaxCalibrationPoints; ++k) {
+    points.push_back({60000.0 - static_cast<double>(k), static_cast<double>(k) * 0.025});
+  }
+  const auto too_long = validate_calibration("hcs1", points);
+  REQUIRE(too_long);
+  CHECK(too_long->find("1001 points, more than 1000") != std::string::npos);
+  points.pop_back();
+  CHECK_FALSE(validate_calibration("hcs1", points));
 }

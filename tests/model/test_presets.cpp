@@ -139,3 +139,18 @@ TEST_CASE("Functional dyspepsia: irregular timing and amplitude, deterministic f
   }
   CHECK(differs);
 }
+
+TEST_CASE("Preset depth: what the stroke rule checks is the deepest contraction each preset reaches") {
+  for (const Preset preset : {Preset::normal, Preset::dumping, Preset::gastroparesis, Preset::dyspepsia}) {
+    const auto reference = make_preset(preset, 5, 7);
+    const double depth_m = preset_depth_m(preset);
+    double deepest_m = 0.0;
+    for (const double t : linspace(0.0, 300.0, 300001)) {
+      for (const auto& sample : sample_at(*reference, t)) deepest_m = std::max(deepest_m, sample.z_m);
+    }
+    INFO(preset_name(preset) << ": deepest " << deepest_m << " m, depth " << depth_m << " m");
+    CHECK(deepest_m <= depth_m * (1.0 + 1e-12));
+    // The regular waves reach their depth (dyspepsia's random cycles only approach it).
+    if (preset != Preset::dyspepsia) CHECK(deepest_m == Approx(depth_m).epsilon(1e-5));
+  }
+}

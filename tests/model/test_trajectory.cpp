@@ -1,4 +1,5 @@
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -16,12 +17,15 @@ namespace {
 
 constexpr double kStrokeM = 0.020;
 
+// The same stroke for each of `hcs` HCS.
+std::vector<double> strokes(std::size_t hcs, double stroke_m = kStrokeM) { return std::vector<double>(hcs, stroke_m); }
+
 // The message of the TrajectoryError that loading `contents` (for 2 HCS) throws.
 std::string load_error(const std::string& contents, std::string& path) {
   const TempFile file("bad.csv", contents);
   path = file.path();
   try {
-    (void)TrajectoryReference::load(file.path(), 2, kStrokeM);
+    (void)TrajectoryReference::load(file.path(), strokes(2));
   } catch (const TrajectoryError& error) {
     return error.what();
   }
@@ -48,7 +52,7 @@ TEST_CASE("Trajectory file: interpolates through the samples and holds outside")
                       "1.0, 10, 5\n"
                       "2.5, 12, 0\n"
                       "4.0, 3, 20\r\n");
-  const TrajectoryReference reference = TrajectoryReference::load(file.path(), 2, kStrokeM);
+  const TrajectoryReference reference = TrajectoryReference::load(file.path(), strokes(2));
   CHECK(reference.hcs_count() == 2);
   CHECK(reference.duration_s() == 4.0);
   REQUIRE(reference.times_s().size() == 4);
@@ -86,7 +90,7 @@ TEST_CASE("Trajectory file: one column per HCS for several rings") {
   for (int i = 1; i <= 10; ++i) csv += "," + std::to_string(i);
   csv += "\n";
   const TempFile file("rings.csv", csv);
-  const TrajectoryReference reference = TrajectoryReference::load(file.path(), 10, kStrokeM);
+  const TrajectoryReference reference = TrajectoryReference::load(file.path(), strokes(10));
   const auto end = sample_at(reference, 2.0);
   REQUIRE(end.size() == 10);
   CHECK(end[9].z_m == Approx(0.010));
@@ -103,35 +107,44 @@ TEST_CASE("Trajectory file: each problem is named with the file and line") {
   check_rejected("0,1,2\ninf,1,2\n", 2, "t: 'inf' is not finite");
   check_rejected("0,1,2\n1,1,2\n1,1,2\n", 3, "does not increase");
   check_rejected("0,1,2\n1,1,2\n0.5,1,2\n", 3, "does not increase");
-  check_rejected("0,1,2\n1,25,2\n", 2, "z1 = 25 mm is outside the stroke");
-  check_rejected("0,1,-0.5\n", 1, "z2 = -0.5 mm is outside the stroke");
+  check_rejected("0,1,2\n1,25,2\n", 2, "z1: 25 mm is beyond the stroke (0..20 mm)");
+  check_rejected("0,1,-0.5\n", 1, "z2: -0.5 mm is below the stroke (0..20 mm)");
   check_rejected("t,z1,z2\n# nothing else\n", 2, "no data rows");
 }
 
 TEST_CASE("Trajectory file: a value at exactly the configured stroke loads (no rounding rejection)") {
   // 18 * 1e-3 is one ulp above the double 0.018: a plain comparison in metres rejected full stroke.
   const TempFile file("full.csv", "0,0,0\n1,18,18.0\n");
-  const TrajectoryReference reference = TrajectoryReference::load(file.path(), 2, 0.018);
+  const TrajectoryReference reference = TrajectoryReference::load(file.path(), strokes(2, 0.018));
   const auto end = sample_at(reference, 1.0);
   CHECK(end[0].z_m == 0.018);
   CHECK(end[1].z_m <= 0.018);
   const TempFile over("over.csv", "0,0,0\n1,18.001,0\n");
-  CHECK_THROWS_WITH(TrajectoryReference::load(over.path(), 2, 0.018),
-                    Catch::Contains("z1 = 18.001 mm is outside the stroke"));
+  CHECK_THROWS_WITH(TrajectoryReference::load(over.path(), strokes(2, 0.018)),
+                    Catch::Contains("z1: 18.001 mm is beyond the stroke (0..18 mm)"));
+}
+
+TEST_CASE("Trajectory file: each column is checked against its own HCS's stroke") {
+  const TempFile file("per_hcs.csv", "0,0,0\n1,18,15\n");
+  const std::vector<double> stroke_m = {0.020, 0.015};
+  CHECK(sample_at(TrajectoryReference::load(file.path(), stroke_m), 1.0)[1].z_m == Approx(0.015));
+  const TempFile over("per_hcs_over.csv", "0,0,0\n1,15,18\n");
+  CHECK_THROWS_WITH(TrajectoryReference::load(over.path(), stroke_m),
+                    Catch::Contains(":2: z2: 18 mm is beyond the stroke (0..15 mm)"));
 }
 
 TEST_CASE("Trajectory file: a UTF-8 byte-order mark does not swallow the first data row") {
   const TempFile file("bom.csv", "\xEF\xBB\xBF" "0,1,2\n1,3,4\n");
-  const TrajectoryReference reference = TrajectoryReference::load(file.path(), 2, kStrokeM);
+  const TrajectoryReference reference = TrajectoryReference::load(file.path(), strokes(2));
   REQUIRE(reference.times_s().size() == 2);
   CHECK(sample_at(reference, 0.0)[0].z_m == Approx(0.001));
   const TempFile header("bom_header.csv", "\xEF\xBB\xBF" "t,z1,z2\n0,1,2\n1,3,4\n");
-  CHECK(TrajectoryReference::load(header.path(), 2, kStrokeM).times_s().size() == 2);
+  CHECK(TrajectoryReference::load(header.path(), strokes(2)).times_s().size() == 2);
 }
 
 TEST_CASE("Trajectory file: a missing file is named") {
   try {
-    (void)TrajectoryReference::load("/nonexistent/dir/traj.csv", 5, kStrokeM);
+    (void)TrajectoryReference::load("/nonexistent/dir/traj.csv", strokes(5));
     FAIL("no error");
   } catch (const TrajectoryError& error) {
     CHECK(std::string(error.what()).find("/nonexistent/dir/traj.csv") == 0);

@@ -3,6 +3,7 @@
 #include <thread>
 
 #include "rispa/daemon/program_request.hpp"
+#include "rispa/model/stroke.hpp"
 
 namespace rispa::daemon {
 namespace {
@@ -118,9 +119,11 @@ nlohmann::json DaemonCommands::stream(const nlohmann::json& request) {
   const std::size_t n = configuration_.hcs_count();
   if (target.size() == 1) target.assign(n, target.front());
   if (target.size() != n) return service::error_reply("z_mm needs 1 or " + std::to_string(n) + " values");
-  const double stroke_mm = configuration_.model.hcs.front().stroke_m * 1e3;
-  for (const double z : target) {
-    if (!(z >= 0.0 && z <= stroke_mm)) return service::error_reply("z_mm values lie in [0, stroke]");
+  for (std::size_t i = 0; i < n; ++i) {
+    const double stroke_m = configuration_.model.hcs[i].stroke_m;
+    if (!model::within_stroke(target[i] * 1e-3, stroke_m)) {
+      return service::error_reply("z_mm: " + model::outside_stroke_message(target[i] * 1e-3, stroke_m));
+    }
   }
   const double time_s = request.value("time_s", 0.5);
   if (!(time_s >= 0.05 && time_s <= 60.0)) return service::error_reply("time_s lies in [0.05, 60]");

@@ -1,15 +1,77 @@
 #include "rispa/daemon/configuration.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <vector>
 
 #include "rispa/config/section_reader.hpp"
 #include "rispa/daemon/daemon_sections_loader.hpp"
+#include "rispa/daemon/program.hpp"
 
 namespace rispa::daemon {
 namespace {
 
 using config::ConfigError;
 using config::SectionReader;
+
+std::string number(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
+// The stroke guard against the model's stroke: no nearer than the stroke (a program may go there), no further
+// than kStrokeGuardMarginFraction of it past either end.
+void check_stroke_guard(SectionReader& root, const Configuration& configuration) {
+  const auto& hcs = configuration.model.hcs;
+  const auto [shortest, longest] = std::minmax_element(
+      hcs.begin(), hcs.end(), [](const auto& a, const auto& b) { return a.stroke_m < b.stroke_m; });
+  const double margin_mm = kStrokeGuardMarginFraction * shortest->stroke_m * 1e3;
+  const LimitsConfig& limits = configuration.daemon.limits;
+  auto section = root.table("limits");
+  if (limits.stroke_min_mm < -margin_mm) {
+    section.fail("stroke_min_mm", "must be at least " + number(-margin_mm) + " mm (a quarter of the model's " +
+                                      number(shortest->stroke_m * 1e3) + " mm stroke below 0): wider, the guard "
+                                      "misses a sensor reading the ring far out of its stroke");
+  }
+  const double upper_mm = shortest->stroke_m * 1e3 + margin_mm;
+  if (limits.stroke_max_mm > upper_mm) {
+    section.fail("stroke_max_mm", "must be at most " + number(upper_mm) + " mm (the model's " +
+                                      number(shortest->stroke_m * 1e3) +
+                                      " mm stroke plus a quarter): wider, a run-away HCS is not caught");
+  }
+  if (limits.stroke_max_mm < longest->stroke_m * 1e3) {
+    section.fail("stroke_max_mm", "must be at least the model's stroke (" + number(longest->stroke_m * 1e3) +
+                                      " mm): a program may go there, and the guard would trip on it");
+  }
+}
+
+// What a program must satisfy before it is built, named by its [program] key: the stroke rule, the plan's
+// size (a trajectory's file is read by --check-config, not here); and the plan of the hold after a program.
+void check_programs(SectionReader& root, const Configuration& configuration) {
+  const ProgramBuilder builder(configuration);
+  const ProgramSpec& spec = configuration.daemon.program.spec;
+  if (auto program = root.table_if("program")) {
+    if (auto problem = stroke_problem(spec, configuration.model)) program->fail(problem->key, problem->message);
+    if (spec.kind != ProgramKind::none && spec.kind != ProgramKind::trajectory) {
+      if (auto problem = builder.plan_size_problem(spec)) program->fail(problem->key, problem->message);
+    }
+  }
+  const model::RegulationReference hold(std::vector<double>(configuration.hcs_count(), 0.0),
+                                        std::vector<double>(configuration.hcs_count(), 0.0),
+                                        configuration.controller.horizon_s);
+  if (auto problem = builder.plan_size_problem(hold)) {
+    root.table("controller").fail("horizon_s", "the hold after a program: " + *problem);
+  }
+}
+
+// A noise-free simulated sensor at rest reads the same counts every period: the stuck-sensor check trips.
+void check_plant(SectionReader& root, const Configuration& configuration) {
+  if (!configuration.plant || configuration.plant->realism.sensor_noise_counts >= 1.0) return;
+  root.table("plant").fail("sensor_noise_counts", "must be at least 1 count: a noise-free simulated sensor at rest "
+                                                  "reads the same counts every period and trips the stuck-sensor check");
+}
 
 Configuration read_root(const toml::table& root_table, const std::string& file) {
   SectionReader root(root_table, file, "");
@@ -45,6 +107,9 @@ Configuration read_root(const toml::table& root_table, const std::string& file) 
       controller.fail(key, colon == std::string::npos ? *problem : problem->substr(colon + 2));
     }
   }
+  check_stroke_guard(root, configuration);
+  check_plant(root, configuration);
+  check_programs(root, configuration);
   root.reject_unknown_keys();
   return configuration;
 }

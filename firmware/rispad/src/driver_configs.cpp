@@ -6,41 +6,42 @@ namespace rispa::daemon {
 
 namespace vcnl = drivers::vcnl4040;
 
+vcnl::SensorConfig sensor_driver_config(const SensorConfig& in, std::string name) {
+  vcnl::SensorConfig sensor;
+  sensor.name = std::move(name);
+  sensor.bus_path = "/dev/i2c-" + std::to_string(in.bus);
+  if (in.mux_address) {
+    sensor.mux = vcnl::MuxChannel{static_cast<uint8_t>(*in.mux_address), static_cast<uint8_t>(in.mux_channel)};
+  }
+  sensor.integration_time = static_cast<vcnl::IntegrationTime>(in.settings.integration_time_code);
+  switch (in.settings.duty_denominator) {
+    case 80: sensor.duty = vcnl::Duty::d1_80; break;
+    case 160: sensor.duty = vcnl::Duty::d1_160; break;
+    case 320: sensor.duty = vcnl::Duty::d1_320; break;
+    default: sensor.duty = vcnl::Duty::d1_40; break;
+  }
+  static constexpr int kLedCurrents[] = {50, 75, 100, 120, 140, 160, 180, 200};
+  for (uint8_t code = 0; code < 8; ++code) {
+    if (kLedCurrents[code] == in.settings.led_current_ma) sensor.led_current = static_cast<vcnl::LedCurrent>(code);
+  }
+  switch (in.settings.multipulse) {
+    case 2: sensor.multi_pulse = vcnl::MultiPulse::p2; break;
+    case 4: sensor.multi_pulse = vcnl::MultiPulse::p4; break;
+    case 8: sensor.multi_pulse = vcnl::MultiPulse::p8; break;
+    default: sensor.multi_pulse = vcnl::MultiPulse::p1; break;
+  }
+  sensor.stuck_periods = static_cast<uint32_t>(in.stuck_periods);
+  sensor.recovery_periods = static_cast<uint32_t>(in.recovery_periods);
+  for (std::size_t k = 0; k < in.calibration.counts.size(); ++k) {
+    sensor.calibration.push_back(vcnl::CalibrationPoint{in.calibration.counts[k], in.calibration.position_mm[k]});
+  }
+  return sensor;
+}
+
 std::vector<vcnl::SensorConfig> sensor_driver_configs(const Configuration& configuration) {
   std::vector<vcnl::SensorConfig> out;
   const auto& sensors = configuration.daemon.sensors;
-  for (std::size_t i = 0; i < sensors.size(); ++i) {
-    const SensorConfig& in = sensors[i];
-    vcnl::SensorConfig sensor;
-    sensor.name = "hcs" + std::to_string(i + 1);
-    sensor.bus_path = "/dev/i2c-" + std::to_string(in.bus);
-    if (in.mux_address) {
-      sensor.mux = vcnl::MuxChannel{static_cast<uint8_t>(*in.mux_address), static_cast<uint8_t>(in.mux_channel)};
-    }
-    sensor.integration_time = static_cast<vcnl::IntegrationTime>(in.settings.integration_time_code);
-    switch (in.settings.duty_denominator) {
-      case 80: sensor.duty = vcnl::Duty::d1_80; break;
-      case 160: sensor.duty = vcnl::Duty::d1_160; break;
-      case 320: sensor.duty = vcnl::Duty::d1_320; break;
-      default: sensor.duty = vcnl::Duty::d1_40; break;
-    }
-    static constexpr int kLedCurrents[] = {50, 75, 100, 120, 140, 160, 180, 200};
-    for (uint8_t code = 0; code < 8; ++code) {
-      if (kLedCurrents[code] == in.settings.led_current_ma) sensor.led_current = static_cast<vcnl::LedCurrent>(code);
-    }
-    switch (in.settings.multipulse) {
-      case 2: sensor.multi_pulse = vcnl::MultiPulse::p2; break;
-      case 4: sensor.multi_pulse = vcnl::MultiPulse::p4; break;
-      case 8: sensor.multi_pulse = vcnl::MultiPulse::p8; break;
-      default: sensor.multi_pulse = vcnl::MultiPulse::p1; break;
-    }
-    sensor.stuck_periods = static_cast<uint32_t>(in.stuck_periods);
-    sensor.recovery_periods = static_cast<uint32_t>(in.recovery_periods);
-    for (std::size_t k = 0; k < in.calibration.counts.size(); ++k) {
-      sensor.calibration.push_back(vcnl::CalibrationPoint{in.calibration.counts[k], in.calibration.position_mm[k]});
-    }
-    out.push_back(std::move(sensor));
-  }
+  for (std::size_t i = 0; i < sensors.size(); ++i) out.push_back(sensor_driver_config(sensors[i], "hcs" + std::to_string(i + 1)));
   return out;
 }
 

@@ -91,6 +91,12 @@ int main(int argc, char** argv) {
         return kExitUsage;
       }
       options.program = rispa::daemon::program_spec_from_json(request, configuration.hcs_count(), "--program");
+      try {
+        rispa::daemon::ProgramBuilder(configuration).validate(*options.program);  // the stroke, the plan's size
+      } catch (const std::exception& error) {
+        std::cerr << "rispad: --program: " << error.what() << '\n';
+        return kExitUsage;
+      }
     }
     rispa::daemon::install_signal_handlers();
     return rispa::daemon::run_daemon(configuration, options);

@@ -1,8 +1,12 @@
 #include "rispa/daemon/program.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "rispa/model/stroke.hpp"
 
 namespace rispa::daemon {
 namespace {
@@ -20,7 +24,80 @@ model::Preset preset_of(const std::string& name) {
   return *preset;
 }
 
+std::vector<double> stroke_m(const model::RingParameters& model) {
+  std::vector<double> strokes;
+  for (const model::HcsParameters& hcs : model.hcs) strokes.push_back(hcs.stroke_m);
+  return strokes;
+}
+
+// Why `z_m`, reached on every HCS, is outside the first HCS's stroke it is outside of (naming the HCS only
+// when the strokes differ); empty when it is within every stroke.
+std::optional<std::string> outside_every_stroke(double z_m, const model::RingParameters& model) {
+  for (std::size_t i = 0; i < model.hcs.size(); ++i) {
+    const double stroke_m = model.hcs[i].stroke_m;
+    if (model::within_stroke(z_m, stroke_m)) continue;
+    const bool uniform = std::all_of(model.hcs.begin(), model.hcs.end(),
+                                     [&](const model::HcsParameters& h) { return h.stroke_m == stroke_m; });
+    return (uniform ? "" : "HCS " + std::to_string(i + 1) + ": ") + model::outside_stroke_message(z_m, stroke_m);
+  }
+  return std::nullopt;
+}
+
+// The [program] key that sets how long the plan of a program is.
+const char* plan_length_key(ProgramKind kind) {
+  switch (kind) {
+    case ProgramKind::regulation: return "time_s";
+    case ProgramKind::peristalsis: return "frequency_hz";
+    case ProgramKind::preset: return "name";
+    case ProgramKind::trajectory: return "file";
+    case ProgramKind::stream:
+    case ProgramKind::none: break;
+  }
+  return "type";
+}
+
+[[noreturn]] void throw_problem(const ProgramKeyProblem& problem) {
+  throw std::runtime_error("program." + problem.key + ": " + problem.message);
+}
+
 }  // namespace
+
+std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const model::RingParameters& model) {
+  switch (spec.kind) {
+    case ProgramKind::regulation: {
+      for (std::size_t i = 0; i < spec.target_mm.size() && i < model.hcs.size(); ++i) {
+        const double stroke_m = model.hcs[i].stroke_m;
+        if (model::within_stroke(spec.target_mm[i] * 1e-3, stroke_m)) continue;
+        const bool broadcast = std::all_of(spec.target_mm.begin(), spec.target_mm.end(),
+                                           [&](double z) { return z == spec.target_mm.front(); });
+        return ProgramKeyProblem{"target_mm", (broadcast ? "" : "HCS " + std::to_string(i + 1) + ": ") +
+                                                  model::outside_stroke_message(spec.target_mm[i] * 1e-3, stroke_m)};
+      }
+      return std::nullopt;
+    }
+    case ProgramKind::peristalsis: {
+      // The wave spans [offset, offset + amplitude] on every HCS (the ramp only scales it down).
+      if (auto problem = outside_every_stroke(spec.offset_mm * 1e-3, model)) return ProgramKeyProblem{"offset_mm", *problem};
+      const double peak_mm = spec.offset_mm + spec.amplitude_mm;
+      if (auto problem = outside_every_stroke(peak_mm * 1e-3, model)) {
+        return ProgramKeyProblem{"amplitude_mm", spec.offset_mm > 0.0 ? "offset_mm + amplitude_mm = " + *problem : *problem};
+      }
+      return std::nullopt;
+    }
+    case ProgramKind::preset: {
+      const auto preset = model::preset_from_name(spec.preset);
+      if (!preset) return std::nullopt;  // the parser only lets the known names through
+      if (auto problem = outside_every_stroke(model::preset_depth_m(*preset), model)) {
+        return ProgramKeyProblem{"name", "preset '" + spec.preset + "': " + *problem};
+      }
+      return std::nullopt;
+    }
+    case ProgramKind::trajectory:
+    case ProgramKind::stream:
+    case ProgramKind::none: break;
+  }
+  return std::nullopt;
+}
 
 ProgramBuilder::ProgramBuilder(const Configuration& configuration) : configuration_(&configuration) {}
 
@@ -45,7 +122,7 @@ std::unique_ptr<const model::Reference> ProgramBuilder::make_reference(const Pro
       return model::make_preset(preset_of(spec.preset), n, configuration_->plant ? configuration_->plant->realism.seed : 1);
     case ProgramKind::trajectory:
       return std::make_unique<model::TrajectoryReference>(
-          model::TrajectoryReference::load(spec.trajectory_file, n, configuration_->model.hcs.front().stroke_m));
+          model::TrajectoryReference::load(spec.trajectory_file, stroke_m(configuration_->model)));
     case ProgramKind::stream:
       // Hold where the ring is; streamed set-points then move it (transition()).
       return std::make_unique<model::RegulationReference>(to_metres(start_mm), to_metres(start_mm), 0.5);
@@ -61,10 +138,40 @@ std::shared_ptr<const control::ProgramPlan> ProgramBuilder::make_plan(const mode
   return std::move(result.plan);
 }
 
+std::optional<std::string> ProgramBuilder::plan_size_problem(const model::Reference& reference) const {
+  const control::ControllerConfig& controller = configuration_->controller;
+  const std::int64_t samples = control::ProgramPlan::horizon_samples_for(controller, reference);
+  const std::int64_t limit = control::ProgramPlan::max_samples(configuration_->hcs_count(), controller.grid_points);
+  if (samples <= limit) return std::nullopt;
+  std::ostringstream text;
+  text << "the controller's plan needs " << samples << " samples ("
+       << static_cast<double>(samples) * controller.sample_period_s << " s at " << controller.sample_period_s * 1e3
+       << " ms), above the limit of " << limit << " samples for " << configuration_->hcs_count() << " HCS x "
+       << controller.grid_points << " grid points (" << control::ProgramPlan::kMaxTableEntries
+       << " table entries): shorten the program or lengthen [loop] period_ms";
+  return text.str();
+}
+
+std::optional<ProgramKeyProblem> ProgramBuilder::plan_size_problem(const ProgramSpec& spec) const {
+  const std::vector<double> rest(configuration_->hcs_count(), 0.0);
+  if (auto problem = plan_size_problem(*make_reference(spec, rest))) {
+    return ProgramKeyProblem{plan_length_key(spec.kind), *problem};
+  }
+  return std::nullopt;
+}
+
+std::unique_ptr<const model::Reference> ProgramBuilder::checked_reference(const ProgramSpec& spec,
+                                                                          std::span<const double> start_mm) const {
+  if (auto problem = stroke_problem(spec, configuration_->model)) throw_problem(*problem);
+  auto reference = make_reference(spec, start_mm);
+  if (auto problem = plan_size_problem(*reference)) throw_problem({plan_length_key(spec.kind), *problem});
+  return reference;
+}
+
 std::unique_ptr<Program> ProgramBuilder::build(const ProgramSpec& spec, std::span<const double> start_mm) const {
   auto program = std::make_unique<Program>();
   program->spec = spec;
-  program->reference = make_reference(spec, start_mm);
+  program->reference = checked_reference(spec, start_mm);
   program->plan = make_plan(*program->reference);
   // Regulation ends at its prescribed time, a trajectory with its file; the periodic programs run
   // until stopped unless a duration is given.
@@ -88,7 +195,7 @@ std::unique_ptr<Program> ProgramBuilder::build(const ProgramSpec& spec, std::spa
 
 void ProgramBuilder::validate(const ProgramSpec& spec) const {
   const std::vector<double> rest(configuration_->hcs_count(), 0.0);
-  (void)make_reference(spec, rest);
+  (void)checked_reference(spec, rest);
 }
 
 std::unique_ptr<Program> ProgramBuilder::transition(std::span<const double> from_mm, std::span<const double> to_mm,

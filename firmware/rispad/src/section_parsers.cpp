@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "drivers/vcnl4040/config.hpp"
+
 namespace rispa::daemon {
 namespace {
 
@@ -52,7 +54,7 @@ Backend parse_hardware(SectionReader& section) {
 
 LoopConfig parse_loop(SectionReader& section) {
   LoopConfig loop;
-  const double period_ms = section.number_or("period_ms", 20.0, 1.0, 1000.0);
+  const double period_ms = section.number_or("period_ms", 20.0, 1.0, kMaxPeriodMs);
   loop.period_ns = static_cast<int64_t>(std::llround(period_ms * 1e6));
   loop.duration_s = section.number_or("duration_s", 0.0, 0.0, 1e7);
   loop.virtual_time = section.boolean_or("virtual_time", false);
@@ -93,11 +95,16 @@ SensorConfig parse_sensor(SectionReader& section) {
   sensor.settings.duty_denominator = integer_in_set(section, "duty", 40, {40, 80, 160, 320});
   sensor.settings.multipulse = integer_in_set(section, "multipulse", 1, {1, 2, 4, 8});
 
-  sensor.stuck_periods = to_int(section.integer_or("stuck_periods", 50, 0, 100000));
+  sensor.stuck_periods = to_int(section.integer_or("stuck_periods", 50, kMinStuckPeriods, 100000));
   sensor.recovery_periods = to_int(section.integer_or("recovery_periods", 5, 1, 100000));
   sensor.calibration.position_mm = section.number_array("calibration_mm", -50.0, 100.0);
   sensor.calibration.counts = section.number_array("calibration_counts", 0.0, 65535.0);
   if (sensor.calibration.position_mm.size() < 2) section.fail("calibration_mm", "needs at least two points");
+  if (sensor.calibration.position_mm.size() > drivers::vcnl4040::kMaxCalibrationPoints) {
+    section.fail("calibration_mm", "has " + std::to_string(sensor.calibration.position_mm.size()) +
+                                       " points, more than the limit of " +
+                                       std::to_string(drivers::vcnl4040::kMaxCalibrationPoints));
+  }
   if (sensor.calibration.counts.size() != sensor.calibration.position_mm.size()) {
     section.fail("calibration_counts", "has " + std::to_string(sensor.calibration.counts.size()) +
                                            " points, calibration_mm has " +
@@ -117,9 +124,10 @@ ValveNodeConfig parse_valve_node(SectionReader& section) {
   }
   node.node_id = to_int(section.integer_or("node_id", 0x10, 1, 127));
   node.full_scale_kpa = section.number_or("full_scale_kpa", 100.0, 1.0, 1000.0);
-  node.heartbeat_timeout_ms = to_int(section.integer_or("heartbeat_timeout_ms", 300, 10, 10000));
-  node.feedback_timeout_ms = to_int(section.integer_or("feedback_timeout_ms", 100, 10, 10000));
-  node.stuck_open_margin_kpa = section.number_or("stuck_open_margin_kpa", 10.0, 0.1, 1000.0);
+  node.heartbeat_timeout_ms =
+      to_int(section.integer_or("heartbeat_timeout_ms", 300, kMinHeartbeatTimeoutMs, kMaxHeartbeatTimeoutMs));
+  node.feedback_timeout_ms = to_int(section.integer_or("feedback_timeout_ms", 100, 10, kMaxFeedbackTimeoutMs));
+  node.stuck_open_margin_kpa = section.number_or("stuck_open_margin_kpa", 10.0, kMinStuckOpenMarginKpa, 1000.0);
   node.stuck_open_window_periods = to_int(section.integer_or("stuck_open_window_periods", 25, 1, 100000));
   section.reject_unknown_keys();
   return node;
@@ -150,7 +158,7 @@ LimitsConfig parse_limits(SectionReader& section) {
   limits.stroke_min_mm = section.number_or("stroke_min_mm", -3.0, -100.0, 0.0);
   limits.stroke_max_mm = section.number("stroke_max_mm", 0.0, 100.0);
   limits.persistence_periods = to_int(section.integer_or("persistence_periods", 3, 1, 1000));
-  limits.self_test_timeout_s = section.number_or("self_test_timeout_s", 2.0, 0.1, 600.0);
+  limits.self_test_timeout_s = section.number_or("self_test_timeout_s", 2.0, 0.1, kMaxSelfTestTimeoutS);
   for (const double p_max : limits.p_max_kpa) {
     if (limits.p_trip_kpa <= p_max) {
       section.fail("p_trip_kpa", "must be above every p_max_kpa (the guard would trip on a saturated command)");
@@ -174,7 +182,10 @@ SocketConfig parse_socket(SectionReader& section) {
   // sockaddr_un::sun_path holds 108 bytes including the terminator.
   if (socket.path.empty() || socket.path.size() > 107) section.fail("path", "must be 1 to 107 characters");
   socket.mode = to_int(section.integer_or("mode", 0660, 0, 0777));
-  socket.max_request_bytes = section.integer_or("max_request_bytes", 65536, 64, 1 << 24);
+  // Group `rispa` is the operators (full control of the rig); nobody else may connect.
+  if ((socket.mode & 0007) != 0) section.fail("mode", "must give \"other\" no access (at most 0o770)");
+  if ((socket.mode & 0600) != 0600) section.fail("mode", "must let the owner read and write (at least 0o600)");
+  socket.max_request_bytes = section.integer_or("max_request_bytes", 65536, 64, kMaxRequestBytes);
   section.reject_unknown_keys();
   return socket;
 }

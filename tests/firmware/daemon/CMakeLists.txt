@@ -2,10 +2,11 @@
 # rispad binary in virtual time against the simulated plant.
 rispa_add_test(NAME daemon_unit_tests LABEL firmware
   SOURCES test_state_machine.cpp test_envelope_guard.cpp test_output_shaper.cpp test_program_request.cpp
+          test_program_bounds.cpp
   LIBS rispa_daemon)
 
 rispa_add_test(NAME daemon_e2e_tests LABEL firmware
-  SOURCES test_check_config.cpp test_end_to_end.cpp
+  SOURCES test_check_config.cpp test_end_to_end.cpp test_stroke_rule.cpp
   LIBS rispa_daemon)
 add_dependencies(daemon_e2e_tests rispad)
 target_compile_definitions(daemon_e2e_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")

@@ -75,6 +75,18 @@ class ProgramPlan {
   // ring (one HcsParameters per HCS, as many as reference.hcs_count()). Programs longer than kMaxProgramS are
   // planned up to kMaxProgramS and then held.
   static constexpr double kMaxProgramS = 1800.0;
+  // The table holds two feed-forward entries per sample and cell (cell = HCS x grid point); with the work
+  // arrays of the build, a plan peaks at about 25 bytes per entry while it is built. Larger plans are refused
+  // before anything is allocated: 100,000 samples for the shipped 5 HCS x 9 grid points (2000 s at 50 Hz,
+  // more than any program of kMaxProgramS), about 110 MB.
+  static constexpr std::int64_t kMaxTableEntries = 4'500'000;
+  // The horizon's sample count build() plans for `reference` (start-up plus one period for a periodic
+  // reference, else its duration or config.horizon_s, at most kMaxProgramS); 0 for a periodic reference whose
+  // start-up plus one period exceeds kMaxProgramS.
+  [[nodiscard]] static std::int64_t horizon_samples_for(const ControllerConfig& config,
+                                                        const model::Reference& reference) noexcept;
+  // The most samples a plan of `hcs_count` HCS may have within kMaxTableEntries.
+  [[nodiscard]] static std::int64_t max_samples(std::size_t hcs_count, int grid_points) noexcept;
   static PlanResult build(const model::RingParameters& model, const ControllerConfig& config,
                           const model::Reference& reference);
   // The same from explicit per-HCS parameters (tests, tools).

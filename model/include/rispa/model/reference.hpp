@@ -146,6 +146,8 @@ class RegulationReference final : public Reference {
 enum class Preset { normal, dumping, gastroparesis, dyspepsia };
 
 [[nodiscard]] std::unique_ptr<Reference> make_preset(Preset preset, std::size_t hcs_count, std::uint64_t seed = 1);
+// The deepest contraction the preset's reference reaches (m): what is checked against the stroke.
+[[nodiscard]] double preset_depth_m(Preset preset) noexcept;
 [[nodiscard]] std::optional<Preset> preset_from_name(std::string_view name);
 [[nodiscard]] std::string_view preset_name(Preset preset) noexcept;
 
@@ -157,12 +159,13 @@ class TrajectoryError : public std::runtime_error {
 
 // An optional header line (first non-blank, non-comment line whose first field is not a number) must have
 // N + 1 columns too. Blank lines and lines starting with '#' are skipped. Times strictly increase; every
-// z lies in [0, stroke]. Interpolation is monotone cubic Hermite (Fritsch–Carlson): C¹, never overshoots
+// z lies in [0, stroke] of its HCS (within_stroke(), stroke.hpp). Interpolation is monotone cubic Hermite (Fritsch–Carlson): C¹, never overshoots
 // the samples (so it stays inside the stroke), with zero slope at both ends so that holding the first and
 // last values outside the time range keeps ż continuous.
 class TrajectoryReference final : public Reference {
  public:
-  [[nodiscard]] static TrajectoryReference load(const std::string& path, std::size_t hcs_count, double stroke_m);
+  // One z column per HCS, `stroke_m` holding each HCS's stroke.
+  [[nodiscard]] static TrajectoryReference load(const std::string& path, std::span<const double> stroke_m);
 
   [[nodiscard]] std::size_t hcs_count() const noexcept override { return hcs_count_; }
   void sample(double t_s, std::span<ReferenceSample> out) const noexcept override;

@@ -10,6 +10,44 @@
 
 namespace rispa::daemon {
 
+// ---- Bounds that keep every safety function able to act (firmware/rispad/README.md "Configuration") ----
+// Each is a limit a value that passes the plain range check could still defeat; the reasons come from the
+// valve node, regulator and sensor facts in shared/design/board.md and model.md.
+
+// The valve node vents after 100 ms without an RPDO: a period of at most half that survives one late cycle.
+inline constexpr double kMaxPeriodMs = 50.0;
+// The envelope guard's window (persistence_periods x period) ends within the node's own 100 ms RPDO timeout:
+// a pressure or a position out of the envelope vents no later than a dead controller would.
+inline constexpr double kMaxGuardWindowMs = 100.0;
+// The stroke guard sits at most a quarter of the model's stroke past it (5 mm for 20 mm), and the upper limit
+// no nearer than the stroke itself (a program may go there). Wider, a run-away HCS is not caught.
+inline constexpr double kStrokeGuardMarginFraction = 0.25;
+// The node beats every 100 ms: a timeout of at least 1.5 beats (one late beat is not a fault), at most 10
+// beats (a dead node is noticed within 1 s).
+inline constexpr int kMinHeartbeatTimeoutMs = 150;
+inline constexpr int kMaxHeartbeatTimeoutMs = 1000;
+// Pressure feedback comes every period; one older than the node's 100 ms RPDO timeout could hide an
+// over-pressure from the guard. At least two periods (one late TPDO is not a fault).
+inline constexpr int kMaxFeedbackTimeoutMs = 100;
+// Stuck-open margin: above the regulator's error and the set-point's DAC step (well under 0.5 kPa on a
+// 100 kPa node), at most a quarter of the smallest p_max (a valve stuck open while vented is flagged before
+// it reaches a quarter of the working range; p_trip only catches it at the top).
+inline constexpr double kMinStuckOpenMarginKpa = 0.5;
+inline constexpr double kMaxStuckOpenMarginFraction = 0.25;
+// Stuck-open window: at least two regulator lags (~50 ms each), so a falling set-point is not taken for a
+// stuck valve; at most 1 s, so a stuck valve is flagged within it.
+inline constexpr double kMinStuckOpenWindowMs = 100.0;
+inline constexpr double kMaxStuckOpenWindowMs = 1000.0;
+// A stuck sensor (same PS_DATA every period): 0 would switch the check off, a few periods flag a healthy
+// sensor whose noise is around one count; at most 2 s, as a frozen position hides the ring from the
+// controller and from the stroke guard.
+inline constexpr int kMinStuckPeriods = 10;
+inline constexpr double kMaxStuckWindowMs = 2000.0;
+// Below the unit's TimeoutStartSec=30, so rispad reports a failed self-test itself instead of being killed.
+inline constexpr double kMaxSelfTestTimeoutS = 20.0;
+// One request line: a program or a stream request is well under 1 kB; 16 clients x 1 MiB stay small.
+inline constexpr int64_t kMaxRequestBytes = int64_t{1} << 20;
+
 enum class Backend { linux_drivers, simulation };
 enum class RtFailurePolicy { refuse, degrade };
 

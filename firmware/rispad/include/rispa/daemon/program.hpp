@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -30,16 +31,36 @@ struct Program {
   [[nodiscard]] bool holds_at_end() const noexcept { return spec.on_end == ProgramEnd::hold; }
 };
 
+// A program key whose value breaks a rule, and how ("100 mm is beyond the stroke (0..20 mm)").
+struct ProgramKeyProblem {
+  std::string key;  // a key of [program] ("target_mm")
+  std::string message;
+};
+
+// The stroke rule (rispa/model/stroke.hpp) applied to what a program spec defines: regulation targets, the
+// peristalsis wave (offset_mm .. offset_mm + amplitude_mm on every HCS), a preset's depth. A trajectory file's
+// values are checked as it loads; `stream` holds where the ring is and streamed set-points are checked as they
+// arrive. Empty when the whole reference lies within the stroke of every HCS of `model`.
+[[nodiscard]] std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec,
+                                                              const model::RingParameters& model);
+
 class ProgramBuilder {
  public:
   explicit ProgramBuilder(const Configuration& configuration);
 
-  // Throws std::runtime_error (or model's TrajectoryError) with one line naming the problem.
+  // Throws std::runtime_error (or model's TrajectoryError) with one line naming the problem: "program.<key>: ..."
+  // for a reference beyond the stroke (stroke_problem()) or a plan larger than the limit (plan_size_problem()).
   // `start_mm`: where the HCS are now (a regulation starts there).
   [[nodiscard]] std::unique_ptr<Program> build(const ProgramSpec& spec, std::span<const double> start_mm) const;
-  // Checks what the program needs besides the controller's plan (a trajectory file, a preset):
-  // what `rispad --check-config` runs. Throws like build().
+  // Checks what the program needs besides building the controller's plan (the stroke, a trajectory file,
+  // the plan's size): what `rispad --check-config` and `--program` run. Throws like build().
   void validate(const ProgramSpec& spec) const;
+  // Empty when the controller's plan for `reference` fits ProgramPlan::kMaxTableEntries, else why not (the
+  // sample count against the limit, one line).
+  [[nodiscard]] std::optional<std::string> plan_size_problem(const model::Reference& reference) const;
+  // The same for `spec` started from rest, named by the [program] key that sets how long the program is.
+  // Reads a trajectory's file (throws like build() when it cannot).
+  [[nodiscard]] std::optional<ProgramKeyProblem> plan_size_problem(const ProgramSpec& spec) const;
   // A transition from `from_mm` to `to_mm` in `time_s`, then held: `rispactl stop` (to = from) and
   // streamed set-points.
   [[nodiscard]] std::unique_ptr<Program> transition(std::span<const double> from_mm, std::span<const double> to_mm,
@@ -48,6 +69,9 @@ class ProgramBuilder {
  private:
   [[nodiscard]] std::unique_ptr<const model::Reference> make_reference(const ProgramSpec& spec,
                                                                        std::span<const double> start_mm) const;
+  // make_reference() after the stroke rule, then the plan size checked.
+  [[nodiscard]] std::unique_ptr<const model::Reference> checked_reference(const ProgramSpec& spec,
+                                                                          std::span<const double> start_mm) const;
   [[nodiscard]] std::shared_ptr<const control::ProgramPlan> make_plan(const model::Reference& reference) const;
 
   const Configuration* configuration_;
