@@ -73,6 +73,22 @@ void check_plant(SectionReader& root, const Configuration& configuration) {
                                                   "reads the same counts every period and trips the stuck-sensor check");
 }
 
+// After a set-point falls from p_max, the regulator's pressure takes lag * ln(p_max / margin) to come within the
+// stuck-open margin of it: the stuck-open window must outlast that, or healthy valves read stuck open.
+void check_regulator_lag(SectionReader& root, const Configuration& configuration, std::string_view section,
+                         std::string_view key, double lag_s) {
+  const DaemonSections& daemon = configuration.daemon;
+  const double p_max_kpa = *std::max_element(daemon.limits.p_max_kpa.begin(), daemon.limits.p_max_kpa.end());
+  const double settle_s = lag_s * std::log(p_max_kpa / daemon.valve_node.stuck_open_margin_kpa);
+  const double window_s = daemon.valve_node.stuck_open_window_periods * static_cast<double>(daemon.loop.period_ns) * 1e-9;
+  if (settle_s > window_s) {
+    root.table(section).fail(key, "a pressure falling from p_max takes " + number(settle_s) +
+                                      " s to come within the stuck-open margin, longer than [valve_node] "
+                                      "stuck_open_window_periods (" + number(window_s) +
+                                      " s): healthy valves would read stuck open");
+  }
+}
+
 Configuration read_root(const toml::table& root_table, const std::string& file) {
   SectionReader root(root_table, file, "");
   Configuration configuration;
@@ -109,6 +125,11 @@ Configuration read_root(const toml::table& root_table, const std::string& file) 
   }
   check_stroke_guard(root, configuration);
   check_plant(root, configuration);
+  check_regulator_lag(root, configuration, "controller", "regulator_lag_s", configuration.controller.regulator_lag_s);
+  if (configuration.plant) {
+    check_regulator_lag(root, configuration, "plant", "regulator_time_constant_s",
+                        configuration.plant->realism.regulator_time_constant_s);
+  }
   check_programs(root, configuration);
   root.reject_unknown_keys();
   return configuration;

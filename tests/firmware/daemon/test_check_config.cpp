@@ -99,6 +99,8 @@ TEST_CASE("check-config rejects broken configurations with file, line and key", 
       {"35_hold_plan_too_large.toml", "controller.horizon_s", "horizon_s = 600.0", "above the limit of 8910 samples"},
       {"36_stroke_guard_below_stroke.toml", "limits.stroke_max_mm", "stroke_max_mm = 18.0", "at least the model's stroke"},
       {"37_stroke_guard_below_zero.toml", "limits.stroke_min_mm", "stroke_min_mm = -10.0", "at least -5 mm"},
+      {"38_plant_regulator_slow.toml", "plant.regulator_time_constant_s", "regulator_time_constant_s = 1.0",
+       "healthy valves would read stuck open"},
   };
   rispa::testing::ScratchDir scratch;
   for (const Broken& broken : kBroken) {
