@@ -11,6 +11,7 @@ add_library(rispa_model
   src/section_reader.cpp
   src/sensor_curve.cpp
   src/simulated_plant.cpp
+  src/stroke.cpp
   src/text_file.cpp
   src/trajectory_reference.cpp
 )

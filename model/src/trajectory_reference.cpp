@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "rispa/model/reference.hpp"
+#include "rispa/model/stroke.hpp"
 #include "rispa/model/text_file.hpp"
 
 namespace rispa::model {
@@ -61,25 +62,24 @@ std::vector<double> monotone_slopes(const std::vector<double>& t, const std::vec
 
 // Messages name the line and the column, never what the file holds there: the daemon may be asked to
 // load any file it can read (a socket request naming /etc/shadow must not learn its first field).
-TrajectoryReference TrajectoryReference::load(const std::string& path, std::size_t hcs_count, double stroke_m,
+TrajectoryReference TrajectoryReference::load(const std::string& path, std::span<const double> stroke_m,
                                               const FileLimits& limits) {
   try {
-    return read(path, hcs_count, stroke_m, limits);
+    return read(path, stroke_m, limits);
   } catch (const FileError& error) {
     throw TrajectoryError(error.what());
   }
 }
 
-TrajectoryReference TrajectoryReference::read(const std::string& path, std::size_t hcs_count, double stroke_m,
+TrajectoryReference TrajectoryReference::read(const std::string& path, std::span<const double> stroke_m,
                                               const FileLimits& limits) {
+  const std::size_t hcs_count = stroke_m.size();
   LineReader in(path, limits);
   const std::size_t columns = hcs_count + 1;
   const auto describe_columns = [columns](std::size_t got) {
     return "expected " + std::to_string(columns) + " columns (t,z1,...,z" + std::to_string(columns - 1) + "), got " +
            std::to_string(got);
   };
-  std::ostringstream stroke_range;
-  stroke_range << "[0, " << stroke_m * 1e3 << "] mm";
 
   std::vector<double> times;
   std::vector<double> values;
@@ -106,13 +106,15 @@ TrajectoryReference TrajectoryReference::read(const std::string& path, std::size
         times.push_back(*value);
         continue;
       }
-      // Compared with a relative tolerance and then clamped: 18 mm * 1e-3 is one ulp above the
-      // double 0.018, and a file reaching exactly the configured stroke must load.
-      const double z_m = std::min(*value * 1e-3, stroke_m);
-      if (*value < 0.0 || *value * 1e-3 > stroke_m * (1.0 + 1e-12)) {
-        in.fail(column_name(c) + ": outside the stroke " + stroke_range.str());
+      // Clamped after the check: within_stroke() lets a value in mm that reaches the stroke exactly pass.
+      const double column_stroke_m = stroke_m[c - 1];
+      if (!within_stroke(*value * 1e-3, column_stroke_m)) {
+        // The value itself is not quoted: the file's contents never reach the reply.
+        std::ostringstream range;
+        range << "[0, " << column_stroke_m * 1e3 << "] mm";
+        in.fail(column_name(c) + ": outside the stroke " + range.str());
       }
-      values.push_back(z_m);
+      values.push_back(std::min(*value * 1e-3, column_stroke_m));
     }
   }
   if (times.empty()) in.fail("no data rows");

@@ -52,7 +52,7 @@ void check_sample(const rispa::model::TrajectoryReference& reference, double t_s
 
 void check_load(std::size_t hcs_count) {
   try {
-    const auto reference = rispa::model::TrajectoryReference::load(input_path(), hcs_count, kStrokeM);
+    const auto reference = rispa::model::TrajectoryReference::load(input_path(), std::vector<double>(hcs_count, kStrokeM));
     const auto times = reference.times_s();
     check_sample(reference, times.front() - 1.0, hcs_count);
     check_sample(reference, times.back() + 1.0, hcs_count);

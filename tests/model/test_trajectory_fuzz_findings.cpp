@@ -22,7 +22,7 @@ TEST_CASE("Trajectory file: fuzz findings are rejected or sample finitely inside
     ++inputs;
     INFO(entry.path().filename().string());
     try {
-      const auto reference = TrajectoryReference::load(entry.path().string(), 1, kStrokeM);
+      const auto reference = TrajectoryReference::load(entry.path().string(), std::vector<double>{kStrokeM});
       const auto times = reference.times_s();
       for (std::size_t k = 0; k + 1 < times.size(); ++k) {
         std::vector<ReferenceSample> out(1);
