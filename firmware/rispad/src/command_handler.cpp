@@ -3,7 +3,6 @@
 #include <thread>
 
 #include "rispa/daemon/program_request.hpp"
-#include "rispa/model/stroke.hpp"
 
 namespace rispa::daemon {
 namespace {
@@ -119,12 +118,7 @@ nlohmann::json DaemonCommands::stream(const nlohmann::json& request) {
   const std::size_t n = configuration_.hcs_count();
   if (target.size() == 1) target.assign(n, target.front());
   if (target.size() != n) return service::error_reply("z_mm needs 1 or " + std::to_string(n) + " values");
-  for (std::size_t i = 0; i < n; ++i) {
-    const double stroke_m = configuration_.model.hcs[i].stroke_m;
-    if (!model::within_stroke(target[i] * 1e-3, stroke_m)) {
-      return service::error_reply("z_mm: " + model::outside_stroke_message(target[i] * 1e-3, stroke_m));
-    }
-  }
+  if (auto problem = outside_stroke(target, configuration_.model)) return service::error_reply("z_mm: " + *problem);
   const double time_s = request.value("time_s", 0.5);
   if (!(time_s >= 0.05 && time_s <= 60.0)) return service::error_reply("time_s lies in [0.05, 60]");
   for (const auto& [key, value] : request.items()) {

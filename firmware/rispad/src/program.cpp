@@ -30,19 +30,6 @@ std::vector<double> stroke_m(const model::RingParameters& model) {
   return strokes;
 }
 
-// Why `z_m`, reached on every HCS, is outside the first HCS's stroke it is outside of (naming the HCS only
-// when the strokes differ); empty when it is within every stroke.
-std::optional<std::string> outside_every_stroke(double z_m, const model::RingParameters& model) {
-  for (std::size_t i = 0; i < model.hcs.size(); ++i) {
-    const double stroke_m = model.hcs[i].stroke_m;
-    if (model::within_stroke(z_m, stroke_m)) continue;
-    const bool uniform = std::all_of(model.hcs.begin(), model.hcs.end(),
-                                     [&](const model::HcsParameters& h) { return h.stroke_m == stroke_m; });
-    return (uniform ? "" : "HCS " + std::to_string(i + 1) + ": ") + model::outside_stroke_message(z_m, stroke_m);
-  }
-  return std::nullopt;
-}
-
 // The [program] key that sets how long the plan of a program is.
 const char* plan_length_key(ProgramKind kind) {
   switch (kind) {
@@ -62,24 +49,34 @@ const char* plan_length_key(ProgramKind kind) {
 
 }  // namespace
 
+std::optional<std::string> outside_stroke(std::span<const double> z_mm, const model::RingParameters& model) {
+  const auto position_m = [&](std::size_t i) { return z_mm[z_mm.size() == 1 ? 0 : i] * 1e-3; };
+  for (std::size_t i = 0; i < model.hcs.size(); ++i) {
+    const double stroke_m = model.hcs[i].stroke_m;
+    if (model::within_stroke(position_m(i), stroke_m)) continue;
+    bool same_everywhere = true;
+    for (std::size_t j = 0; j < model.hcs.size(); ++j) {
+      same_everywhere = same_everywhere && model.hcs[j].stroke_m == stroke_m && position_m(j) == position_m(i);
+    }
+    return (same_everywhere ? "" : "HCS " + std::to_string(i + 1) + ": ") +
+           model::outside_stroke_message(position_m(i), stroke_m);
+  }
+  return std::nullopt;
+}
+
 std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const model::RingParameters& model) {
   switch (spec.kind) {
     case ProgramKind::regulation: {
-      for (std::size_t i = 0; i < spec.target_mm.size() && i < model.hcs.size(); ++i) {
-        const double stroke_m = model.hcs[i].stroke_m;
-        if (model::within_stroke(spec.target_mm[i] * 1e-3, stroke_m)) continue;
-        const bool broadcast = std::all_of(spec.target_mm.begin(), spec.target_mm.end(),
-                                           [&](double z) { return z == spec.target_mm.front(); });
-        return ProgramKeyProblem{"target_mm", (broadcast ? "" : "HCS " + std::to_string(i + 1) + ": ") +
-                                                  model::outside_stroke_message(spec.target_mm[i] * 1e-3, stroke_m)};
-      }
+      if (spec.target_mm.size() != model.hcs.size()) return std::nullopt;  // the parser sized them
+      if (auto problem = outside_stroke(spec.target_mm, model)) return ProgramKeyProblem{"target_mm", *problem};
       return std::nullopt;
     }
     case ProgramKind::peristalsis: {
       // The wave spans [offset, offset + amplitude] on every HCS (the ramp only scales it down).
-      if (auto problem = outside_every_stroke(spec.offset_mm * 1e-3, model)) return ProgramKeyProblem{"offset_mm", *problem};
-      const double peak_mm = spec.offset_mm + spec.amplitude_mm;
-      if (auto problem = outside_every_stroke(peak_mm * 1e-3, model)) {
+      const double offset_mm[] = {spec.offset_mm};
+      if (auto problem = outside_stroke(offset_mm, model)) return ProgramKeyProblem{"offset_mm", *problem};
+      const double peak_mm[] = {spec.offset_mm + spec.amplitude_mm};
+      if (auto problem = outside_stroke(peak_mm, model)) {
         return ProgramKeyProblem{"amplitude_mm", spec.offset_mm > 0.0 ? "offset_mm + amplitude_mm = " + *problem : *problem};
       }
       return std::nullopt;
@@ -87,7 +84,8 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
     case ProgramKind::preset: {
       const auto preset = model::preset_from_name(spec.preset);
       if (!preset) return std::nullopt;  // the parser only lets the known names through
-      if (auto problem = outside_every_stroke(model::preset_depth_m(*preset), model)) {
+      const double depth_mm[] = {model::preset_depth_m(*preset) * 1e3};
+      if (auto problem = outside_stroke(depth_mm, model)) {
         return ProgramKeyProblem{"name", "preset '" + spec.preset + "': " + *problem};
       }
       return std::nullopt;

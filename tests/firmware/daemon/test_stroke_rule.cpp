@@ -170,7 +170,10 @@ TEST_CASE("stroke rule: the socket's program and stream refuse a reference beyon
   const json stream = client->request({{"cmd", "stream"}, {"z_mm", {5, 5, 5, 10.5, 5}}});
   INFO(stream.dump());
   CHECK(stream["ok"] == false);
-  CHECK(stream.value("error", "") == "z_mm: 10.5 mm is beyond the stroke (0..10 mm)");
+  CHECK(stream.value("error", "") == "z_mm: HCS 4: 10.5 mm is beyond the stroke (0..10 mm)");
+  const json broadcast = client->request({{"cmd", "stream"}, {"z_mm", {-0.5}}});
+  INFO(broadcast.dump());
+  CHECK(broadcast.value("error", "") == "z_mm: -0.5 mm is below the stroke (0..10 mm)");
 
   // Nothing was switched in: the wave still runs; a program within the stroke still loads.
   const json status = client->request({{"cmd", "status"}});

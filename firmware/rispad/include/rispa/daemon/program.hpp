@@ -37,7 +37,13 @@ struct ProgramKeyProblem {
   std::string message;
 };
 
-// The stroke rule (rispa/model/stroke.hpp) applied to what a program spec defines: regulation targets, the
+// The stroke rule (rispa/model/stroke.hpp) applied to positions in mm, one per HCS or one for every HCS: why the
+// first HCS outside its stroke is outside it ("HCS 3: 25 mm is beyond the stroke (0..20 mm)", naming the HCS only
+// when the positions or the strokes differ); empty when every position is within its stroke.
+[[nodiscard]] std::optional<std::string> outside_stroke(std::span<const double> z_mm,
+                                                        const model::RingParameters& model);
+
+// The stroke rule applied to what a program spec defines: regulation targets, the
 // peristalsis wave (offset_mm .. offset_mm + amplitude_mm on every HCS), a preset's depth. A trajectory file's
 // values are checked as it loads; `stream` holds where the ring is and streamed set-points are checked as they
 // arrive. Empty when the whole reference lies within the stroke of every HCS of `model`.
