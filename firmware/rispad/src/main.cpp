@@ -42,7 +42,13 @@ int check_config(const std::string& path) {
 // mlockall(MCL_FUTURE) makes every thread's whole stack resident: at glibc's default of 8 MiB (from
 // RLIMIT_STACK) the four threads alone would pin 32 MiB. The non-real-time threads need far less; the
 // control thread prefaults [rt] prefault_stack_kib of it (at most 512 KiB, checked in section_parsers).
+#if defined(__SANITIZE_THREAD__)
+// ThreadSanitizer keeps its per-thread state in static TLS, which glibc carves out of the thread's
+// stack mapping (most of a MiB): without more room the 256 KiB prefault overflows the stack.
+constexpr std::size_t kThreadStackBytes = std::size_t{4} << 20;
+#else
 constexpr std::size_t kThreadStackBytes = std::size_t{1} << 20;
+#endif
 
 static void set_default_thread_stack() {
   pthread_attr_t attributes;
