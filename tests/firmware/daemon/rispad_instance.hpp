@@ -24,9 +24,10 @@ class RispadInstance {
                  const std::vector<std::string>& prefix = {})
       : socket_(scratch.file(name + ".sock")), process_(arguments(prefix, extra_args), scratch.file(name)) {}
 
-  // Connects (the socket file appears at bind(), a moment before listen(): retried).
+  // Connects (the socket file appears at bind(), a moment before listen(): retried; a generous
+  // bound, for many sanitized instances starting at once).
   service::CommandClient& client() {
-    for (int i = 0; i < 500 && !client_; ++i) {
+    for (int i = 0; i < 3000 && !client_; ++i) {
       try {
         if (std::filesystem::exists(socket_)) client_ = std::make_unique<service::CommandClient>(socket_);
       } catch (const std::system_error&) {
@@ -39,7 +40,7 @@ class RispadInstance {
   nlohmann::json request(const nlohmann::json& request) { return client().request(request); }
   // Polls status until `predicate` holds (false after `timeout`); returns the last status.
   template <typename Predicate>
-  nlohmann::json wait_status(Predicate predicate, std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+  nlohmann::json wait_status(Predicate predicate, std::chrono::milliseconds timeout = std::chrono::milliseconds(15000)) {
     const auto end = std::chrono::steady_clock::now() + timeout;
     nlohmann::json status;
     do {
@@ -49,7 +50,7 @@ class RispadInstance {
     } while (std::chrono::steady_clock::now() < end);
     return status;
   }
-  nlohmann::json wait_state(const std::string& state, std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+  nlohmann::json wait_state(const std::string& state, std::chrono::milliseconds timeout = std::chrono::milliseconds(15000)) {
     return wait_status([&](const nlohmann::json& s) { return s.value("state", "") == state; }, timeout);
   }
   Process& process() noexcept { return process_; }

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdio>
 #include <string>
 
 #include <catch2/catch.hpp>
@@ -28,8 +29,16 @@ rispa::testing::SimRig* g_rig = nullptr;
 void report(const std::string& line) { (void)!::write(g_report_fd, line.data(), line.size()); }
 
 // Stands in for the default disposition the crash handler re-raises under: report, then die of it.
+// In a signal handler: formatted without allocating.
 extern "C" void report_and_die(int signal) {
-  report("after " + g_rig->devices_line() + "\n");
+  auto& board = g_rig->sim().board();
+  char line[128];
+  int n = std::snprintf(line, sizeof line, "after enable=%d setpoints=", board.valve_enable().value() ? 1 : 0);
+  for (std::size_t i = 0; i < 5 && n > 0 && n < static_cast<int>(sizeof line); ++i) {
+    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), i < 4 ? "%u," : "%u\n",
+                       static_cast<unsigned>(board.node().setpoint_raw(i)));
+  }
+  if (n > 0) (void)!::write(g_report_fd, line, static_cast<std::size_t>(n));
   ::signal(signal, SIG_DFL);
   ::raise(signal);
 }

@@ -137,7 +137,10 @@ TEST_CASE("virtual time with telemetry to a pipe nobody reads neither hangs nor 
   const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // open, never read
   REQUIRE(reader >= 0);
   Process rispad(rispad_virtual(scratch.file("s.sock"), fifo, "0"), scratch.file("stalled"));  // until stopped
-  std::this_thread::sleep_for(1500ms);  // the pipe is full long before: the writer stalls
+  // Until the pipe is full and the writer has given up on it (logged once).
+  for (int i = 0; i < 3000 && rispad.err().find("telemetry: writing") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(10ms);
+  }
   rispad.signal(SIGTERM);
   const int code = rispad.wait_for(10000ms);
   ::close(reader);
