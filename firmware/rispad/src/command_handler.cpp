@@ -99,19 +99,11 @@ nlohmann::json DaemonCommands::overtaken_reply() const {
 
 service::CommandResult DaemonCommands::later(std::function<nlohmann::json(uint64_t stops_seen)> work) {
   const uint64_t stops_seen = operator_stops_.load(std::memory_order_relaxed);
-  builds_pending_.fetch_add(1, std::memory_order_relaxed);
-  return service::CommandResult::later([this, work = std::move(work), stops_seen] {
-    struct Done {
-      std::atomic<int>& pending;
-      ~Done() { pending.fetch_sub(1, std::memory_order_relaxed); }
-    } done{builds_pending_};
-    return work(stops_seen);
-  });
+  return service::CommandResult::later([work = std::move(work), stops_seen] { return work(stops_seen); });
 }
 
 nlohmann::json DaemonCommands::stopped_by_operator(nlohmann::json reply) {
   operator_stops_.fetch_add(1, std::memory_order_relaxed);
-  if (const int pending = builds_pending_.load(std::memory_order_relaxed); pending > 0) reply["cancelled"] = pending;
   return reply;
 }
 

@@ -249,6 +249,9 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
   INFO("rispactl disarm: " << disarm.out);
   CHECK(disarm.code == 0);
   CHECK(disarm.took < 1000ms);
+  WARN("with the adversaries connected: rispactl stop " << stop.took.count() << " ms (during a build), status "
+                                                        << status.took.count() << " ms, disarm " << disarm.took.count()
+                                                        << " ms");
 
   rispad.signal(SIGTERM);
   CHECK(rispad.wait_for(5000ms) == 0);

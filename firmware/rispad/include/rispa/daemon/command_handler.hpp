@@ -58,7 +58,6 @@ class DaemonCommands final : public service::CommandHandler {
   std::mutex mutex_;  // one command at a time reaches the mailbox (server, worker and main thread)
   ProgramSpec loaded_spec_;  // what `arm` rebuilds a regulation from (only the worker thread uses it)
   std::atomic<uint64_t> operator_stops_{0};  // stops and disarms so far
-  std::atomic<int> builds_pending_{0};       // program/stream/arm requested, not finished
 };
 
 }  // namespace rispa::daemon
