@@ -10,6 +10,7 @@ add_library(rispa_model
   src/section_reader.cpp
   src/sensor_curve.cpp
   src/simulated_plant.cpp
+  src/toml_text.cpp
   src/trajectory_reference.cpp
 )
 add_library(rispa::model ALIAS rispa_model)

@@ -1,7 +1,12 @@
 #include "rispa/config/section_reader.hpp"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
+
+#include "rispa/config/toml_text.hpp"
 
 namespace rispa::config {
 namespace {
@@ -31,6 +36,7 @@ ConfigError::ConfigError(std::string file, int64_t line, std::string key, const 
       key_(std::move(key)) {}
 
 toml::table parse_string(std::string_view text, const std::string& source_name) {
+  check_toml_text(text, source_name);
   try {
     return toml::parse(text, source_name);
   } catch (const toml::parse_error& error) {
@@ -40,6 +46,13 @@ toml::table parse_string(std::string_view text, const std::string& source_name) 
 }
 
 toml::table parse_file(const std::string& path) {
+  // A regular file is read here so that its text is checked like any other; toml++ reports the rest
+  // (missing, unreadable, a directory) as before.
+  if (std::error_code ignored; std::filesystem::is_regular_file(path, ignored)) {
+    std::ifstream in(path, std::ios::binary);
+    std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    if (in && !in.bad()) return parse_string(text, path);
+  }
   try {
     return toml::parse_file(path);
   } catch (const toml::parse_error& error) {

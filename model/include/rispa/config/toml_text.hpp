@@ -1,0 +1,15 @@
+#pragma once
+// Checks a configuration's text before toml++ parses it: toml++ 3.3.0 has undefined behaviour on some input
+// (issues marzer/tomlplusplus#295 and #190: its whitespace classifier reaches TOML_UNREACHABLE for the valid
+// code points U+FCF6..U+FEFE, found by tests/fuzz fuzz_config), and TOML must be valid UTF-8 anyway.
+
+#include <string>
+#include <string_view>
+
+namespace rispa::config {
+
+// Throws ConfigError naming `source_name` and the line of the first byte sequence that is not valid UTF-8
+// or is a code point toml++ mishandles.
+void check_toml_text(std::string_view text, const std::string& source_name);
+
+}  // namespace rispa::config

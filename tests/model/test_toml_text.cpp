@@ -1,0 +1,46 @@
+// The configuration text is checked before toml++ 3.3.0 parses it (toml_text.hpp): invalid UTF-8 and the
+// code points its whitespace classifier mishandles (undefined behaviour, found by fuzz_config) are errors
+// with file and line.
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "rispa/config/section_reader.hpp"
+#include "temp_file.hpp"
+
+using rispa::config::ConfigError;
+using rispa::config::parse_file;
+using rispa::config::parse_string;
+
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)parse_string(text, "f.toml");
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "(parsed)";
+}
+
+}  // namespace
+
+TEST_CASE("TOML text: U+FCF6..U+FEFE, which toml++ 3.3.0 mishandles, is refused with its line", "[config]") {
+  CHECK(error_of("\xef\xbb\xb5") == "f.toml:1: character U+FEF5 is not supported (the TOML parser mishandles U+FCF6..U+FEFE)");
+  CHECK(error_of("a = 1\n# x\n\xef\xb3\xb6 = 2\n").rfind("f.toml:3: character U+FCF6", 0) == 0);
+  const rispa::testing::TempFile file("fef5.toml", "[loop]\n\xef\xbb\xb5");
+  CHECK_THROWS_WITH(parse_file(file.path()), Catch::StartsWith(file.path() + ":2: character U+FEF5"));
+}
+
+TEST_CASE("TOML text: invalid UTF-8 is refused with its line, never parsed", "[config]") {
+  CHECK(error_of("a = \"\xff\"\n") == "f.toml:1: not valid UTF-8 (TOML files must be)");
+  CHECK(error_of("a = 1\nb = \"\xc0\xaf\"\n").rfind("f.toml:2: not valid UTF-8", 0) == 0);  // overlong
+  CHECK(error_of("\xed\xa0\x80 = 1\n").rfind("f.toml:1: not valid UTF-8", 0) == 0);         // surrogate
+  CHECK(error_of("a = 1\n#\xe2\x82").rfind("f.toml:2: not valid UTF-8", 0) == 0);            // truncated
+  CHECK(error_of("\xf4\x90\x80\x80").rfind("f.toml:1: not valid UTF-8", 0) == 0);           // above U+10FFFF
+}
+
+TEST_CASE("TOML text: valid non-ASCII text in comments and strings still parses", "[config]") {
+  CHECK(error_of("# 37 \xc2\xb0" "C, \xe2\x80\x94 \xf0\x9f\x98\x80\nname = \"M\xc3\xbcller \xef\xbb\xbf\"\n") == "(parsed)");
+  CHECK(parse_string("a = \"\xef\xbf\xbd\"", "f.toml")["a"].value<std::string>() == "\xef\xbf\xbd");
+}
