@@ -9,10 +9,21 @@
 namespace rispa::config {
 namespace {
 
-// The range toml++ 3.3.0's is_non_ascii_horizontal_whitespace() does not cover (its 64th child block,
-// U+FCF6..U+FEFE apart from U+FEFF, falls through its switch into TOML_UNREACHABLE).
-constexpr char32_t kMishandledFirst = 0xFCF6;
-constexpr char32_t kMishandledLast = 0xFEFE;
+// The code points toml++ 3.3.0's is_non_ascii_horizontal_whitespace() does not cover: it splits U+00A0..U+FEFF
+// into 64 blocks of 0x3FA, and for blocks 0, 11 and 63 (bits clear in its mask, no case in its switch) every
+// code point but the whitespace ones (U+00A0, U+3000, U+FEFF) falls into TOML_UNREACHABLE.
+struct Range {
+  char32_t first;
+  char32_t last;
+};
+constexpr Range kMishandled[] = {{0x00A1, 0x0499}, {0x2FEE, 0x2FFF}, {0x3001, 0x33E7}, {0xFCF6, 0xFEFE}};
+
+bool mishandled(char32_t code) {
+  for (const Range& range : kMishandled) {
+    if (code >= range.first && code <= range.last) return true;
+  }
+  return false;
+}
 
 // The code point starting at text[i] and its length, or nullopt for an invalid sequence (overlong,
 // surrogate, above U+10FFFF, truncated).
@@ -44,11 +55,11 @@ void check_toml_text(std::string_view text, const std::string& source_name) {
     const auto decoded = decode(text, i);
     if (!decoded) throw ConfigError(source_name, line, "", "not valid UTF-8 (TOML files must be)");
     const auto [code, length] = *decoded;
-    if (code >= kMishandledFirst && code <= kMishandledLast) {
+    if (mishandled(code)) {
       char name[16];
       std::snprintf(name, sizeof(name), "U+%04X", static_cast<unsigned>(code));
       throw ConfigError(source_name, line, "",
-                        std::string("character ") + name + " is not supported (the TOML parser mishandles U+FCF6..U+FEFE)");
+                        std::string("character ") + name + " is not supported (toml++ 3.3.0 mishandles U+00A1..U+0499, U+2FEE..U+33E7, U+FCF6..U+FEFE)");
     }
     if (code == U'\n') ++line;
     i += length;
