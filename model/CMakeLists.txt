@@ -13,6 +13,7 @@ add_library(rispa_model
   src/simulated_plant.cpp
   src/stroke.cpp
   src/text_file.cpp
+  src/toml_text.cpp
   src/trajectory_reference.cpp
 )
 add_library(rispa::model ALIAS rispa_model)
