@@ -16,7 +16,7 @@ struct Range {
   char32_t first;
   char32_t last;
 };
-constexpr Range kMishandled[] = {{0x00A1, 0x0499}, {0x2FEE, 0x2FFF}, {0x3001, 0x33E7}, {0xFCF6, 0xFEFE}};
+constexpr Range kMishandled[] = {{0x00A1, 0x0499}, {0x2C5E, 0x2FFF}, {0x3001, 0x3057}, {0xFB26, 0xFEFE}};
 
 bool mishandled(char32_t code) {
   for (const Range& range : kMishandled) {
@@ -59,7 +59,7 @@ void check_toml_text(std::string_view text, const std::string& source_name) {
       char name[16];
       std::snprintf(name, sizeof(name), "U+%04X", static_cast<unsigned>(code));
       throw ConfigError(source_name, line, "",
-                        std::string("character ") + name + " is not supported (toml++ 3.3.0 mishandles U+00A1..U+0499, U+2FEE..U+33E7, U+FCF6..U+FEFE)");
+                        std::string("character ") + name + " is not supported (toml++ 3.3.0 mishandles U+00A1..U+0499, U+2C5E..U+3057, U+FB26..U+FEFE)");
     }
     if (code == U'\n') ++line;
     i += length;

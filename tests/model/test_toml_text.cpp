@@ -27,11 +27,12 @@ std::string error_of(const std::string& text) {
 
 TEST_CASE("TOML text: the code points toml++ 3.3.0 mishandles are refused with their line", "[config]") {
   CHECK(error_of("\xef\xbb\xb5") ==
-        "f.toml:1: character U+FEF5 is not supported (toml++ 3.3.0 mishandles U+00A1..U+0499, U+2FEE..U+33E7, "
-        "U+FCF6..U+FEFE)");
+        "f.toml:1: character U+FEF5 is not supported (toml++ 3.3.0 mishandles U+00A1..U+0499, U+2C5E..U+3057, "
+        "U+FB26..U+FEFE)");
   CHECK(error_of("\xcc\xaa").rfind("f.toml:1: character U+032A", 0) == 0);    // toml++ issue #295's input
   CHECK(error_of("# 37 \xc2\xb0" "C\n").rfind("f.toml:1: character U+00B0", 0) == 0);
   CHECK(error_of("\xe3\x80\x81").rfind("f.toml:1: character U+3001", 0) == 0);
+  CHECK(error_of("g\xef\xaf\xb5").rfind("f.toml:1: character U+FBF5", 0) == 0);  // in a bare key (fuzz_config)
   CHECK(error_of("a = 1\n# x\n\xef\xb3\xb6 = 2\n").rfind("f.toml:3: character U+FCF6", 0) == 0);
   const rispa::testing::TempFile file("fef5.toml", "[loop]\n\xef\xbb\xb5");
   CHECK_THROWS_WITH(parse_file(file.path()), Catch::StartsWith(file.path() + ":2: character U+FEF5"));

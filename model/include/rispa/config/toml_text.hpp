@@ -1,7 +1,7 @@
 #pragma once
 // Checks a configuration's text before toml++ parses it: toml++ 3.3.0 has undefined behaviour on some input
 // (issues marzer/tomlplusplus#295 and #190: its whitespace classifier reaches TOML_UNREACHABLE for the valid
-// code points U+00A1..U+0499, U+2FEE..U+33E7 and U+FCF6..U+FEFE; fuzz_config found U+FEF5), and TOML must be
+// code points U+00A1..U+0499, U+2C5E..U+3057 and U+FB26..U+FEFE; fuzz_config found U+FEF5), and TOML must be
 // valid UTF-8 anyway. Until toml++ is fixed, those characters are refused anywhere in a configuration.
 
 #include <string>
