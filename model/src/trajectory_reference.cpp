@@ -10,6 +10,10 @@
 namespace rispa::model {
 namespace {
 
+// Times are seconds from the program start: up to about 115 days, in steps of at least 1 ms.
+constexpr double kMaxTrajectoryTimeS = 1e7;
+constexpr double kMinTrajectoryStepS = 1e-3;
+
 std::string_view trim(std::string_view text) {
   const auto first = text.find_first_not_of(" \t\r");
   if (first == std::string_view::npos) return {};
@@ -102,7 +106,10 @@ TrajectoryReference TrajectoryReference::read(const std::string& path, std::span
       if (!value) in.fail(column_name(c) + ": not a number");
       if (!std::isfinite(*value)) in.fail(column_name(c) + ": not finite");
       if (c == 0) {
+        if (!(*value >= 0.0 && *value <= kMaxTrajectoryTimeS)) in.fail("t: outside [0, 1e7] s");
         if (!times.empty() && !(*value > times.back())) in.fail("t: the time does not increase");
+        // A finer step than any loop period only makes the spline's slopes (dz/h) overflow.
+        if (!times.empty() && *value - times.back() < kMinTrajectoryStepS) in.fail("t: step below 1 ms");
         times.push_back(*value);
         continue;
       }

@@ -15,5 +15,5 @@ endfunction()
 rispa_add_fuzzer(config rispa::daemon)          # the whole configuration file with the daemon's schema
 rispa_add_fuzzer(program_json rispa::daemon)    # a `program` request line (socket, rispad --program)
 rispa_add_fuzzer(trajectory_csv rispa::model)   # a trajectory file (CSV t,z1..zN)
-# The valve-node protocol file (issue 13) gets its harness here once it exists:
+# The experiment protocol file (issue 13) gets its harness here once it exists:
 #   rispa_add_fuzzer(protocol <its library>), fuzz_protocol.cpp, corpus/protocol/.

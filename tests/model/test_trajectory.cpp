@@ -115,6 +115,10 @@ TEST_CASE("Trajectory file: each problem is named with the file and line") {
   check_rejected("0,1,2\n1,25,2\n", 2, "z1: outside the stroke [0, 20] mm");
   check_rejected("0,1,-0.5\n", 1, "z2: outside the stroke [0, 20] mm");
   check_rejected("t,z1,z2\n# nothing else\n", 2, "no data rows");
+  check_rejected("-1,1,2\n1,1,2\n", 1, "t: outside [0, 1e7] s");
+  check_rejected("0,1,2\n1e308,1,2\n", 2, "t: outside [0, 1e7] s");
+  check_rejected("0,1,2\n1e-320,1,2\n", 2, "t: step below 1 ms");
+  check_rejected("0,1,2\n0.0005,1,2\n", 2, "t: step below 1 ms");
 }
 
 TEST_CASE("Trajectory file: a value at exactly the configured stroke loads (no rounding rejection)") {

@@ -1,6 +1,5 @@
 // The trajectory inputs of tests/fuzz/regressions/trajectory_csv/ (fuzz findings, one HCS each): the loader
 // must reject each, or the reference it gives must be finite and inside the stroke at every time.
-// Hidden ([.]) while the fix is open (tests/fuzz/README.md); run it with `model_tests "[fuzz]"`.
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -14,7 +13,7 @@ using rispa::model::ReferenceSample;
 using rispa::model::TrajectoryError;
 using rispa::model::TrajectoryReference;
 
-TEST_CASE("Trajectory file: fuzz findings are rejected or sample finitely inside the stroke", "[.][fuzz]") {
+TEST_CASE("Trajectory file: fuzz findings are rejected or sample finitely inside the stroke", "[fuzz]") {
   constexpr double kStrokeM = 0.020;
   const std::filesystem::path folder = std::string(RISPA_SOURCE_DIR) + "/tests/fuzz/regressions/trajectory_csv";
   std::size_t inputs = 0;

@@ -26,12 +26,12 @@ TEST_CASE("inject is refused on the board backend", "[daemon][inject]") {
   rispa::daemon::Mailbox mailbox;
   rispa::daemon::PublishedStatus status;
   rispa::daemon::DaemonCommands commands(configuration, mailbox, status, nullptr, nullptr);
-  const json reply = commands.handle("inject", {{"cmd", "inject"}, {"fault", "estop"}});
+  const json reply = commands.handle("inject", {{"cmd", "inject"}, {"fault", "estop"}}).reply;
   CHECK(reply["ok"] == false);
   CHECK(reply["error"] ==
         "inject works only with the simulated rig ([hardware] backend = \"sim\"); this rispad drives the board "
         "(backend linux)");
-  CHECK(commands.handle("inject", {{"cmd", "inject"}, {"fault", "list"}})["ok"] == false);
+  CHECK(commands.handle("inject", {{"cmd", "inject"}, {"fault", "list"}}).reply["ok"] == false);
 }
 
 TEST_CASE("inject on the simulated rig posts one request word that the control thread takes", "[daemon][inject]") {
@@ -43,7 +43,7 @@ TEST_CASE("inject on the simulated rig posts one request word that the control t
   commands.set_sim_faults(&requests);
 
   // Nobody takes it: a bounded wait, then an error.
-  CHECK(commands.handle("inject", {{"cmd", "inject"}, {"fault", "estop"}})["ok"] == false);
+  CHECK(commands.handle("inject", {{"cmd", "inject"}, {"fault", "estop"}}).reply["ok"] == false);
 
   std::atomic<bool> done{false};
   std::atomic<int> taken_fault{-1};
@@ -59,7 +59,7 @@ TEST_CASE("inject on the simulated rig posts one request word that the control t
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   });
-  const json reply = commands.handle("inject", {{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 4}});
+  const json reply = commands.handle("inject", {{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 4}}).reply;
   done = true;
   control.join();
   INFO(reply.dump());

@@ -64,7 +64,7 @@ std::vector<Beyond> beyond_stroke(const std::string& trajectory_csv) {
       {R"({"type":"peristalsis","frequency_hz":0.05,"amplitude_mm":0,"offset_mm":11})",
        "program.offset_mm: 11 mm is beyond the stroke (0..10 mm)"},
       {R"({"type":"preset","name":"dumping"})", "program.name: preset 'dumping': 15 mm is beyond the stroke (0..10 mm)"},
-      {R"({"type":"trajectory","file":")" + trajectory_csv + R"("})", "z1: 12 mm is beyond the stroke (0..10 mm)"},
+      {R"({"type":"trajectory","file":")" + trajectory_csv + R"("})", "z1: outside the stroke [0, 10] mm"},
   };
 }
 
@@ -106,7 +106,7 @@ TEST_CASE("stroke rule: --program refuses every program type beyond the stroke (
                          R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":6,"offset_mm":4})"}) {
     std::string err;
     const int code = rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "1",
-                                          "--program", ok},
+                                          "--socket", scratch.file("ok.sock"), "--program", ok},
                                          scratch.file("ok"), nullptr, &err);
     INFO(ok << " -> " << err);
     CHECK(code == 0);
@@ -127,7 +127,7 @@ TEST_CASE("stroke rule: --check-config refuses every program type beyond the str
       {"type = \"peristalsis\"\nfrequency_hz = 0.05\namplitude_mm = 8.0\noffset_mm = 5.0",
        "key 'program.amplitude_mm': offset_mm + amplitude_mm = 13 mm is beyond the stroke (0..10 mm)"},
       {"type = \"preset\"\nname = \"normal\"", "key 'program.name': preset 'normal': 15 mm is beyond the stroke (0..10 mm)"},
-      {"type = \"trajectory\"\nfile = \"" + csv + "\"", "z1: 12 mm is beyond the stroke (0..10 mm)"},
+      {"type = \"trajectory\"\nfile = \"" + csv + "\"", "z1: outside the stroke [0, 10] mm"},
   };
   int number = 0;
   for (const Case& c : cases) {
