@@ -111,13 +111,13 @@ TEST_CASE("rispad.service keeps real time, devices and CAN") {
 }
 
 TEST_CASE("rispad.service bounds memory with room for the measured peak") {
-  // README "Running on the board": peak VmHWM of rispad in the simulation, two 1800 s trajectory plans alive
-  // while one replaces the other (rispactl program trajectory while running one).
-  constexpr double kMeasuredPeakMiB = 185;
+  // README "Running on the board": peak VmHWM of rispad in the simulation (181 MB at start with a 4.5 h
+  // trajectory file), twice over while one such file replaces another (rispactl program trajectory while running).
+  constexpr double kPeakMiB = 2 * 181e6 / (1024.0 * 1024.0);
   const double high = mebibytes(unit_value("MemoryHigh"));
   const double max = mebibytes(unit_value("MemoryMax"));
   INFO("MemoryHigh=" << unit_value("MemoryHigh") << " MemoryMax=" << unit_value("MemoryMax"));
-  CHECK(high >= 1.25 * kMeasuredPeakMiB);  // throttling starts well above what a legitimate program needs
+  CHECK(high >= 1.25 * kPeakMiB);  // throttling starts well above what a legitimate program needs
   CHECK(max > high);                       // the hard stop only after throttling had its chance
   CHECK(max <= 1024);                      // a bound that means something on the board (an SBC's RAM)
 }
