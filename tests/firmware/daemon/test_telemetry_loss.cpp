@@ -9,7 +9,7 @@
 
 #include <algorithm>
 #include <csignal>
-#include <regex>
+#include <cstdio>
 #include <string>
 
 #include <catch2/catch.hpp>
@@ -34,11 +34,17 @@ struct Counts {
 };
 
 // The exit warning: "... is incomplete: W records written, D dropped (queue full), L lost to write errors".
+// (sscanf, not std::regex: GCC 12 under ASan raises -Wmaybe-uninitialized inside <regex>, GCC bug 105329.)
 Counts exit_counts(const std::string& err) {
-  static const std::regex pattern(R"(is incomplete: (\d+) records written, (\d+) dropped \(queue full\), (\d+) lost to write errors)");
-  std::smatch match;
-  if (!std::regex_search(err, match, pattern)) return {};
-  return {true, std::stoull(match[1]), std::stoull(match[2]), std::stoull(match[3])};
+  const auto at = err.find("is incomplete: ");
+  if (at == std::string::npos) return {};
+  unsigned long long written = 0, dropped = 0, lost = 0;
+  int consumed = 0;
+  const int fields = std::sscanf(err.c_str() + at,
+                                 "is incomplete: %llu records written, %llu dropped (queue full), %llu lost to write%n",
+                                 &written, &dropped, &lost, &consumed);
+  if (fields != 3 || consumed == 0) return {};
+  return {true, static_cast<uint64_t>(written), static_cast<uint64_t>(dropped), static_cast<uint64_t>(lost)};
 }
 
 std::vector<std::string> rispad_virtual(const std::string& socket, const std::string& telemetry, const std::string& duration) {
