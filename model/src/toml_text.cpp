@@ -47,6 +47,101 @@ std::optional<std::pair<char32_t, std::size_t>> decode(std::string_view text, st
   return std::pair{code, length};
 }
 
+bool bare_key_start(char c) {
+  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+}
+
+// toml++ 3.3.0 parses a table header's key without checking its first character (parse_table_header calls
+// parse_key, which assumes a bare-key character or a quote: TOML_ASSERT_ASSUME, an assertion without NDEBUG and
+// __builtin_assume, undefined behaviour, with clang and NDEBUG). Found by fuzz_config on "[# ...": so a header
+// that does not start with a key is refused here. The scan follows TOML's lexical structure only as far as
+// needed to know where a statement starts: strings (basic, literal, multi-line) and comments are skipped, and
+// brackets inside values are counted, so "[" on a continuation line of an array value is not a header.
+class HeaderScanner {
+ public:
+  HeaderScanner(std::string_view text, const std::string& source_name) : text_(text), source_name_(source_name) {}
+
+  void run() {
+    while (i_ < text_.size()) {
+      const char c = text_[i_];
+      if (c == '\n') {
+        ++line_;
+        ++i_;
+        if (value_depth_ == 0) at_statement_start_ = true;
+      } else if (c == ' ' || c == '\t' || c == '\r') {
+        ++i_;
+      } else if (c == '#') {
+        skip_to_end_of_line();
+      } else if (c == '"' || c == '\'') {
+        at_statement_start_ = false;
+        skip_string(c);
+      } else if (c == '[' && at_statement_start_ && value_depth_ == 0) {
+        check_header();
+        skip_to_end_of_line();
+      } else {
+        at_statement_start_ = false;
+        if (c == '[' || c == '{') ++value_depth_;
+        if ((c == ']' || c == '}') && value_depth_ > 0) --value_depth_;
+        ++i_;
+      }
+    }
+  }
+
+ private:
+  void check_header() {
+    std::size_t k = i_ + 1;
+    const auto skip_blanks = [&] {
+      while (k < text_.size() && (text_[k] == ' ' || text_[k] == '\t')) ++k;
+    };
+    skip_blanks();
+    if (k < text_.size() && text_[k] == '[') {
+      ++k;
+      skip_blanks();
+    }
+    if (k >= text_.size()) return;  // toml++ reports the end of file itself
+    const char c = text_[k];
+    if (bare_key_start(c) || c == '"' || c == '\'' || c == ']') return;
+    const bool printable = c > ' ' && c < 0x7f;
+    throw ConfigError(source_name_, line_, "",
+                      std::string("a table header must start with a key (bare or quoted), saw ") +
+                          (printable ? std::string("'") + c + "'" : std::string("a non-printable or non-ASCII character")));
+  }
+
+  void skip_to_end_of_line() {
+    while (i_ < text_.size() && text_[i_] != '\n') ++i_;
+  }
+
+  void skip_string(char quote) {
+    const bool multi_line = text_.compare(i_, 3, std::string(3, quote)) == 0;
+    i_ += multi_line ? 3 : 1;
+    while (i_ < text_.size()) {
+      const char c = text_[i_];
+      if (c == '\\' && quote == '"') {
+        if (i_ + 1 < text_.size() && text_[i_ + 1] == '\n') ++line_;
+        i_ += 2;
+        continue;
+      }
+      if (c == '\n') {
+        if (!multi_line) return;  // an unterminated string: toml++ reports it
+        ++line_;
+      }
+      if (c == quote && (!multi_line || text_.compare(i_, 3, std::string(3, quote)) == 0)) {
+        i_ += multi_line ? 3 : 1;
+        while (multi_line && i_ < text_.size() && text_[i_] == quote) ++i_;  // up to two quotes end the content
+        return;
+      }
+      ++i_;
+    }
+  }
+
+  std::string_view text_;
+  const std::string& source_name_;
+  std::size_t i_ = 0;
+  std::int64_t line_ = 1;
+  int value_depth_ = 0;
+  bool at_statement_start_ = true;
+};
+
 }  // namespace
 
 void check_toml_text(std::string_view text, const std::string& source_name) {
@@ -64,6 +159,7 @@ void check_toml_text(std::string_view text, const std::string& source_name) {
     if (code == U'\n') ++line;
     i += length;
   }
+  HeaderScanner(text, source_name).run();
 }
 
 }  // namespace rispa::config

@@ -50,3 +50,30 @@ TEST_CASE("TOML text: valid non-ASCII text in comments and strings still parses"
   CHECK(error_of("# 37 \xe2\x80\x94 \xf0\x9f\x98\x80\nname = \"\xe2\x80\x94 \xef\xbb\xbf \xe3\x80\x80\"\n") == "(parsed)");
   CHECK(parse_string("a = \"\xef\xbf\xbd\"", "f.toml")["a"].value<std::string>() == "\xef\xbf\xbd");
 }
+
+TEST_CASE("TOML text: a table header that does not start with a key is refused with its line", "[config][fuzz]") {
+  // toml++ 3.3.0 assumes a key there (its assertion in parse_key; undefined behaviour with clang and NDEBUG).
+  CHECK(error_of("[#x]\n") == "f.toml:1: a table header must start with a key (bare or quoted), saw '#'");
+  CHECK(error_of("a = 1\n\n  [ #]\n").rfind("f.toml:3: a table header must start with a key", 0) == 0);
+  CHECK(error_of("[[#]]").rfind("f.toml:1: a table header must start with a key", 0) == 0);
+  CHECK(error_of("[[ =x]]") == "f.toml:1: a table header must start with a key (bare or quoted), saw '='");
+  CHECK(error_of("[.]") == "f.toml:1: a table header must start with a key (bare or quoted), saw '.'");
+  CHECK(error_of("[\t!]") == "f.toml:1: a table header must start with a key (bare or quoted), saw '!'");
+  CHECK(error_of("[\x01]").rfind("f.toml:1: a table header must start with a key (bare or quoted), saw a non-printable", 0) == 0);
+  // Lines counted through multi-line strings, as toml++ counts them.
+  CHECK(error_of("s = \"\"\"\n[a]\n\"\"\"\nt = '''\n\n'''\n[#]\n").rfind("f.toml:7: a table header", 0) == 0);
+  // The fuzz finding itself.
+  const std::string path = std::string(RISPA_SOURCE_DIR) + "/tests/fuzz/regressions/config/toml_parse_key_assertion.toml";
+  CHECK_THROWS_WITH(parse_file(path), Catch::StartsWith(path + ":5: a table header must start with a key"));
+}
+
+TEST_CASE("TOML text: headers with keys, and brackets inside values and strings, still parse", "[config]") {
+  CHECK(error_of("[a]\n[ b ]\n[[c]]\n[[ d ]]\n[\"e f\"]\n['g']\n[h.\"i\"]\n[-]\n[_]\n[1]\n") == "(parsed)");
+  // "[" starting a line inside an array value is a nested array, not a header (with a comment after it).
+  CHECK(error_of("x = [\n  [ # first\n    1, 2],\n  [#second\n 3]\n]\n") == "(parsed)");
+  CHECK(error_of("x = [ { a = [1] },\n  [\n#\n  ]\n]\n[t]\n") == "(parsed)");
+  // ... nor inside strings, nor after a quoted key.
+  CHECK(error_of("s = \"\"\"\n[#x]\n\"\"\"\nl = '''\n[=]'''\nq = \"[#\"\n\"k[\" = '[.'\n") == "(parsed)");
+  CHECK(error_of("s = \"a\\\"[#\"\n[t]\n") == "(parsed)");
+  CHECK(error_of("s = \"\"\"\"x\"\"\"\"\n[t]\n") == "(parsed)");
+}
