@@ -188,6 +188,11 @@ std::vector<double> SectionReader::number_array(std::string_view key, double min
   return values;
 }
 
+std::vector<double> SectionReader::number_or_array(std::string_view key, double min, double max) {
+  if (require(key).as_array() != nullptr) return number_array(key, min, max);
+  return {number(key, min, max)};
+}
+
 std::optional<std::vector<double>> SectionReader::number_array_if(std::string_view key, double min, double max) {
   if (!has(key)) return (find(key), std::nullopt);
   return number_array(key, min, max);

@@ -149,9 +149,10 @@ service::CommandResult DaemonCommands::stream(const nlohmann::json& request) {
       return service::error_reply("unknown key '" + config::bounded(key) + "'");
     }
   }
-  if (!request.contains("z_mm") || !request["z_mm"].is_array()) return service::error_reply("stream needs z_mm: [..]");
+  const auto z_mm = request.find("z_mm");
+  if (z_mm == request.end()) return service::error_reply("stream needs z_mm: one value for all HCS or one per HCS (mm)");
   std::vector<double> target;
-  for (const auto& value : request["z_mm"]) {
+  for (const auto& value : z_mm->is_array() ? *z_mm : nlohmann::json::array({*z_mm})) {
     if (!value.is_number()) return service::error_reply("z_mm holds numbers (mm)");
     target.push_back(value.get<double>());
   }

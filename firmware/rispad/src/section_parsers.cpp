@@ -152,7 +152,7 @@ GpioConfig parse_gpio(SectionReader& section) {
 
 LimitsConfig parse_limits(SectionReader& section) {
   LimitsConfig limits;
-  limits.p_max_kpa = section.number_array("p_max_kpa", 0.0, 1000.0);
+  limits.p_max_kpa = section.number_or_array("p_max_kpa", 0.0, 1000.0);
   limits.rate_limit_kpa_per_s = section.number("rate_limit_kpa_per_s", 1.0, 1e6);
   limits.p_trip_kpa = section.number("p_trip_kpa", 0.0, 1000.0);
   limits.stroke_min_mm = section.number_or("stroke_min_mm", -3.0, -100.0, 0.0);
@@ -209,7 +209,7 @@ ProgramSpec parse_program_spec(SectionReader& section, std::size_t channel_count
     spec.kind = ProgramKind::none;
   } else if (type == "regulation") {
     spec.kind = ProgramKind::regulation;
-    spec.target_mm = per_channel("target_mm", section.number_array("target_mm", 0.0, 100.0));
+    spec.target_mm = per_channel("target_mm", section.number_or_array("target_mm", 0.0, 100.0));
     spec.time_s = section.number("time_s", 0.05, 600.0);
     spec.paced = section.choice_or("shape", "finite_time", {"finite_time", "paced"}) == "paced";
   } else if (type == "peristalsis") {

@@ -153,6 +153,14 @@ TEST_CASE("command socket: status, programs, stream, stop, arm, disarm, reset, b
   CHECK(status["state"] == "running");
   CHECK(status["program"]["type"] == "stream");
   for (std::size_t i = 0; i < 5; ++i) CHECK(std::abs(status["position_mm"][i].get<double>() - 5.0) < 0.5);
+  // One number for all HCS, as `rispactl stream z_mm=7` sends it.
+  reply = client.request({{"cmd", "stream"}, {"z_mm", 7}, {"time_s", 0.3}});
+  CHECK(reply["ok"] == true);
+  CHECK(reply["z_mm"] == nlohmann::json(std::vector<double>(5, 7.0)));
+  CHECK(client.request({{"cmd", "stream"}, {"z_mm", "7"}})["error"] == "z_mm holds numbers (mm)");
+  std::this_thread::sleep_for(1500ms);
+  status = client.request({{"cmd", "status"}});
+  for (std::size_t i = 0; i < 5; ++i) CHECK(std::abs(status["position_mm"][i].get<double>() - 7.0) < 0.5);
 
   // stop holds where the reference is; disarm vents; arm starts again; reset only from safe.
   CHECK(client.request({{"cmd", "stop"}})["ok"] == true);

@@ -1,6 +1,8 @@
 // Programs given as JSON (socket, --program) go through the [program] parser: same keys, same
 // limits, errors naming the key.
 
+#include <vector>
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -29,6 +31,11 @@ TEST_CASE("JSON programs: valid ones", "[daemon][program]") {
   REQUIRE(spec.target_mm.size() == 5);
   CHECK(spec.target_mm[4] == 12.0);
   CHECK_FALSE(spec.paced);  // finite_time unless asked
+  // One number for all HCS, as `rispactl program regulation target_mm=15 time_s=3` sends it.
+  spec = program_spec_from_json(nlohmann::json::parse(R"({"type":"regulation","target_mm":15,"time_s":3})"), 5, "r");
+  CHECK(spec.target_mm == std::vector<double>(5, 15.0));
+  spec = program_spec_from_json(nlohmann::json::parse(R"({"type":"regulation","target_mm":[1,2,3,4,5],"time_s":3})"), 5, "r");
+  CHECK(spec.target_mm == std::vector<double>{1, 2, 3, 4, 5});
   spec = program_spec_from_json(nlohmann::json::parse(R"({"type":"regulation","target_mm":[12],"time_s":6,"shape":"paced"})"), 5, "r");
   CHECK(spec.paced);
   spec = program_spec_from_json(nlohmann::json::parse(R"({"type":"peristalsis","frequency_hz":1,"amplitude_mm":15,"pattern":"symmetric","on_end":"idle","duration_s":10})"), 5, "r");
@@ -50,6 +57,8 @@ TEST_CASE("JSON programs: every mistake names its key", "[daemon][program]") {
   CHECK(error_of(R"({"type":"dance"})").find("key 'program.type'") != std::string::npos);
   CHECK(error_of(R"({"type":"preset","name":{"a":1}})").find("key 'program.name'") != std::string::npos);
   CHECK(error_of(R"({"type":"regulation","target_mm":["x"],"time_s":3})").find("program.target_mm") != std::string::npos);
+  CHECK(error_of(R"({"type":"regulation","target_mm":"x","time_s":3})").find("key 'program.target_mm': expected a number") != std::string::npos);
+  CHECK(error_of(R"({"type":"regulation","target_mm":-4,"time_s":3})").find("key 'program.target_mm'") != std::string::npos);
   CHECK(error_of(R"([1,2])").find("expected a JSON object") != std::string::npos);
 }
 

@@ -59,6 +59,8 @@ class SectionReader {
   std::string choice_or(std::string_view key, std::string fallback, const std::vector<std::string>& choices);
   std::vector<double> number_array(std::string_view key, double min, double max);
   std::optional<std::vector<double>> number_array_if(std::string_view key, double min, double max);
+  // A number or an array of numbers (one value per channel, or one for all: the caller broadcasts).
+  std::vector<double> number_or_array(std::string_view key, double min, double max);
 
   // Sub-tables and arrays of tables.
   [[nodiscard]] std::optional<SectionReader> table_if(std::string_view key);
