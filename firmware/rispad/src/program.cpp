@@ -64,6 +64,11 @@ std::optional<std::string> outside_stroke(std::span<const double> z_mm, const mo
   return std::nullopt;
 }
 
+double peristalsis_amplitude_mm(const ProgramSpec& spec, const model::RingParameters& model) {
+  if (!spec.occlusion_pct) return spec.amplitude_mm;
+  return *spec.occlusion_pct / 100.0 * model.hcs.front().inner_radius_m * 1e3 - spec.offset_mm;
+}
+
 std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const model::RingParameters& model) {
   switch (spec.kind) {
     case ProgramKind::regulation: {
@@ -75,6 +80,18 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
       // The wave spans [offset, offset + amplitude] on every HCS (the ramp only scales it down).
       const double offset_mm[] = {spec.offset_mm};
       if (auto problem = outside_stroke(offset_mm, model)) return ProgramKeyProblem{"offset_mm", *problem};
+      if (spec.occlusion_pct) {
+        const double a0_mm = model.hcs.front().inner_radius_m * 1e3;
+        const double peak_mm[] = {*spec.occlusion_pct / 100.0 * a0_mm};
+        std::ostringstream message;
+        message << *spec.occlusion_pct << " % of a0 = " << a0_mm << " mm: ";
+        if (peak_mm[0] < spec.offset_mm) {
+          message << "the peak " << peak_mm[0] << " mm is below offset_mm = " << spec.offset_mm << " mm";
+          return ProgramKeyProblem{"occlusion_pct", message.str()};
+        }
+        if (auto problem = outside_stroke(peak_mm, model)) return ProgramKeyProblem{"occlusion_pct", message.str() + *problem};
+        return std::nullopt;
+      }
       const double peak_mm[] = {spec.offset_mm + spec.amplitude_mm};
       if (auto problem = outside_stroke(peak_mm, model)) {
         return ProgramKeyProblem{"amplitude_mm", spec.offset_mm > 0.0 ? "offset_mm + amplitude_mm = " + *problem : *problem};
@@ -110,7 +127,7 @@ std::unique_ptr<const model::Reference> ProgramBuilder::make_reference(const Pro
     case ProgramKind::peristalsis: {
       model::PeristalsisSettings wave;
       wave.frequency_hz = spec.frequency_hz;
-      wave.amplitude_m = spec.amplitude_mm * 1e-3;
+      wave.amplitude_m = peristalsis_amplitude_mm(spec, configuration_->model) * 1e-3;
       wave.offset_m = spec.offset_mm * 1e-3;
       wave.pattern = spec.symmetric ? model::WavePattern::symmetric : model::WavePattern::travelling;
       wave.ramp_s = spec.ramp_s;

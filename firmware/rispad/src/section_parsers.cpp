@@ -214,8 +214,23 @@ ProgramSpec parse_program_spec(SectionReader& section, std::size_t channel_count
     spec.paced = section.choice_or("shape", "finite_time", {"finite_time", "paced"}) == "paced";
   } else if (type == "peristalsis") {
     spec.kind = ProgramKind::peristalsis;
-    spec.frequency_hz = section.number("frequency_hz", 0.001, 5.0);
-    spec.amplitude_mm = section.number("amplitude_mm", 0.0, 100.0);
+    // Experimenters' units beside SI ones: contractions per minute, and the occlusion of the ring's lumen.
+    const auto one_of = [&](std::string_view first, std::string_view second) {
+      if (section.has(first) && section.has(second)) {
+        section.fail(second, "give " + std::string(first) + " or " + std::string(second) + ", not both");
+      }
+      return section.has(second);
+    };
+    if (one_of("frequency_hz", "frequency_cpm")) {
+      spec.frequency_hz = section.number("frequency_cpm", 0.06, 300.0) / 60.0;
+    } else {
+      spec.frequency_hz = section.number("frequency_hz", 0.001, 5.0);
+    }
+    if (one_of("amplitude_mm", "occlusion_pct")) {
+      spec.occlusion_pct = section.number("occlusion_pct", 0.0, 100.0);
+    } else {
+      spec.amplitude_mm = section.number("amplitude_mm", 0.0, 100.0);
+    }
     spec.offset_mm = section.number_or("offset_mm", 0.0, 0.0, 100.0);
     spec.symmetric = section.choice_or("pattern", "travelling", {"travelling", "symmetric"}) == "symmetric";
     spec.ramp_s = section.number_or("ramp_s", 0.0, 0.0, 600.0);

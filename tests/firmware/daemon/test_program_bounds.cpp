@@ -55,6 +55,31 @@ TEST_CASE("stroke rule: each HCS's target against its own stroke, the wave again
                     "program.target_mm: HCS 3: 16 mm is beyond the stroke (0..15 mm)");
 }
 
+TEST_CASE("physiological units: occlusion_pct resolves against a0 and meets the stroke rule", "[daemon][stroke]") {
+  const rispa::daemon::Configuration configuration = base_configuration();
+  const double a0_mm = configuration.model.hcs.front().inner_radius_m * 1e3;
+  ProgramSpec wave;
+  wave.kind = ProgramKind::peristalsis;
+  wave.amplitude_mm = 99.0;  // ignored once occlusion_pct is given
+  wave.occlusion_pct = 50.0;
+  CHECK(rispa::daemon::peristalsis_amplitude_mm(wave, configuration.model) == Approx(0.5 * a0_mm));
+  wave.offset_mm = 2.0;  // the peak stays at 50 % of a0: the wave is 2 mm less deep
+  CHECK(rispa::daemon::peristalsis_amplitude_mm(wave, configuration.model) == Approx(0.5 * a0_mm - 2.0));
+  CHECK_FALSE(rispa::daemon::stroke_problem(wave, configuration.model));
+
+  wave.occlusion_pct = 90.0;  // 23.4 mm with a0 = 26 mm: beyond the 20 mm stroke
+  auto problem = rispa::daemon::stroke_problem(wave, configuration.model);
+  REQUIRE(problem);
+  CHECK(problem->key == "occlusion_pct");
+  CHECK(problem->message == "90 % of a0 = 26 mm: 23.4 mm is beyond the stroke (0..20 mm)");
+  wave.occlusion_pct = 5.0;  // a peak of 1.3 mm below a 2 mm offset
+  problem = rispa::daemon::stroke_problem(wave, configuration.model);
+  REQUIRE(problem);
+  CHECK(problem->message == "5 % of a0 = 26 mm: the peak 1.3 mm is below offset_mm = 2 mm");
+  const rispa::daemon::ProgramBuilder builder(configuration);
+  CHECK_THROWS_WITH(builder.build(wave, std::vector<double>(5, 0.0)), Catch::StartsWith("program.occlusion_pct: "));
+}
+
 TEST_CASE("plan size: refused with the sample count before anything is allocated", "[daemon][plan]") {
   rispa::daemon::Configuration configuration = base_configuration();
   ProgramSpec slow;

@@ -47,6 +47,20 @@ TEST_CASE("JSON programs: valid ones", "[daemon][program]") {
   CHECK(spec.preset == "gastroparesis");
 }
 
+TEST_CASE("JSON programs: physiological units beside SI ones", "[daemon][program]") {
+  auto spec = program_spec_from_json(nlohmann::json::parse(R"({"type":"peristalsis","frequency_cpm":3,"occlusion_pct":40})"), 5, "r");
+  CHECK(spec.frequency_hz == Approx(0.05));
+  REQUIRE(spec.occlusion_pct);
+  CHECK(*spec.occlusion_pct == 40.0);
+  spec = program_spec_from_json(nlohmann::json::parse(R"({"type":"peristalsis","frequency_hz":0.05,"amplitude_mm":15})"), 5, "r");
+  CHECK_FALSE(spec.occlusion_pct);
+  CHECK(error_of(R"({"type":"peristalsis","frequency_hz":0.05,"frequency_cpm":3,"amplitude_mm":15})").find("key 'program.frequency_cpm': give frequency_hz or frequency_cpm, not both") != std::string::npos);
+  CHECK(error_of(R"({"type":"peristalsis","frequency_cpm":3,"amplitude_mm":15,"occlusion_pct":40})").find("key 'program.occlusion_pct': give amplitude_mm or occlusion_pct, not both") != std::string::npos);
+  CHECK(error_of(R"({"type":"peristalsis","frequency_cpm":400,"occlusion_pct":40})").find("key 'program.frequency_cpm': value 400 is out of range") != std::string::npos);
+  CHECK(error_of(R"({"type":"peristalsis","frequency_cpm":3,"occlusion_pct":101})").find("key 'program.occlusion_pct'") != std::string::npos);
+  CHECK(error_of(R"({"type":"peristalsis","occlusion_pct":40})").find("key 'program.frequency_hz': required key is missing") != std::string::npos);
+}
+
 TEST_CASE("JSON programs: every mistake names its key", "[daemon][program]") {
   CHECK(error_of(R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":15,"speed":2})").find("key 'program.speed': unknown key") != std::string::npos);
   CHECK(error_of(R"({"type":"peristalsis","frequency_hz":50,"amplitude_mm":15})").find("key 'program.frequency_hz'") != std::string::npos);

@@ -149,6 +149,9 @@ struct ProgramSpec {
   // peristalsis
   double frequency_hz = 0.05;
   double amplitude_mm = 15.0;
+  // Given instead of amplitude_mm: the wave's peak (offset + amplitude) closes this percentage of the ring's
+  // inner radius a0 (peristalsis_amplitude_mm() resolves it against the model); unset otherwise.
+  std::optional<double> occlusion_pct;
   double offset_mm = 0.0;
   bool symmetric = false;         // every HCS together instead of a wave travelling round the ring
   double ramp_s = 0.0;            // amplitude envelope rising from 0 (start from rest)

@@ -43,6 +43,10 @@ struct ProgramKeyProblem {
 [[nodiscard]] std::optional<std::string> outside_stroke(std::span<const double> z_mm,
                                                         const model::RingParameters& model);
 
+// The wave's amplitude: amplitude_mm, or from occlusion_pct: peak = occlusion_pct / 100 * a0 (the ring's inner
+// radius, [model] inner_radius_m of the first HCS), amplitude = peak - offset_mm.
+[[nodiscard]] double peristalsis_amplitude_mm(const ProgramSpec& spec, const model::RingParameters& model);
+
 // The stroke rule applied to what a program spec defines: regulation targets, the
 // peristalsis wave (offset_mm .. offset_mm + amplitude_mm on every HCS), a preset's depth. A trajectory file's
 // values are checked as it loads; `stream` holds where the ring is and streamed set-points are checked as they
