@@ -4,13 +4,9 @@
 Usage: analyze_run.py TELEMETRY.csv OUT_DIR --label NAME [--from S] [--to S] [--skip-s S]
                       [--target-mm Z] [--terminal-at S] [--wall-s W] [--json FILE]
 
-Figures are computed on the window [from, to] of the run (seconds of telemetry time):
-  rmse_mm[i]       RMSE of the true (or, on hardware, measured) position against the reference, after --skip-s
-  terminal_mm[i]   |position - reference| at the end of the window
-  terminal_to_target_mm[i]  |position - target| at --terminal-at (default: the end of the window)
-  rise_s[i]        10-90 % rise time of the position towards --target-mm (regulation windows)
-  within_0p3_s[i]  first time after which the position stays within 0.3 mm of --target-mm
-  control_norm     Euclidean norm of the command sequence (kPa), as the paper reports it
+Figures are computed on the window [from, to] of the run (seconds of telemetry time), as defined in
+rispa_metrics.py (RMSE and maximum error after --skip-s, control norm, rise time and time within 0.3 mm of
+--target-mm, the error to the target at --terminal-at).
 """
 import argparse
 import json
@@ -20,99 +16,8 @@ import sys
 
 import numpy as np
 
-
-def load(path):
-    with open(path, encoding="utf-8") as handle:
-        header = handle.readline().strip().split(",")
-    if "t" not in header:
-        sys.exit(f"{path}: no 't' column in the header")
-    text_columns = ("state", "faults")
-    data = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8", autostrip=True)
-    if data.size == 0:
-        sys.exit(f"{path}: no telemetry rows")
-    columns = {name: np.asarray(data[name], dtype=float) for name in data.dtype.names if name not in text_columns}
-    if "faults" in data.dtype.names:
-        # Fault flags are text ("" when healthy): 1 where any flag is set.
-        columns["faults"] = np.array([1.0 if str(v) not in ("", "False", "0", "nan") else 0.0 for v in data["faults"]])
-    states = np.asarray(data["state"]).astype(str) if "state" in data.dtype.names else None
-    return columns, states
-
-
-def series(columns, prefix):
-    found = []
-    index = 1
-    while f"{prefix}{index}" in columns:
-        found.append(columns[f"{prefix}{index}"])
-        index += 1
-    return np.array(found)
-
-
-def rise_time(t, y, start, target):
-    span = target - start
-    if abs(span) < 1e-9:
-        return float("nan")
-    progress = (y - start) / span
-    t10 = t[np.argmax(progress >= 0.1)] if np.any(progress >= 0.1) else float("nan")
-    t90 = t[np.argmax(progress >= 0.9)] if np.any(progress >= 0.9) else float("nan")
-    return float(t90 - t10)
-
-
-def time_within(t, y, target, band_mm):
-    outside = np.abs(y - target) > band_mm
-    if not np.any(~outside):
-        return float("nan")
-    if not outside[-1]:
-        last_outside = np.where(outside)[0]
-        first_inside = last_outside[-1] + 1 if last_outside.size else 0
-        return float(t[first_inside] - t[0])
-    return float("nan")
-
-
-def summarise(columns, states, args):
-    t_all = columns["t"]
-    window = (t_all >= args.start) & (t_all <= (args.end if args.end is not None else np.inf))
-    t = t_all[window]
-    ref = series(columns, "ref")[:, window]
-    position = series(columns, "true")
-    position_kind = "true"
-    if position.size == 0:
-        position, position_kind = series(columns, "meas"), "meas"
-    position = position[:, window]
-    command = series(columns, "cmd")[:, window]
-    scored = t >= t[0] + args.skip_s
-    error = position - ref
-    summary = {
-        "label": args.label,
-        "window_s": [float(t[0]), float(t[-1])],
-        "position_source": position_kind,
-        "rmse_mm": [float(np.sqrt(np.mean(e[scored] ** 2))) for e in error],
-        "terminal_mm": [float(abs(e[-1])) for e in error],
-        "control_norm": float(np.linalg.norm(command)),
-    }
-    summary["rmse_mean_mm"] = float(np.mean(summary["rmse_mm"]))
-    if args.target_mm is not None:
-        at = int(np.searchsorted(t, args.terminal_at - 1e-9)) if args.terminal_at is not None else len(t) - 1
-        at = min(at, len(t) - 1)
-        summary["terminal_at_s"] = float(t[at])
-        summary["rise_s"] = [rise_time(t, p, p[0], args.target_mm) for p in position]
-        summary["within_0p3_s"] = [time_within(t, p, args.target_mm, 0.3) for p in position]
-        summary["terminal_to_target_mm"] = [float(abs(p[at] - args.target_mm)) for p in position]
-        if "truev1" in columns:
-            summary["terminal_speed_mm_s"] = [float(abs(columns[f"truev{i + 1}"][window][at]))
-                                              for i in range(len(position))]
-    if "latency_us" in columns and "exec_us" in columns and len(t_all) > 1:
-        period_us = float(np.median(np.diff(t_all))) * 1e6
-        busy_us = columns["latency_us"][window] + columns["exec_us"][window]
-        summary["overruns"] = int(np.count_nonzero(busy_us > period_us))
-    if "missed" in columns:
-        summary["missed_periods"] = int(np.nansum(columns["missed"][window]))
-    if "faults" in columns:
-        summary["faults"] = int(np.count_nonzero(columns["faults"][window]))
-    if states is not None:
-        summary["final_state"] = str(states[window][-1])
-    if args.wall_s:
-        summary["faster_than_real_time"] = float(t_all[-1] / args.wall_s)
-    return summary, t, ref, position, command
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import rispa_metrics  # noqa: E402
 
 
 def plot(out_dir, label, t, ref, position, command, columns):
@@ -191,8 +96,13 @@ def main():
     parser.add_argument("--no-plots", action="store_true")
     args = parser.parse_args()
 
-    columns, states = load(args.telemetry)
-    summary, t, ref, position, command = summarise(columns, states, args)
+    try:
+        columns = rispa_metrics.load(args.telemetry)
+        summary, t, ref, position, command = rispa_metrics.summarise(
+            columns, args.label, start=args.start, end=args.end, skip_s=args.skip_s, target_mm=args.target_mm,
+            terminal_at=args.terminal_at, wall_s=args.wall_s)
+    except rispa_metrics.TelemetryError as error:
+        sys.exit(f"analyze_run: {error}")
     if not args.no_plots:
         plot(args.out_dir, args.label, t, ref, position, command, columns)
     text = json.dumps(summary, indent=2)

@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import analyze_run  # noqa: E402
+import rispa_metrics  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PRIORITY = 80
@@ -83,7 +83,7 @@ def rispad_real_time(build, duration_s, out_dir):
     log = process.stdout.read()
     if process.returncode != 0:
         sys.exit(f"bench: rispad failed ({process.returncode}):\n{log}")
-    columns, _ = analyze_run.load(telemetry)
+    columns = rispa_metrics.load(telemetry)
     running = columns["t"] > 0.5  # after self-test and arming
     latency = percentiles(columns["latency_us"][running])
     rt_line = next((line for line in log.splitlines() if "real-time set-up" in line), "")

@@ -10,10 +10,10 @@ import os
 import subprocess
 import sys
 import time
-from types import SimpleNamespace
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import analyze_run  # noqa: E402
+import rispa_metrics  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TRAVELLING_15MM = {"type": "peristalsis", "amplitude_mm": 15.0, "pattern": "travelling"}
@@ -118,13 +118,13 @@ def run_rispad(args, run, out_dir):
 
 
 def score(telemetry, out_dir, window, wall_s, plots):
-    columns, states = analyze_run.load(telemetry)
-    options = SimpleNamespace(start=window["from"], end=window.get("to"), skip_s=window.get("skip_s", 0.0),
-                              target_mm=window.get("target_mm"), terminal_at=window.get("terminal_at"), label=window["label"].replace(" ", "_")
-                              .replace("=", "").replace(".", "p"), wall_s=wall_s)
-    summary, t, ref, position, command = analyze_run.summarise(columns, states, options)
+    columns = rispa_metrics.load(telemetry)
+    label = window["label"].replace(" ", "_").replace("=", "").replace(".", "p")
+    summary, t, ref, position, command = rispa_metrics.summarise(
+        columns, label, start=window["from"], end=window.get("to"), skip_s=window.get("skip_s", 0.0),
+        target_mm=window.get("target_mm"), terminal_at=window.get("terminal_at"), wall_s=wall_s)
     if plots:
-        analyze_run.plot(out_dir, options.label, t, ref, position, command, columns)
+        analyze_run.plot(out_dir, label, t, ref, position, command, columns)
     summary["label"] = window["label"]
     return summary
 
