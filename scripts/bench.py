@@ -7,6 +7,8 @@
   (d) wake-up latency of rispad's real-time loop and of cyclictest, same priority and interval, run side by side
   (e) heap allocations per period after arming (the whole loop, mock drivers and plant)
   (f) peak resident memory of rispad
+  (g) counts -> mm calibration lookup against the table's size
+The benchmark executables print one JSON object each; this script runs them and collects their figures.
 Called by scripts/bench, which builds the binaries first.
 """
 import argparse
@@ -14,7 +16,7 @@ import concurrent.futures
 import json
 import os
 import platform
-import re
+import re  # cyclictest prints text, not JSON
 import subprocess
 import sys
 import time
@@ -36,26 +38,25 @@ def run(command, **kwargs):
     return result.stdout
 
 
-def figures(text, pattern, names):
-    match = re.search(pattern, text)
-    if not match:
-        sys.exit(f"bench: cannot read '{pattern}' in:\n{text}")
-    return {name: float(value) for name, value in zip(names, match.groups())}
+def bench_json(command):
+    text = run(command)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as error:
+        sys.exit(f"bench: {' '.join(command)} printed no JSON object ({error}):\n{text}")
 
 
 def control_compute(build, hcs):
-    text = run([f"{build}/tests/bench/bench_control", "--hcs", str(hcs)])
-    tick = figures(text, r"tick .*?median ([\d.]+) us, p99 ([\d.]+) us, max ([\d.]+) us", ["median", "p99", "max"])
-    online = figures(text, r"online closed-form .*?median ([\d.]+) us, p99 ([\d.]+) us, max ([\d.]+) us",
-                     ["median", "p99", "max"])
-    build_ms = figures(text, r"table build.*?median ([\d.]+) ms, p99 ([\d.]+) ms", ["median", "p99"])
-    return {"table_tick_us": tick, "online_tick_us": online, "table_build_ms": build_ms}
+    report = bench_json([f"{build}/tests/bench/bench_control", "--hcs", str(hcs)])
+    return {key: report[key] for key in ("table_tick_us", "online_tick_us", "table_build_ms")}
 
 
 def plant_speed(build):
-    text = run([f"{build}/tests/bench/bench_plant", "--hcs", "5"])
-    return figures(text, r"median ([\d.]+) ms .*?= ([\d.]+) us per tick, (\d+)x real time",
-                   ["median_ms_per_100s", "us_per_tick", "times_real_time"])
+    return bench_json([f"{build}/tests/bench/bench_plant", "--hcs", "5"])
+
+
+def calibration_lookup(build):
+    return bench_json([f"{build}/tests/bench/bench_calibration"])["tables"]
 
 
 def percentiles(samples_us):
@@ -119,10 +120,7 @@ def cyclictest(duration_s):
 
 
 def loop_allocations(build):
-    text = run([f"{build}/tests/bench/bench_loop"])
-    return figures(text, r"(\d+) periods after arming: (\d+) heap allocations, ([\d.]+) per period; "
-                         r"loop compute median ([\d.]+) us, p99 ([\d.]+) us",
-                   ["periods", "allocations", "per_period", "loop_median_us", "loop_p99_us"])
+    return bench_json([f"{build}/tests/bench/bench_loop"])
 
 
 def main():
@@ -156,6 +154,8 @@ def main():
     report["plant"] = plant_speed(args.build)
     print("bench: (e) allocations per period ...", flush=True)
     report["loop"] = loop_allocations(args.build)
+    print("bench: (g) calibration lookup ...", flush=True)
+    report["calibration"] = calibration_lookup(args.build)
     with open(args.json, "w", encoding="utf-8") as handle:
         json.dump(report, handle, indent=2)
     print_table(report)
@@ -193,7 +193,8 @@ def print_table(r):
         ("(e) heap allocations per period after arming", f"{r['loop']['per_period']:g} "
          f"({r['loop']['allocations']:.0f} in {r['loop']['periods']:.0f})", "0"),
         ("(f) rispad peak resident memory", f"{r['memory']['peak_rss_mib']:.1f} MiB", "< 20 MB"),
-    ]
+    ] + [(f"(g) calibration lookup, {row['points']} points (ns)", f"{row['ns_per_lookup']:.0f}", "")
+         for row in r.get("calibration", [])]
     width = max(len(name) for name, _, _ in rows)
     print(f"{'figure':<{width}}  {'measured':<28} target")
     for name, value, target in rows:

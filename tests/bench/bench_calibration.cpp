@@ -1,13 +1,14 @@
 // Cost of one VCNL4040 counts -> mm lookup (drivers/vcnl4040 Calibration) against the table's size: the
 // control thread does one per sensor per period. Prints the median over repetitions of the mean time per
-// lookup, for counts spread over the whole table.
+// lookup, for counts spread over the whole table, as one JSON object.
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
+#include <iostream>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "drivers/vcnl4040/config.hpp"
 
@@ -48,14 +49,16 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   double checksum = 0.0;
-  std::printf("%10s  %14s\n", "points", "ns per lookup");
+  nlohmann::json tables = nlohmann::json::array();
   for (const std::size_t points : {26U, 1000U, 100000U, 1000000U}) {
     const Calibration calibration = table(points);
     std::vector<double> costs;
     for (int r = 0; r < repetitions; ++r) costs.push_back(lookup_ns(calibration, lookups, checksum));
     std::sort(costs.begin(), costs.end());
-    std::printf("%10zu  %14.1f\n", points, costs[costs.size() / 2]);
+    tables.push_back({{"points", points}, {"ns_per_lookup", costs[costs.size() / 2]}});
   }
-  std::printf("(checksum %.3f)\n", checksum);
+  const nlohmann::json report = {{"benchmark", "bench_calibration"}, {"lookups", lookups},
+                                 {"repetitions", repetitions}, {"tables", tables}, {"checksum", checksum}};
+  std::cout << report.dump(2) << "\n";
   return 0;
 }

@@ -1,13 +1,16 @@
 // Per-tick cost of the control law for five HCS (or --hcs N, whole rings of five): Kalman filter + table lookup + law (Controller::update), against
 // the online closed-form solve (ZOH discretisation, DARE, Stein, closed-form P at the steps to go: what a tick
-// would cost without the table), and the build time of the Riccati table for the default 3 s horizon.
+// would cost without the table), and the build time of the Riccati table for the default 3 s horizon; one JSON
+// object on stdout (targets: tick median < 5 us, build < 20 ms).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "rispa/control/controller.hpp"
 #include "rispa/control/program_plan.hpp"
@@ -93,13 +96,22 @@ int main(int argc, char** argv) {
   }
 
   const Stats tick = stats(tick_us), online = stats(online_us), build = stats(build_us);
-  std::printf("bench_control: tick (%zu HCS: Kalman filter + table lookup + law): median %.2f us, p99 %.2f us, "
-              "max %.2f us (%d ticks)\n", hcs, tick.median_us, tick.p99_us, tick.max_us, ticks);
-  std::printf("bench_control: online closed-form solve (%zu HCS: ZOH + DARE + Stein + P(tau)): median %.1f us, "
-              "p99 %.1f us, max %.1f us (%d ticks)\n", hcs, online.median_us, online.p99_us, online.max_us, online_ticks);
-  std::printf("bench_control: table build, 3 s horizon (150 samples x %d grid points x %zu HCS): median %.2f ms, "
-              "p99 %.2f ms (%d builds)\n", config.grid_points, hcs, build.median_us * 1e-3, build.p99_us * 1e-3,
-              std::max(1, builds));
-  std::printf("bench_control: targets: tick median < 5 us, build < 20 ms (checksum %g)\n", sink);
+  const auto figures = [](const Stats& s, double scale) {
+    return nlohmann::json{{"median", s.median_us * scale}, {"p99", s.p99_us * scale}, {"max", s.max_us * scale}};
+  };
+  const nlohmann::json report = {
+      {"benchmark", "bench_control"},
+      {"hcs", hcs},
+      {"ticks", ticks},
+      {"table_tick_us", figures(tick, 1.0)},
+      {"online_ticks", online_ticks},
+      {"online_tick_us", figures(online, 1.0)},
+      {"builds", std::max(1, builds)},
+      {"horizon_samples", plan->horizon_samples()},
+      {"grid_points", config.grid_points},
+      {"table_build_ms", figures(build, 1e-3)},
+      {"checksum", sink},
+  };
+  std::cout << report.dump(2) << "\n";
   return 0;
 }

@@ -1,14 +1,16 @@
 // bench_loop: the whole control loop of rispad in-process (mock drivers at register and frame level,
 // simulated plant, estimator, Riccati table, guard, shaper, telemetry push) on a virtual clock.
 // Prints the heap allocations per period after arming, counted by the replaced operator new, and
-// the per-period compute of the loop (median, p99), for scripts/bench's figure (e).
+// the per-period compute of the loop (median, p99), as one JSON object for scripts/bench's figure (e).
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <iostream>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "alloc_counter.hpp"
 #include "sim_rig.hpp"
@@ -42,9 +44,14 @@ int main(int argc, char** argv) {
   std::sort(cycle_us.begin(), cycle_us.end());
   const double median = cycle_us[cycle_us.size() / 2];
   const double p99 = cycle_us[std::min(cycle_us.size() - 1, cycle_us.size() * 99 / 100)];
-  std::printf("bench_loop: %d periods after arming: %llu heap allocations, %.3g per period; "
-              "loop compute median %.2f us, p99 %.2f us (mock drivers and plant included)\n",
-              periods, static_cast<unsigned long long>(allocations),
-              static_cast<double>(allocations) / periods, median, p99);
+  const nlohmann::json report = {
+      {"benchmark", "bench_loop"},
+      {"periods", periods},
+      {"allocations", allocations},
+      {"per_period", static_cast<double>(allocations) / periods},
+      {"loop_median_us", median},
+      {"loop_p99_us", p99},
+  };
+  std::cout << report.dump(2) << "\n";
   return allocations == 0 ? 0 : 1;
 }

@@ -1,14 +1,15 @@
 // Cost of simulating the RiSPA plant as the firmware's simulation loop drives it: every 20 ms tick sets
 // new pressure set-points, advances the plant one tick and reads every sensor. Prints the median over
-// repetitions of the cost of `--duration` simulated seconds and the multiple of real time.
+// repetitions of the cost of `--duration` simulated seconds and the multiple of real time, as one JSON object.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
+#include <iostream>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "rispa/model/simulated_plant.hpp"
 
@@ -59,10 +60,20 @@ int main(int argc, char** argv) {
   std::sort(costs_s.begin(), costs_s.end());
   const double median_s = costs_s[costs_s.size() / 2];
   const double ticks = std::round(duration_s / kTickS);
-  std::printf("bench_plant: %zu HCS, %.0f s simulated at 50 Hz (%.0f ticks), integration step %.3g ms, %d repetitions\n",
-              hcs_count, duration_s, ticks, realism.integration_step_s * 1e3, repetitions);
-  std::printf("  median %.2f ms  (min %.2f, max %.2f)  = %.1f us per tick, %.0fx real time\n", median_s * 1e3,
-              costs_s.front() * 1e3, costs_s.back() * 1e3, median_s / ticks * 1e6, duration_s / median_s);
-  std::printf("  (checksum %.0f)\n", checksum);
+  const nlohmann::json report = {
+      {"benchmark", "bench_plant"},
+      {"hcs", hcs_count},
+      {"simulated_s", duration_s},
+      {"ticks", ticks},
+      {"integration_step_ms", realism.integration_step_s * 1e3},
+      {"repetitions", repetitions},
+      {"median_ms", median_s * 1e3},
+      {"min_ms", costs_s.front() * 1e3},
+      {"max_ms", costs_s.back() * 1e3},
+      {"us_per_tick", median_s / ticks * 1e6},
+      {"times_real_time", duration_s / median_s},
+      {"checksum", checksum},
+  };
+  std::cout << report.dump(2) << "\n";
   return 0;
 }
