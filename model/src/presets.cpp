@@ -1,4 +1,4 @@
-// Motility presets (model.md §3; the paper's introduction for the pathologies).
+// Motility presets (model/README.md "References"; the paper's introduction for the pathologies).
 //
 // normal         0.05 Hz, 15 mm, travelling: the antral contraction wave of a healthy stomach, 3 per minute,
 //                the paper's base frequency; 15 mm is its contraction depth (its regulation target), inside

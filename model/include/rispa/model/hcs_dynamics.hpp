@@ -1,5 +1,5 @@
 #pragma once
-// Nonlinear mass-spring-damper model of one HCS (shared/design/model.md §2), SI units:
+// Nonlinear mass-spring-damper model of one HCS (model/README.md, "One HCS"), SI units:
 // state x = [r, r_dot, theta, theta_dot] (m, m/s, rad, rad/s), input u = bellows gauge pressure (Pa).
 //
 //   m r'' + c r' + k r - 1/2 I'(r) theta'^2        = A_b p

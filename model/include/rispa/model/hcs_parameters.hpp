@@ -1,6 +1,6 @@
 #pragma once
 // Physical parameters of one hollow circular sector (HCS) of the RiSPA, in SI units.
-// Defaults are the reconstructed values of shared/design/model.md §2 (the paper's lost Table 1).
+// Defaults are the reconstructed values of model/README.md (the paper's lost Table 1).
 
 #include <optional>
 #include <string>

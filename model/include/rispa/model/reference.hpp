@@ -1,5 +1,5 @@
 #pragma once
-// References for every HCS: position z (radial contraction, m), ż and z̈ (model.md §3).
+// References for every HCS: position z (radial contraction, m), ż and z̈ (model/README.md, "References").
 //
 // sample() is a pure function of t: the controller samples ahead over its horizon, in any order. It is
 // noexcept and allocation-free; whatever a reference needs (random draws, file data) is prepared at

@@ -19,7 +19,7 @@ struct RingParameters {
   std::vector<HcsParameters> hcs;  // kHcsPerRing * ring_count entries
 
   [[nodiscard]] std::size_t hcs_count() const noexcept { return hcs.size(); }
-  // model.md's table for every HCS.
+  // the table of model/README.md for every HCS.
   [[nodiscard]] static RingParameters defaults(std::size_t ring_count = 1);
 
   bool operator==(const RingParameters&) const = default;
@@ -33,7 +33,7 @@ struct RingParameterError {
 };
 std::optional<RingParameterError> validate(const RingParameters& parameters);
 
-// What a real rig adds that the controller's model does not know (model.md §2, "Plant realism").
+// What a real rig adds that the controller's model does not know (model/README.md, "The simulated rig").
 struct PlantRealism {
   // First-order lag of the proportional pressure regulator between its set-point and the bellows pressure
   // (0: the bellows pressure follows the DAC output instantly).

@@ -1,7 +1,7 @@
 #pragma once
 // VCNL4040-like proximity curve: counts fall with the square of the distance to the target,
 //   counts(d) = a / (d + d0)^2 + b,   d = rest_distance + r,
-// where d0 models the cover's optical offset and b the crosstalk/ambient baseline (board.md, "Sensors").
+// where d0 models the cover's optical offset and b the crosstalk/ambient baseline (drivers/README.md, the VCNL4040).
 // The sensor sits at the bottom of the bellows, so the distance grows as the HCS contracts (r > 0).
 
 #include <cstdint>
