@@ -14,9 +14,12 @@ add_library(rispa_daemon
   src/linux_transports.cpp
   src/log_messages.cpp
   src/mailbox.cpp
+  src/marker_book.cpp
   src/output_shaper.cpp
   src/program.cpp
   src/program_request.cpp
+  src/protocol.cpp
+  src/protocol_runner.cpp
   src/safety_hooks.cpp
   src/section_parsers.cpp
   src/signal_policy.cpp
@@ -24,6 +27,7 @@ add_library(rispa_daemon
   src/sim_transports.cpp
   src/state_machine.cpp
   src/telemetry_record.cpp
+  src/telemetry_summary.cpp
 )
 add_library(rispa::daemon ALIAS rispa_daemon)
 target_include_directories(rispa_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

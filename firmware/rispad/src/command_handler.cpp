@@ -1,10 +1,13 @@
 #include "rispa/daemon/command_handler.hpp"
 
+#include <cstdio>
+#include <filesystem>
 #include <thread>
 
 #include "rispa/config/bounded_text.hpp"
 #include "rispa/daemon/inject_command.hpp"
 #include "rispa/daemon/program_request.hpp"
+#include "rispa/daemon/protocol.hpp"
 
 namespace rispa::daemon {
 namespace {
@@ -29,7 +32,14 @@ DaemonCommands::DaemonCommands(const Configuration& configuration, Mailbox& mail
       stats_(std::move(stats)),
       answer_timeout_(answer_timeout),
       builder_(configuration),
-      loaded_spec_(configuration.daemon.program.spec) {}
+      loaded_spec_(configuration.daemon.program.spec) {
+  ProtocolRunner::Hooks hooks;
+  hooks.request = [this](Request request) { return post(request); };
+  hooks.log = [this](const std::string& line) {
+    if (log_) log_(line);
+  };
+  protocols_ = std::make_unique<ProtocolRunner>(configuration, mailbox, status, mutex_, operator_stops_, std::move(hooks));
+}
 
 std::vector<double> DaemonCommands::published(const std::array<Relaxed<double>, kMaxHcs>& values) const {
   std::vector<double> out;
@@ -63,6 +73,7 @@ nlohmann::json DaemonCommands::status() const {
   reply["estimate_mm"] = published(status_.estimate_mm);
   reply["command_kpa"] = published(status_.command_kpa);
   reply["pressure_kpa"] = published(status_.pressure_kpa);
+  reply["protocol"] = protocols_->status();
   if (status_extra_) reply.update(status_extra_());
   return reply;
 }
@@ -105,6 +116,8 @@ service::CommandResult DaemonCommands::later(std::function<nlohmann::json(uint64
 
 nlohmann::json DaemonCommands::stopped_by_operator(nlohmann::json reply) {
   operator_stops_.fetch_add(1, std::memory_order_relaxed);
+  // A stop or disarm ends a protocol too (its reply does not wait for that).
+  (void)protocols_->command(ProtocolCommand::operator_stopped, std::nullopt, operator_stops_.load());
   return reply;
 }
 
@@ -116,9 +129,10 @@ service::CommandResult DaemonCommands::arm() {
       reply["state"] = to_string(state);
       return reply;
     }
-    // A regulation starts where the ring is now, so it is rebuilt from the measured positions.
+    // A regulation starts where the ring is now, so it is rebuilt from the measured positions (a
+    // protocol's first phase, loaded at start, starts as loaded).
     std::unique_ptr<Program> rebuilt;
-    if (loaded_spec_.kind == ProgramKind::regulation) rebuilt = builder_.build(loaded_spec_, published(status_.position_mm));
+    if (loaded_spec_.kind == ProgramKind::regulation && !protocols_->active()) rebuilt = builder_.build(loaded_spec_, published(status_.position_mm));
     const std::lock_guard lock(mutex_);
     if (overtaken(stops_seen)) return overtaken_reply();
     if (rebuilt) mailbox_.post_program(std::move(rebuilt));
@@ -126,7 +140,88 @@ service::CommandResult DaemonCommands::arm() {
   });
 }
 
+std::optional<nlohmann::json> DaemonCommands::protocol_owns_programs() const {
+  if (!protocols_->active()) return std::nullopt;
+  nlohmann::json reply = service::error_reply("a protocol is running (rispactl protocol abort first)");
+  reply["state"] = to_string(status_.state.get());
+  return reply;
+}
+
+service::CommandResult DaemonCommands::protocol(const nlohmann::json& request) {
+  for (const auto& [key, value] : request.items()) {
+    if (key != "cmd" && key != "action" && key != "file") return service::error_reply("unknown key '" + config::bounded(key) + "'");
+  }
+  const auto action = request.find("action");
+  if (action == request.end() || !action->is_string()) {
+    return service::error_reply("protocol needs an action: start, pause, resume, skip, abort or check");
+  }
+  const std::string name = action->get<std::string>();
+  const bool needs_file = name == "start" || name == "check";
+  const auto file = request.find("file");
+  if (needs_file != (file != request.end())) {
+    return service::error_reply(needs_file ? "protocol " + name + " needs a file" : "only start and check take a file");
+  }
+  if (needs_file && (!file->is_string() || file->get<std::string>().empty())) return service::error_reply("file is a path");
+  ProtocolCommand command = ProtocolCommand::pause;
+  if (name == "resume") {
+    command = ProtocolCommand::resume;
+  } else if (name == "skip") {
+    command = ProtocolCommand::skip;
+  } else if (name == "abort") {
+    command = ProtocolCommand::abort;
+  } else if (name == "start") {
+    command = ProtocolCommand::start;
+  } else if (name != "pause" && name != "check") {
+    return service::error_reply("unknown protocol action '" + config::bounded(name) + "'");
+  }
+  const std::string path = needs_file ? file->get<std::string>() : "";
+  return later([this, name, path, command](uint64_t stops_seen) -> nlohmann::json {
+    std::optional<Protocol> loaded;
+    if (!path.empty()) {
+      try {
+        loaded = load_protocol(path, configuration_);  // reads the trajectory files: off the socket thread
+      } catch (const config::ConfigError& problem) {
+        return service::error_reply(problem.what());
+      }
+      if (name == "check") {
+        nlohmann::json phases = nlohmann::json::array();
+        for (const ProtocolPhase& phase : loaded->phases) {
+          phases.push_back({{"name", phase.name}, {"type", to_string(phase.spec.kind)},
+                            {"duration_s", phase.duration_s}, {"repeat", phase.repeat}});
+        }
+        return {{"ok", true}, {"file", path}, {"phases", phases}, {"duration_s", loaded->total_s()}};
+      }
+    }
+    return protocols_->command(command, std::move(loaded), stops_seen).get();
+  });
+}
+
+nlohmann::json DaemonCommands::mark(const nlohmann::json& request) {
+  for (const auto& [key, value] : request.items()) {
+    if (key != "cmd" && key != "text") return service::error_reply("unknown key '" + config::bounded(key) + "'");
+  }
+  const auto text = request.find("text");
+  if (text == request.end() || !text->is_string()) return service::error_reply("mark needs a text");
+  std::string clean;
+  try {
+    clean = marker_text(text->get<std::string>());
+  } catch (const std::invalid_argument& problem) {
+    return service::error_reply(problem.what());
+  }
+  const double t_s = status_.time_s.get();
+  if (markers_ != nullptr) {
+    const auto sequence = markers_->add(clean);
+    if (!sequence) return service::error_reply("too many markers waiting for the telemetry writer");
+    mailbox_.post_marker(*sequence);
+  }
+  char time[32];
+  std::snprintf(time, sizeof(time), "%.3f", t_s);
+  if (log_) log_(std::string("mark at t = ") + time + " s: " + clean);
+  return {{"ok", true}, {"t_s", t_s}, {"text", clean}, {"telemetry", markers_ != nullptr}};
+}
+
 service::CommandResult DaemonCommands::load_program(const nlohmann::json& request) {
+  if (auto refused = protocol_owns_programs()) return *refused;
   ProgramSpec spec = program_spec_from_json(request, configuration_.hcs_count(), "request");
   return later([this, spec = std::move(spec)](uint64_t stops_seen) -> nlohmann::json {
     // While actuating the new program starts from the current reference; otherwise from the ring.
@@ -144,6 +239,7 @@ service::CommandResult DaemonCommands::load_program(const nlohmann::json& reques
 }
 
 service::CommandResult DaemonCommands::stream(const nlohmann::json& request) {
+  if (auto refused = protocol_owns_programs()) return *refused;
   for (const auto& [key, value] : request.items()) {
     if (key != "cmd" && key != "z_mm" && key != "time_s") {
       return service::error_reply("unknown key '" + config::bounded(key) + "'");
@@ -201,6 +297,8 @@ service::CommandResult DaemonCommands::handle(const std::string& cmd, const nloh
   if (cmd == "program") return load_program(request);
   if (cmd == "stream") return stream(request);
   if (cmd == "stop") return stopped_by_operator(stop());
+  if (cmd == "protocol") return protocol(request);
+  if (cmd == "mark") return mark(request);
   if (cmd == "inject") return inject_command(request, sim_faults_, configuration_, status_, answer_timeout_);
   return service::error_reply("unknown command '" + config::bounded(cmd) + "'");
 }

@@ -157,8 +157,7 @@ void ControlLoop::self_test_step(FaultMask detected) noexcept {
   }
 }
 
-bool ControlLoop::arm() noexcept {
-  if (program_ == nullptr) return false;
+bool ControlLoop::start_estimator() noexcept {
   std::array<double, kMaxHcs> pressure_pa{};
   for (std::size_t i = 0; i < hcs_count_; ++i) pressure_pa[i] = measurement_.pressure_kpa[i] * 1e3;
   const control::ControlStatus armed =
@@ -168,9 +167,21 @@ bool ControlLoop::arm() noexcept {
     if (services_.log != nullptr) services_.log->post(messages::kArmRefused, {static_cast<double>(armed)});
     return false;
   }
-  program_start_ns_ = now_ns_;
-  program_t_s_ = 0.0;
+  return true;
+}
+
+void ControlLoop::start_program_clock() noexcept {
+  program_start_ns_ = now_ns_ - static_cast<int64_t>(std::llround(program_->start_t_s * 1e9));
+  program_t_s_ = program_->start_t_s;
   holding_own_plan_ = true;
+  phase_ = program_->phase;
+  status_.started_program.set(started_program_word(program_->id, period_index_));
+}
+
+bool ControlLoop::arm() noexcept {
+  if (program_ == nullptr) return false;
+  if (!program_->vented && !start_estimator()) return false;
+  start_program_clock();
   apply(Event::arm);
   return state_ == State::running;
 }
@@ -230,6 +241,7 @@ void ControlLoop::handle_request() noexcept {
 
 void ControlLoop::switch_program(Program* program) noexcept {
   Program* old = program_;
+  const bool was_vented = old != nullptr && old->vented;
   program_ = program;
   (void)mailbox_.retire(old);  // take_program() checked that a slot is free
   status_.program_loaded.set(true);
@@ -238,10 +250,15 @@ void ControlLoop::switch_program(Program* program) noexcept {
     services_.log->post(messages::kProgramSwitched, {static_cast<double>(program->spec.kind), time_s_});
   }
   if (!is_actuating(state_)) return;
-  // Running or holding: the new program takes over at once; the estimator carries over (bumpless).
-  program_start_ns_ = now_ns_;
-  program_t_s_ = 0.0;
-  holding_own_plan_ = true;
+  // Running or holding: the new program takes over at once; the estimator carries over (bumpless),
+  // unless it was vented (a rest phase) or the program asks to start from rest.
+  if (program->vented) {
+    controller_.disarm();
+  } else if ((was_vented || program->rearm) && !start_estimator()) {
+    trip(Fault::estimator, 0, 0.0);
+    return;
+  }
+  start_program_clock();
   if (program->enter_hold) {
     if (state_ == State::running) apply(Event::program_ended);
   } else if (state_ == State::hold) {
@@ -249,8 +266,16 @@ void ControlLoop::switch_program(Program* program) noexcept {
   }
 }
 
+void ControlLoop::wait_for_due_program() noexcept {
+  while (is_actuating(state_) && mailbox_.program_overdue(period_index_) && !shutdown_requested()) {
+    timespec pause{0, 200'000};
+    ::nanosleep(&pause, nullptr);
+  }
+}
+
 void ControlLoop::take_program() noexcept {
-  if (Program* program = mailbox_.take_program()) switch_program(program);
+  if (options_.virtual_time) wait_for_due_program();
+  if (Program* program = mailbox_.take_program(period_index_)) switch_program(program);
 }
 
 void ControlLoop::sample_reference(double t_s) noexcept {
@@ -286,6 +311,7 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
   }
   now_ns_ = tick.scheduled_ns;
   time_s_ = static_cast<double>(now_ns_ - start_ns_) * 1e-9;
+  period_index_ = (now_ns_ - start_ns_ + period_ns_ / 2) / period_ns_;
   const std::chrono::nanoseconds now{now_ns_};
   ++ticks_;
 
@@ -328,6 +354,7 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
         services_.log->post(messages::kProgramEnded, {program_t_s_, program_->holds_at_end() ? 1.0 : 0.0});
       }
       apply(Event::program_ended);
+      phase_ = 0;
       if (state_ == State::hold && program_->hold_plan) {
         holding_own_plan_ = false;
         hold_start_ns_ = now_ns_;
@@ -338,7 +365,7 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
   }
 
   // 4. Estimate and FH-SDRE gains.
-  if (is_actuating(state_)) run_controller(static_cast<double>(period_ns_) * 1e-9);
+  if (actuating()) run_controller(static_cast<double>(period_ns_) * 1e-9);
 
   // 5. Envelope guard, independent of the controller (and active in every state: a pressure
   // rising while vented is a stuck valve).
@@ -351,7 +378,7 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
 
   // 6. Rate limit and saturation, the last stage before the DAC; vent outside running/hold.
   const std::span<double> command(command_kpa_.data(), hcs_count_);
-  const bool actuating = is_actuating(state_);
+  const bool actuating = this->actuating();
   if (actuating) {
     for (std::size_t i = 0; i < hcs_count_; ++i) command_kpa_[i] = command_pa_[i] * 1e-3;
     shaper_.shape(command, static_cast<double>(period_ns_) * 1e-9);
@@ -394,12 +421,15 @@ void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns)
   record_.t_s = time_s_;
   record_.program_t_s = is_actuating(state_) ? program_t_s_ : 0.0;
   record_.state = state_;
-  record_.valve_enable = is_actuating(state_);
+  record_.valve_enable = actuating();
   record_.faults = faults_;
+  record_.phase = is_actuating(state_) ? phase_ : 0;
+  record_.marker = mailbox_.marker();
+  status_.phase.set(record_.phase);
   for (std::size_t i = 0; i < hcs_count_; ++i) {
     record_.reference_mm[i] = reference_[i].z_m * 1e3;
     record_.measured_mm[i] = measurement_.position_mm[i];
-    record_.estimate_mm[i] = is_actuating(state_) ? controller_.estimate(i)[0] * 1e3 : measurement_.position_mm[i];
+    record_.estimate_mm[i] = actuating() ? controller_.estimate(i)[0] * 1e3 : measurement_.position_mm[i];
     record_.true_mm[i] = truth_mm_[i];
     record_.command_kpa[i] = command_kpa_[i];
     record_.pressure_kpa[i] = measurement_.pressure_kpa[i];

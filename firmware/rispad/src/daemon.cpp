@@ -1,6 +1,7 @@
 #include "rispa/daemon/daemon.hpp"
 
 #include <csignal>
+#include <fstream>
 #include <iostream>
 #include <system_error>
 #include <thread>
@@ -8,11 +9,13 @@
 #include "rispa/daemon/command_handler.hpp"
 #include "rispa/daemon/control_loop.hpp"
 #include "rispa/daemon/hardware_factory.hpp"
+#include "rispa/daemon/marker_book.hpp"
 #include "rispa/daemon/program.hpp"
 #include "rispa/daemon/safety_hooks.hpp"
 #include "rispa/daemon/signal_policy.hpp"
 #include "rispa/daemon/sim_transports.hpp"
 #include "rispa/daemon/telemetry_record.hpp"
+#include "rispa/daemon/telemetry_summary.hpp"
 #include "rispa/service/command_server.hpp"
 #include "rispa/service/log_channel.hpp"
 #include "rispa/service/notifier.hpp"
@@ -33,7 +36,8 @@ extern "C" void on_signal(int signal) {
   g_shutdown.store(true, std::memory_order_relaxed);
 }
 
-void log_line(const std::string& line) { std::cerr << "rispad: " << line << '\n'; }
+// One write per line: the main, runner and socket threads all log.
+void log_line(const std::string& line) { std::cerr << ("rispad: " + line + '\n') << std::flush; }
 
 service::RtRequest rt_request(const RtConfig& rt) {
   service::RtRequest request;
@@ -60,6 +64,8 @@ struct Runtime {
   std::unique_ptr<service::LogChannel> log;
   std::unique_ptr<DeviceHardware> hardware;
   std::unique_ptr<TelemetryWriter> telemetry;
+  MarkerBook markers;
+  std::unique_ptr<TelemetrySummary> summary;
   std::unique_ptr<service::TimingStats> timing;
   service::Notifier notifier;
   std::unique_ptr<service::PeriodicClock> clock;
@@ -148,6 +154,22 @@ void log_telemetry_error_once(Runtime& rt, bool& logged) {
            "): records are being lost (counted in status telemetry.lost)");
 }
 
+// The phases the telemetry writer closed since the last call: logged, and the JSON file rewritten.
+void report_summary(Runtime& rt, bool at_end) {
+  if (!rt.summary) return;
+  std::vector<std::string> lines = rt.summary->take_log_lines();
+  if (at_end) lines.push_back(rt.summary->run_line());
+  if (lines.empty()) return;
+  for (const std::string& line : lines) log_line(line);
+  const std::string path = summary_path(rt.telemetry->path());
+  std::ofstream out(path, std::ios::trunc);
+  nlohmann::json summary = rt.summary->to_json();
+  summary["telemetry"] = rt.telemetry->path();
+  summary["complete"] = at_end;
+  out << summary.dump(2) << '\n';
+  if (!out) log_line("summary: cannot write " + path);
+}
+
 void supervise(Runtime& rt, bool& telemetry_error_logged) {
   bool ready_sent = false;
   State last_state = State::boot;
@@ -155,6 +177,7 @@ void supervise(Runtime& rt, bool& telemetry_error_logged) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
     rt.mailbox.collect_retired();  // the retire ring's one consumer (mailbox.hpp)
     log_telemetry_error_once(rt, telemetry_error_logged);
+    report_summary(rt, false);
     const State state = rt.status.state.get();
     if (!ready_sent && (state == State::idle || state == State::running)) {
       ready_sent = true;
@@ -169,6 +192,8 @@ void supervise(Runtime& rt, bool& telemetry_error_logged) {
 }
 
 }  // namespace
+
+std::string summary_path(const std::string& telemetry_path) { return telemetry_path + ".summary.json"; }
 
 std::atomic<bool>& shutdown_flag() noexcept { return g_shutdown; }
 
@@ -198,7 +223,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   std::unique_ptr<Program> program;
   try {
     rt.hardware = make_hardware(configuration);
-    if (spec.kind != ProgramKind::none) {
+    if (spec.kind != ProgramKind::none && !options.protocol) {
       const std::vector<double> rest(configuration.hcs_count(), 0.0);
       program = ProgramBuilder(configuration).build(spec, rest);
     }
@@ -213,8 +238,13 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
                                                                     : options.telemetry_path;
   try {
     if (!telemetry_path.empty()) {
+      const int decimation = configuration.daemon.telemetry.decimation;
+      rt.summary = std::make_unique<TelemetrySummary>(
+          configuration.hcs_count(), configuration.daemon.limits.p_max_kpa, configuration.daemon.loop.period_ns,
+          static_cast<double>(configuration.daemon.loop.period_ns) * 1e-9 * decimation);
       rt.telemetry = std::make_unique<TelemetryWriter>(
-          telemetry_path, telemetry_csv_format(configuration.hcs_count(), rt.hardware->has_truth()));
+          telemetry_path, telemetry_csv_format(configuration.hcs_count(), rt.hardware->has_truth(),
+                                               TelemetryExtras{&rt.markers, rt.summary.get()}));
     }
   } catch (const std::exception& error) {
     log_line(std::string("telemetry: ") + error.what());
@@ -222,6 +252,21 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   }
   rt.timing = std::make_unique<service::TimingStats>(configuration.daemon.loop.period_ns);
   rt.clock = make_clock(options.virtual_time, configuration.daemon.loop.period_ns);
+
+  DaemonCommands commands(
+      configuration, rt.mailbox, rt.status, [&rt] { return status_extra(rt); }, [&rt] { return stats(rt); });
+  commands.set_sim_faults(rt.hardware->transports().sim_fault_requests());
+  commands.set_log(log_line);
+  if (rt.telemetry) commands.set_markers(&rt.markers);
+  commands.protocols().set_summary(rt.summary.get());
+  if (options.protocol) {
+    try {
+      program = commands.protocols().load(*options.protocol);  // its first phase, armed as [program] says
+    } catch (const std::exception& error) {
+      log_line(std::string("cannot start the protocol: ") + error.what());
+      return kExitFault;
+    }
+  }
 
   LoopServices services{rt.log.get(), rt.telemetry.get(), &rt.notifier, rt.timing.get(), &g_shutdown, &rt.exception};
   LoopOptions loop_options;
@@ -242,9 +287,6 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
              (refuse ? "): refusing to arm" : "): running degraded"));
   }
 
-  DaemonCommands commands(
-      configuration, rt.mailbox, rt.status, [&rt] { return status_extra(rt); }, [&rt] { return stats(rt); });
-  commands.set_sim_faults(rt.hardware->transports().sim_fault_requests());
   std::unique_ptr<service::CommandServer> server;
   try {
     service::CommandServerOptions server_options;
@@ -272,6 +314,8 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   rt.notifier.stopping();
   if (server) server->stop();
   if (rt.telemetry) rt.telemetry->stop();
+  if (rt.summary) rt.summary->finish();
+  report_summary(rt, true);
   log_telemetry_error_once(rt, telemetry_error_logged);
   const bool telemetry_lost = rt.telemetry && report_telemetry_loss(*rt.telemetry, options.virtual_time);
   const nlohmann::json final_status = commands.status();

@@ -173,6 +173,12 @@ DaemonSections read_daemon_sections(SectionReader& root, std::optional<std::size
       spec.trajectory_file = (std::filesystem::path(root.file()).parent_path() / spec.trajectory_file).string();
     }
   }
+  if (auto protocol = root.table_if("protocol")) {
+    sections.protocol = parse_protocol_section(*protocol);
+    if (std::filesystem::path(sections.protocol.file).is_relative()) {
+      sections.protocol.file = (std::filesystem::path(root.file()).parent_path() / sections.protocol.file).string();
+    }
+  }
   return sections;
 }
 

@@ -1,6 +1,7 @@
 // rispad: the RiSPA controller daemon. See firmware/rispad/README.md.
-//   rispad --config FILE [--virtual-time] [--duration S] [--telemetry FILE] [--program JSON] [--socket PATH]
-//   rispad --check-config FILE
+//   rispad --config FILE [--virtual-time] [--duration S] [--telemetry FILE] [--program JSON | --protocol FILE]
+//          [--socket PATH]
+//   rispad --check-config FILE [--protocol FILE]
 // Exit codes: 0 normal end, 1 fault or refused start, 2 usage or configuration error, 3 telemetry records lost.
 
 #include <pthread.h>
@@ -17,6 +18,7 @@
 #include "rispa/daemon/daemon.hpp"
 #include "rispa/daemon/program.hpp"
 #include "rispa/daemon/program_request.hpp"
+#include "rispa/daemon/protocol.hpp"
 
 namespace {
 
@@ -24,16 +26,28 @@ using rispa::daemon::kExitFault;
 using rispa::daemon::kExitOk;
 using rispa::daemon::kExitUsage;
 
-int check_config(const std::string& path) {
+// --protocol FILE, else [protocol] file, else none.
+std::optional<rispa::daemon::Protocol> protocol_of(const rispa::daemon::Configuration& configuration,
+                                                   const std::string& protocol_path) {
+  const std::string& path = protocol_path.empty() ? configuration.daemon.protocol.file : protocol_path;
+  if (path.empty()) return std::nullopt;
+  return rispa::daemon::load_protocol(path, configuration);
+}
+
+int check_config(const std::string& path, const std::string& protocol_path) {
   const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(path);
   const auto& spec = configuration.daemon.program.spec;
   if (spec.kind != rispa::daemon::ProgramKind::none) {
     // The program's reference must load too (a trajectory file that is missing or out of the stroke).
-    rispa::daemon::ProgramBuilder(configuration).validate(spec);
+    (void)rispa::daemon::ProgramBuilder(configuration).validate(spec);
   }
+  const auto protocol = protocol_of(configuration, protocol_path);
   std::cout << path << ": ok (" << configuration.hcs_count() << " HCS, backend "
             << rispa::daemon::to_string(configuration.daemon.backend) << ", program "
-            << rispa::daemon::to_string(spec.kind) << ")\n";
+            << rispa::daemon::to_string(spec.kind);
+  if (protocol) std::cout << ", protocol " << protocol->file << ": " << protocol->phases.size() << " phases, "
+                          << protocol->total_s() << " s";
+  std::cout << ")\n";
   return kExitOk;
 }
 
@@ -63,6 +77,7 @@ int main(int argc, char** argv) {
   std::string config_path;
   std::string check_path;
   std::string program_json;
+  std::string protocol_path;
   rispa::daemon::DaemonOptions options;
   bool virtual_time = false;
   auto* config_option = app.add_option("--config", config_path, "configuration file (TOML)");
@@ -72,6 +87,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--telemetry", options.telemetry_path, "write per-period telemetry CSV to this file");
   app.add_option("--program", program_json, "program replacing [program], as JSON, e.g. '{\"type\":\"preset\",\"name\":\"normal\"}'");
+  auto* program_option = app.get_option("--program");
+  app.add_option("--protocol", protocol_path, "protocol file (TOML [[phase]] entries) replacing [protocol] file")
+      ->excludes(program_option);
   app.add_option("--socket", options.socket_path, "command socket path replacing [socket] path");
   try {
     app.parse(argc, argv);
@@ -80,7 +98,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (!check_path.empty()) return check_config(check_path);
+    if (!check_path.empty()) return check_config(check_path, protocol_path);
     if (config_path.empty()) {
       std::cerr << "rispad: --config FILE or --check-config FILE is required\n";
       return kExitUsage;
@@ -102,6 +120,7 @@ int main(int argc, char** argv) {
         return kExitUsage;
       }
     }
+    if (program_json.empty()) options.protocol = protocol_of(configuration, protocol_path);
     rispa::daemon::install_signal_handlers();
     return rispa::daemon::run_daemon(configuration, options);
   } catch (const rispa::config::ConfigError& error) {

@@ -38,6 +38,8 @@ const char* plan_length_key(ProgramKind kind) {
     case ProgramKind::preset: return "name";
     case ProgramKind::trajectory: return "file";
     case ProgramKind::stream:
+    case ProgramKind::rest:
+    case ProgramKind::hold:
     case ProgramKind::none: break;
   }
   return "type";
@@ -92,6 +94,8 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
     }
     case ProgramKind::trajectory:
     case ProgramKind::stream:
+    case ProgramKind::rest:
+    case ProgramKind::hold:
     case ProgramKind::none: break;
   }
   return std::nullopt;
@@ -122,9 +126,13 @@ std::unique_ptr<const model::Reference> ProgramBuilder::make_reference(const Pro
       return std::make_unique<model::TrajectoryReference>(
           model::TrajectoryReference::load(spec.trajectory_file, stroke_m(configuration_->model),
                                            trajectory_limits()));
-    case ProgramKind::stream:
-      // Hold where the ring is; streamed set-points then move it (transition()).
+    case ProgramKind::stream:  // hold where the ring is; streamed set-points then move it (transition())
+    case ProgramKind::hold:
       return std::make_unique<model::RegulationReference>(to_metres(start_mm), to_metres(start_mm), 0.5);
+    case ProgramKind::rest: {  // vented: the reference is the ring at rest (never tracked)
+      const std::vector<double> rest_m(n, 0.0);
+      return std::make_unique<model::RegulationReference>(rest_m, rest_m, 0.5);
+    }
     case ProgramKind::none:
       break;
   }
@@ -198,9 +206,9 @@ std::unique_ptr<Program> ProgramBuilder::build(const ProgramSpec& spec, std::spa
   return program;
 }
 
-void ProgramBuilder::validate(const ProgramSpec& spec) const {
+double ProgramBuilder::validate(const ProgramSpec& spec) const {
   const std::vector<double> rest(configuration_->hcs_count(), 0.0);
-  (void)checked_reference(spec, rest);
+  return checked_reference(spec, rest)->duration_s();
 }
 
 std::unique_ptr<Program> ProgramBuilder::transition(std::span<const double> from_mm, std::span<const double> to_mm,

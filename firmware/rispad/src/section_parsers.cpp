@@ -240,6 +240,14 @@ ProgramConfig parse_program(SectionReader& section, std::size_t channel_count) {
   return program;
 }
 
+ProtocolConfig parse_protocol_section(SectionReader& section) {
+  ProtocolConfig protocol;
+  protocol.file = section.string("file");
+  if (protocol.file.empty()) section.fail("file", "must name a protocol file");
+  section.reject_unknown_keys();
+  return protocol;
+}
+
 const char* to_string(ProgramKind kind) noexcept {
   switch (kind) {
     case ProgramKind::none: return "none";
@@ -248,6 +256,8 @@ const char* to_string(ProgramKind kind) noexcept {
     case ProgramKind::preset: return "preset";
     case ProgramKind::trajectory: return "trajectory";
     case ProgramKind::stream: return "stream";
+    case ProgramKind::rest: return "rest";
+    case ProgramKind::hold: return "hold";
   }
   return "?";
 }

@@ -2,6 +2,10 @@
 
 #include <cinttypes>
 #include <cstdio>
+#include <memory>
+
+#include "rispa/daemon/marker_book.hpp"
+#include "rispa/daemon/telemetry_summary.hpp"
 
 namespace rispa::daemon {
 namespace {
@@ -19,7 +23,8 @@ void append_columns(std::string& header, const char* prefix, std::size_t n) {
 
 }  // namespace
 
-service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, bool with_truth) {
+service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, bool with_truth,
+                                                         TelemetryExtras extras) {
   service::CsvFormat<TelemetryRecord> format;
   format.header = "t,state";
   append_columns(format.header, "ref", hcs_count);
@@ -28,8 +33,11 @@ service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, 
   if (with_truth) append_columns(format.header, "true", hcs_count);
   append_columns(format.header, "cmd", hcs_count);
   append_columns(format.header, "p", hcs_count);
-  format.header += ",faults,valve_enable,latency_us,exec_us,missed,program_t";
-  format.line = [hcs_count, with_truth](const TelemetryRecord& r, std::string& line) {
+  format.header += ",faults,valve_enable,latency_us,exec_us,missed,program_t,phase,marker";
+  // The writer thread's own: the last marker printed.
+  auto marker_printed = std::make_shared<uint64_t>(0);
+  format.line = [hcs_count, with_truth, extras, marker_printed](const TelemetryRecord& r, std::string& line) {
+    if (extras.summary != nullptr) extras.summary->add(r);
     char t[32];
     std::snprintf(t, sizeof(t), "%.4f", r.t_s);
     line += t;
@@ -49,6 +57,13 @@ service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, 
                   r.valve_enable ? 1 : 0, static_cast<double>(r.latency_ns) * 1e-3,
                   static_cast<double>(r.exec_ns) * 1e-3, r.missed_periods, r.program_t_s);
     line += tail;
+    line += ',';
+    line += std::to_string(r.phase);
+    line += ',';
+    if (r.marker > *marker_printed) {
+      if (extras.markers != nullptr) line += extras.markers->take(*marker_printed, r.marker);
+      *marker_printed = r.marker;
+    }
   };
   return format;
 }

@@ -17,7 +17,9 @@
 
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/mailbox.hpp"
+#include "rispa/daemon/marker_book.hpp"
 #include "rispa/daemon/program.hpp"
+#include "rispa/daemon/protocol_runner.hpp"
 #include "rispa/daemon/published_status.hpp"
 #include "rispa/daemon/sim_faults.hpp"
 #include "rispa/service/command_server.hpp"
@@ -38,6 +40,10 @@ class DaemonCommands final : public service::CommandHandler {
 
   // Enables "inject" (the simulated rig's fault requests; left null on the board: refused).
   void set_sim_faults(SimFaultRequests* requests) noexcept { sim_faults_ = requests; }
+  // Where `mark` texts go (null: no telemetry file, the mark is only logged) and log lines.
+  void set_markers(MarkerBook* markers) noexcept { markers_ = markers; }
+  void set_log(std::function<void(const std::string&)> log) { log_ = std::move(log); }
+  ProtocolRunner& protocols() noexcept { return *protocols_; }
 
  private:
   nlohmann::json post(Request request);
@@ -45,6 +51,10 @@ class DaemonCommands final : public service::CommandHandler {
   service::CommandResult stream(const nlohmann::json& request);
   nlohmann::json stop();
   service::CommandResult arm();
+  service::CommandResult protocol(const nlohmann::json& request);
+  nlohmann::json mark(const nlohmann::json& request);
+  // Refused while a protocol runs: it owns the program slot (abort it first).
+  [[nodiscard]] std::optional<nlohmann::json> protocol_owns_programs() const;
   // Work for the worker thread; it receives the count of stops/disarms seen when it was requested.
   service::CommandResult later(std::function<nlohmann::json(uint64_t stops_seen)> work);
   nlohmann::json stopped_by_operator(nlohmann::json reply);
@@ -63,6 +73,9 @@ class DaemonCommands final : public service::CommandHandler {
   ProgramSpec loaded_spec_;  // what `arm` rebuilds a regulation from (only the worker thread uses it)
   std::atomic<uint64_t> operator_stops_{0};  // stops and disarms so far
   SimFaultRequests* sim_faults_ = nullptr;
+  MarkerBook* markers_ = nullptr;
+  std::function<void(const std::string&)> log_;
+  std::unique_ptr<ProtocolRunner> protocols_;  // last: its thread uses the members above
 };
 
 }  // namespace rispa::daemon

@@ -79,6 +79,14 @@ class ControlLoop {
   void take_program() noexcept;
   void switch_program(Program* program) noexcept;
   bool arm() noexcept;
+  // The estimator (re)started at the measured state on the program's plan.
+  bool start_estimator() noexcept;
+  // The program starts running now (at its start_t_s): program time, the published start word.
+  void start_program_clock() noexcept;
+  // Actuating: running or holding, and the program is not a vented rest phase.
+  [[nodiscard]] bool actuating() const noexcept { return is_actuating(state_) && !(program_ != nullptr && program_->vented); }
+  // Virtual time only: a protocol's next phase due now and still being built is waited for.
+  void wait_for_due_program() noexcept;
   [[nodiscard]] FaultMask device_faults(uint32_t& channel) const noexcept;
   void self_test_step(FaultMask detected) noexcept;
   void run_controller(double period_s) noexcept;
@@ -114,6 +122,8 @@ class ControlLoop {
   int64_t program_start_ns_ = 0;
   int64_t hold_start_ns_ = 0;
   double program_t_s_ = 0.0;
+  int64_t period_index_ = 0;  // loop periods since start (the schedule of protocol phases)
+  uint16_t phase_ = 0;        // the protocol phase running, 0 once its program ended
 
   Measurement measurement_;
   std::array<double, kMaxHcs> measured_r_m_{};

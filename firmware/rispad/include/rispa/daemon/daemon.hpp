@@ -10,6 +10,7 @@
 #include <string>
 
 #include "rispa/daemon/configuration.hpp"
+#include "rispa/daemon/protocol.hpp"
 
 namespace rispa::daemon {
 
@@ -19,7 +20,11 @@ struct DaemonOptions {
   std::string telemetry_path;              // "" : none
   std::string socket_path;                 // "" : the configuration's
   std::optional<ProgramSpec> program;      // replaces [program]'s spec
+  std::optional<Protocol> protocol;        // --protocol or [protocol] file: runs instead of the program
 };
+
+// The path of the per-phase summary beside a telemetry file.
+[[nodiscard]] std::string summary_path(const std::string& telemetry_path);
 
 enum ExitCode : int { kExitOk = 0, kExitFault = 1, kExitUsage = 2, kExitTelemetryLost = 3 };
 

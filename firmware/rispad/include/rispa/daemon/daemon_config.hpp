@@ -135,7 +135,8 @@ struct SocketConfig {
   int idle_timeout_s = 60;  // a client that sends nothing and takes no reply for this long is closed
 };
 
-enum class ProgramKind { none, regulation, peristalsis, preset, trajectory, stream };
+// rest and hold exist only as protocol phases (protocol.hpp), never as [program] or `rispactl program`.
+enum class ProgramKind { none, regulation, peristalsis, preset, trajectory, stream, rest, hold };
 enum class ProgramEnd { hold, idle };
 
 struct ProgramSpec {
@@ -164,6 +165,10 @@ struct ProgramConfig {
   int trajectory_max_mib = 64;  // a trajectory file (at start or from the socket) larger than this is refused
 };
 
+struct ProtocolConfig {
+  std::string file;  // a protocol file (protocol.hpp) run instead of [program]'s program, "": none
+};
+
 struct DaemonSections {
   Backend backend = Backend::simulation;
   LoopConfig loop;
@@ -175,6 +180,7 @@ struct DaemonSections {
   TelemetryConfig telemetry;
   SocketConfig socket;
   ProgramConfig program;
+  ProtocolConfig protocol;
 };
 
 [[nodiscard]] const char* to_string(ProgramKind kind) noexcept;

@@ -27,6 +27,13 @@ struct Program {
   std::shared_ptr<const control::ProgramPlan> hold_plan;
   // Taken over while running: `stop` enters hold with this program; otherwise it runs (bumpless).
   bool enter_hold = false;
+  // Protocol phases (protocol_runner.hpp); the defaults are a program that takes over at once.
+  int64_t start_period = 0;  // taken at the first loop period index >= this (a phase switch at its sample)
+  double start_t_s = 0.0;    // program time it starts at: a resumed phase continues where it paused
+  uint16_t phase = 0;        // the protocol phase it runs (1-based; 0: none), the telemetry `phase` column
+  uint32_t id = 0;           // published when it starts running, so the runner sees which phase runs
+  bool vented = false;       // a rest phase: state running, valve_enable low, 0 kPa, the controller disarmed
+  bool rearm = false;        // restart the estimator at the measured state when it takes over
 
   [[nodiscard]] bool holds_at_end() const noexcept { return spec.on_end == ProgramEnd::hold; }
 };
@@ -59,8 +66,9 @@ class ProgramBuilder {
   // `start_mm`: where the HCS are now (a regulation starts there).
   [[nodiscard]] std::unique_ptr<Program> build(const ProgramSpec& spec, std::span<const double> start_mm) const;
   // Checks what the program needs besides building the controller's plan (the stroke, a trajectory file,
-  // the plan's size): what `rispad --check-config` and `--program` run. Throws like build().
-  void validate(const ProgramSpec& spec) const;
+  // the plan's size): what `rispad --check-config` and `--program` run. Throws like build(). Returns the
+  // reference's own duration (infinite for periodic ones), which a protocol's `until = "end"` takes.
+  double validate(const ProgramSpec& spec) const;
   // Empty when the controller's plan for `reference` fits ProgramPlan::kMaxTableEntries, else why not (the
   // sample count against the limit, one line).
   [[nodiscard]] std::optional<std::string> plan_size_problem(const model::Reference& reference) const;

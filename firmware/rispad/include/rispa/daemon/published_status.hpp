@@ -23,6 +23,17 @@ class Relaxed {
   std::atomic<T> value_{};
 };
 
+inline constexpr int kStartedPeriodBits = 40;
+[[nodiscard]] constexpr uint64_t started_program_word(uint32_t id, int64_t period) noexcept {
+  return uint64_t{id} << kStartedPeriodBits | (static_cast<uint64_t>(period) & ((uint64_t{1} << kStartedPeriodBits) - 1));
+}
+[[nodiscard]] constexpr uint32_t started_program_id(uint64_t word) noexcept {
+  return static_cast<uint32_t>(word >> kStartedPeriodBits);
+}
+[[nodiscard]] constexpr int64_t started_program_period(uint64_t word) noexcept {
+  return static_cast<int64_t>(word & ((uint64_t{1} << kStartedPeriodBits) - 1));
+}
+
 struct PublishedStatus {
   Relaxed<State> state;
   Relaxed<FaultMask> faults;         // latched since the last reset
@@ -36,6 +47,10 @@ struct PublishedStatus {
   Relaxed<double> program_time_s;
   Relaxed<ProgramKind> program_kind;
   Relaxed<bool> program_loaded;
+  // The program running and the loop period it started at as one word (id << 40 | period, see
+  // started_program_word()), so a reader never pairs one program's id with another's period.
+  Relaxed<uint64_t> started_program;
+  Relaxed<uint16_t> phase;           // the protocol phase running (1-based, 0: none)
   Relaxed<bool> valve_enable;
   Relaxed<bool> finished;            // the loop has ended (duration reached or shutdown)
   Relaxed<uint64_t> telemetry_pushed;

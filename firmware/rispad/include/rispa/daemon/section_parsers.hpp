@@ -24,5 +24,6 @@ SocketConfig parse_socket(config::SectionReader& section);
 // `channel_count` sizes the per-HCS arrays (targets, phases).
 ProgramSpec parse_program_spec(config::SectionReader& section, std::size_t channel_count);
 ProgramConfig parse_program(config::SectionReader& section, std::size_t channel_count);
+ProtocolConfig parse_protocol_section(config::SectionReader& section);
 
 }  // namespace rispa::daemon
