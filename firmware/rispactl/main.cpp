@@ -69,6 +69,14 @@ int main(int argc, char** argv) {
   app.add_subcommand("inject", "simulated rig only: inject a device fault (FAULT [hcs=N]; `inject list` names them)")
       ->add_option("args", inject_args, "e.g. sensor_stuck hcs=2")
       ->required();
+  std::vector<std::string> protocol_args;
+  app.add_subcommand("protocol", "run a protocol of timed phases: start FILE | pause | resume | skip | abort | check FILE")
+      ->add_option("args", protocol_args, "e.g. start config/protocols/healthy_then_pathological.toml")
+      ->required();
+  std::string mark_text;
+  app.add_subcommand("mark", "write a time-stamped marker into the telemetry (at most 120 bytes)")
+      ->add_option("text", mark_text, "e.g. \"meal added\"")
+      ->required();
   std::vector<std::string> stream_args;
   app.add_subcommand("stream", "send reference values (key=value... or lines from stdin)")
       ->add_option("args", stream_args, "e.g. z_mm=1,2,3,4,5");
@@ -86,6 +94,10 @@ int main(int argc, char** argv) {
     const bool from_stdin = cmd == "stream" && stream_args.empty();
     if (cmd == "program") {
       request = rispa::ctl::program_request(program_args);
+    } else if (cmd == "protocol") {
+      request = rispa::ctl::protocol_request(protocol_args);
+    } else if (cmd == "mark") {
+      request = {{"cmd", "mark"}, {"text", mark_text}};
     } else if (cmd == "inject") {
       request = rispa::ctl::inject_request(inject_args);
     } else if (cmd == "stream" && !from_stdin) {
@@ -93,7 +105,7 @@ int main(int argc, char** argv) {
     } else {
       request = rispa::ctl::simple_request(cmd);
     }
-    const bool builds = cmd == "program" || cmd == "stream" || cmd == "arm";
+    const bool builds = cmd == "program" || cmd == "stream" || cmd == "arm" || cmd == "protocol";
     if (builds && timeout_option->count() == 0) timeout_ms = kBuildTimeoutMs;
     rispa::service::CommandClient client(socket_path, std::chrono::milliseconds(timeout_ms));
     return from_stdin ? stream_stdin(client) : print_reply(client.request(request));

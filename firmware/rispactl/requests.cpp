@@ -1,8 +1,10 @@
 #include "requests.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 namespace rispa::ctl {
@@ -111,6 +113,23 @@ nlohmann::json inject_request(const std::vector<std::string>& args) {
   nlohmann::json request = {{"fault", args.front()}};
   add_assignments(request, {args.begin() + 1, args.end()});
   request["cmd"] = "inject";
+  return request;
+}
+
+nlohmann::json protocol_request(const std::vector<std::string>& args) {
+  static const std::vector<std::string> with_file = {"start", "check"};
+  static const std::vector<std::string> without = {"pause", "resume", "skip", "abort"};
+  if (args.empty()) throw UsageError("protocol needs an action: start FILE, check FILE, pause, resume, skip, abort");
+  const std::string& action = args.front();
+  const bool takes_file = std::find(with_file.begin(), with_file.end(), action) != with_file.end();
+  if (!takes_file && std::find(without.begin(), without.end(), action) == without.end()) {
+    throw UsageError("unknown protocol action '" + action + "' (start FILE, check FILE, pause, resume, skip, abort)");
+  }
+  if (args.size() != (takes_file ? 2U : 1U)) {
+    throw UsageError(takes_file ? "protocol " + action + " needs one FILE" : "protocol " + action + " takes no arguments");
+  }
+  nlohmann::json request = {{"cmd", "protocol"}, {"action", action}};
+  if (takes_file) request["file"] = std::filesystem::absolute(args[1]).lexically_normal().string();
   return request;
 }
 

@@ -31,6 +31,9 @@ nlohmann::json simple_request(const std::string& cmd);
 nlohmann::json program_request(const std::vector<std::string>& args);
 nlohmann::json stream_request(const std::vector<std::string>& args);
 nlohmann::json inject_request(const std::vector<std::string>& args);
+// protocol start FILE | check FILE (FILE made absolute: rispad resolves paths from its own directory)
+// | pause | resume | skip | abort  -> {"cmd":"protocol","action":...,"file":...}
+nlohmann::json protocol_request(const std::vector<std::string>& args);
 // One line of `rispactl stream` input: a JSON object or whitespace-separated key=value pairs.
 nlohmann::json stream_request_from_line(const std::string& line);
 

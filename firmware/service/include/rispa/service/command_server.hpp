@@ -71,7 +71,7 @@ class CommandHandler {
 inline const std::vector<std::string>& default_commands() {
   static const std::vector<std::string> commands{"status", "stats", "arm", "disarm",
                                                  "program", "stream", "stop", "reset",
-                                                 "inject"};
+                                                 "inject", "protocol", "mark"};
   return commands;
 }
 
