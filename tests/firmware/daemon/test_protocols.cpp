@@ -1,0 +1,329 @@
+// Protocols through the rispad binary: a four-phase protocol in virtual time switches at the set times
+// to within one period without a jump the plans do not ask for, and its per-phase summary matches the
+// test's own recomputation from the CSV; pause, resume, skip, abort, mark and check over the socket
+// (real time); broken protocol files refused with file, line and key before anything moves.
+
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "process.hpp"
+#include "rispa/daemon/program.hpp"
+#include "rispa/daemon/protocol.hpp"
+#include "rispad_instance.hpp"
+#include "telemetry_csv.hpp"
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+using rispa::testing::TelemetryCsv;
+
+namespace {
+
+constexpr std::size_t kHcs = 5;
+constexpr double kPeriodS = 0.02;
+constexpr double kPmaxKpa = 50.0;  // config/sim.toml [limits] p_max_kpa
+const std::string kExample = std::string(RISPA_SOURCE_DIR) + "/config/protocols/healthy_then_pathological.toml";
+
+std::string hcs(const char* prefix, std::size_t i) { return prefix + std::to_string(i + 1); }
+
+// The first row of each phase (by the `phase` column, 1-based), in order.
+std::map<int, std::size_t> first_rows(const TelemetryCsv& csv) {
+  std::map<int, std::size_t> first;
+  for (std::size_t row = 0; row < csv.size(); ++row) {
+    const int phase = std::stoi(csv.text(row, "phase"));
+    if (phase != 0 && first.count(phase) == 0) first[phase] = row;
+  }
+  return first;
+}
+
+// The largest step of `column` (any HCS) between consecutive rows of [from, to).
+double largest_step(const TelemetryCsv& csv, const char* column, std::size_t from, std::size_t to) {
+  double step = 0.0;
+  for (std::size_t row = from + 1; row < to; ++row) {
+    for (std::size_t i = 0; i < kHcs; ++i) {
+      step = std::max(step, std::abs(csv.number(row, hcs(column, i)) - csv.number(row - 1, hcs(column, i))));
+    }
+  }
+  return step;
+}
+
+double step_at(const TelemetryCsv& csv, const char* column, std::size_t row) {
+  double step = 0.0;
+  for (std::size_t i = 0; i < kHcs; ++i) {
+    step = std::max(step, std::abs(csv.number(row, hcs(column, i)) - csv.number(row - 1, hcs(column, i))));
+  }
+  return step;
+}
+
+// The test's own summary of the rows of one `phase` value (the definitions in telemetry_summary.hpp).
+struct Recomputed {
+  uint64_t records = 0;
+  uint64_t actuated = 0;
+  double error_sq = 0.0;
+  double max_abs = 0.0;
+  uint64_t saturated = 0;
+  uint64_t faults = 0;
+  uint64_t overruns = 0;
+};
+
+std::map<int, Recomputed> recompute(const TelemetryCsv& csv) {
+  std::map<int, Recomputed> phases;
+  std::string previous_faults;
+  for (std::size_t row = 0; row < csv.size(); ++row) {
+    Recomputed& r = phases[std::stoi(csv.text(row, "phase"))];
+    ++r.records;
+    if (csv.text(row, "valve_enable") == "1") {
+      ++r.actuated;
+      for (std::size_t i = 0; i < kHcs; ++i) {
+        const double e = csv.number(row, hcs("meas", i)) - csv.number(row, hcs("ref", i));
+        r.error_sq += e * e;
+        r.max_abs = std::max(r.max_abs, std::abs(e));
+      }
+    }
+    bool saturated = false;
+    for (std::size_t i = 0; i < kHcs; ++i) saturated = saturated || csv.number(row, hcs("cmd", i)) >= kPmaxKpa;
+    if (saturated) ++r.saturated;
+    const std::string faults = csv.text(row, "faults");
+    if (!faults.empty() && faults != previous_faults) ++r.faults;
+    previous_faults = faults;
+    if (csv.number(row, "latency_us") + csv.number(row, "exec_us") > kPeriodS * 1e6) ++r.overruns;
+  }
+  return phases;
+}
+
+struct Ctl {
+  int code = -1;
+  std::string out;
+};
+
+Ctl rispactl(const std::string& socket, const std::string& args, const std::string& out_path) {
+  const int status = std::system((std::string(RISPACTL_PATH) + " --socket " + socket + " " + args + " > " + out_path +
+                                  " 2>&1").c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, rispa::testing::read_text(out_path)};
+}
+
+}  // namespace
+
+TEST_CASE("protocol: four phases switch at their set times, without a jump, summarised per phase",
+          "[daemon][protocol][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  const std::string telemetry = scratch.file("run.csv");
+  std::string err;
+  const int code = rispa::testing::run({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
+                                        "--virtual-time", "--duration", "175", "--telemetry", telemetry, "--socket",
+                                        scratch.file("s.sock"), "--protocol", kExample},
+                                       scratch.file("rispad"), nullptr, &err);
+  INFO(err);
+  REQUIRE(code == 0);
+  const TelemetryCsv csv(telemetry);
+  const auto configuration = rispa::daemon::load_configuration(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
+  const auto protocol = rispa::daemon::load_protocol(kExample, configuration);
+  const auto first = first_rows(csv);
+  REQUIRE(first.size() == 4);
+  const double durations_s[] = {60.0, 60.0, 20.0, 20.0};
+  const double start_s = csv.number(first.at(1), "t");
+  double planned_s = start_s;
+  // Phase i's reference as the protocol defines it: its spec, started where phase i-1's reference ends.
+  const rispa::daemon::ProgramBuilder builder(configuration);
+  std::vector<std::unique_ptr<rispa::daemon::Program>> programs;
+  const auto planned_reference = [&](int phase, std::vector<double>& start_mm) {
+    programs.push_back(builder.build(protocol.phases[static_cast<std::size_t>(phase - 1)].spec, start_mm));
+    std::vector<rispa::model::ReferenceSample> end(kHcs);
+    programs.back()->reference->sample(durations_s[phase - 1], end);
+    const rispa::model::Reference* reference = programs.back()->reference.get();
+    for (std::size_t i = 0; i < kHcs; ++i) start_mm[i] = end[i].z_m * 1e3;
+    return reference;
+  };
+  std::vector<double> previous_end_mm(kHcs, 0.0);
+  for (int phase = 1; phase <= 4; ++phase) {
+    INFO("phase " << phase);
+    const std::size_t row = first.at(phase);
+    if (phase == 1) (void)planned_reference(phase, previous_end_mm);
+    // At the set time to within one period (virtual time: exactly).
+    CHECK(std::abs(csv.number(row, "t") - planned_s) <= kPeriodS + 1e-6);
+    CHECK(csv.text(row, "state") == "running");
+    planned_s += durations_s[phase - 1];
+    const std::size_t end = phase < 4 ? first.at(phase + 1) : csv.size();
+    if (phase == 1) continue;
+    if (phase == 4) {  // rest: vented from its first record on
+      for (std::size_t r = row; r < end && std::stoi(csv.text(r, "phase")) == 4; ++r) {
+        CHECK(csv.text(r, "valve_enable") == "0");
+        for (std::size_t i = 0; i < kHcs; ++i) CHECK(csv.number(r, hcs("cmd", i)) == 0.0);
+      }
+      continue;
+    }
+    // No jump but what the new plan asks for: the reference at the switch is the new phase's own reference
+    // at its start (built here from the phase's spec, starting where the previous reference ended), and
+    // the estimator carries over: neither it nor the ring (the plant's true position) moves more at the
+    // switch than from one period to the next within the phase before.
+    const rispa::daemon::ProgramSpec& spec = protocol.phases[static_cast<std::size_t>(phase - 1)].spec;
+    std::vector<rispa::model::ReferenceSample> planned(kHcs);
+    planned_reference(phase, previous_end_mm)->sample(csv.number(row, "program_t"), planned);
+    for (std::size_t i = 0; i < kHcs; ++i) CHECK(csv.number(row, hcs("ref", i)) == Approx(planned[i].z_m * 1e3).margin(1e-4));
+    CHECK(step_at(csv, "true", row) <= largest_step(csv, "true", first.at(phase - 1), row) + 1e-4);
+    CHECK(step_at(csv, "est", row) <= largest_step(csv, "est", first.at(phase - 1), row) + 1e-4);
+    if (spec.kind == rispa::daemon::ProgramKind::regulation) {  // starts where the previous phase ended
+      CHECK(step_at(csv, "ref", row) <= largest_step(csv, "ref", row, end) + 1e-4);
+    }
+  }
+  // Phase 4 ends at its set time too: the protocol's end (a rest at the end ends in idle).
+  const std::size_t after = first.at(4) + static_cast<std::size_t>(std::llround(20.0 / kPeriodS));
+  REQUIRE(after < csv.size());
+  CHECK(csv.text(after, "phase") == "0");
+  CHECK(csv.text(after, "state") == "idle");
+  CHECK(csv.text(after - 1, "phase") == "4");
+
+  // The summary beside the telemetry, against the test's own computation from the CSV.
+  std::ifstream in(telemetry + ".summary.json");
+  REQUIRE(in);
+  const json summary = json::parse(in);
+  CHECK(summary["complete"] == true);
+  const auto recomputed = recompute(csv);
+  REQUIRE(summary["phases"].size() == 4);
+  const char* names[] = {"healthy", "pathological", "contraction", "rest"};
+  for (const json& phase : summary["phases"]) {
+    const int index = phase["phase"].get<int>();
+    INFO("phase " << index);
+    const Recomputed& r = recomputed.at(index);
+    CHECK(phase["name"] == names[index - 1]);
+    CHECK(phase["records"].get<uint64_t>() == r.records);
+    CHECK(phase["actuated_records"].get<uint64_t>() == r.actuated);
+    CHECK(phase["saturated_s"].get<double>() == Approx(static_cast<double>(r.saturated) * kPeriodS));
+    CHECK(phase["faults"].get<uint64_t>() == r.faults);
+    CHECK(phase["overruns"].get<uint64_t>() == r.overruns);
+    if (r.actuated == 0) {
+      CHECK(phase["rmse_mm"].is_null());
+      continue;
+    }
+    // The CSV rounds positions to 10 nm.
+    CHECK(phase["rmse_mm"].get<double>() == Approx(std::sqrt(r.error_sq / static_cast<double>(r.actuated * kHcs))).margin(1e-4));
+    CHECK(phase["max_abs_error_mm"].get<double>() == Approx(r.max_abs).margin(1e-4));
+  }
+  CHECK(summary["run"]["records"].get<uint64_t>() == csv.size());
+  CHECK_THAT(err, Catch::Contains("summary: phase 2 'pathological'"));
+  CHECK_THAT(err, Catch::Contains("summary: run:"));
+}
+
+TEST_CASE("protocol: start, mark, pause, resume, skip, abort and check over the socket", "[daemon][protocol][socket]") {
+  rispa::testing::ScratchDir scratch;
+  const std::string protocol = scratch.file("three.toml");
+  std::ofstream(protocol) << "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.1\namplitude_mm = 8\n"
+                             "duration_s = 30\n\n[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\n"
+                             "time_s = 2\nduration_s = 30\n\n[[phase]]\nname = \"still\"\ntype = \"hold\"\nduration_s = 30\n";
+  const std::string broken = scratch.file("broken.toml");
+  std::ofstream(broken) << "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 0\n";
+  const std::string telemetry = scratch.file("rt.csv");
+  rispa::testing::RispadInstance rispad(scratch, "proto", {"--telemetry", telemetry});
+  REQUIRE(rispad.wait_state("running")["state"] == "running");
+  const std::string& socket = rispad.socket();
+  const std::string out = scratch.file("ctl.out");
+
+  Ctl ctl = rispactl(socket, "protocol check " + broken, out);
+  CHECK(ctl.code == 1);
+  CHECK_THAT(ctl.out, Catch::Contains(broken + ":4: key 'phase[1].duration_s': must be positive"));
+  ctl = rispactl(socket, "protocol check " + protocol, out);
+  CHECK(ctl.code == 0);
+  CHECK_THAT(ctl.out, Catch::Contains("\"squeeze\""));
+  CHECK(rispactl(socket, "protocol pause", out).code == 1);  // nothing runs yet
+
+  ctl = rispactl(socket, "protocol start " + protocol, out);
+  INFO(ctl.out);
+  REQUIRE(ctl.code == 0);
+  json status = rispad.wait_status([](const json& s) { return s["protocol"].value("stage", "") == "running"; });
+  CHECK(status["protocol"]["phase"]["index"] == 1);
+  CHECK(status["protocol"]["phase"]["name"] == "waves");
+  CHECK(status["protocol"]["phase_count"] == 3);
+  CHECK(status["protocol"]["duration_s"] == 90.0);
+  // While it runs, programs and streams are the protocol's.
+  CHECK(rispad.request({{"cmd", "program"}, {"type", "preset"}, {"name", "normal"}})["ok"] == false);
+  CHECK(rispad.request({{"cmd", "stream"}, {"z_mm", {1}}})["ok"] == false);
+
+  ctl = rispactl(socket, "mark 'meal added, 250 ml'", out);
+  CHECK(ctl.code == 0);
+  CHECK_THAT(ctl.out, Catch::Contains("meal added  250 ml"));
+  CHECK(rispactl(socket, "mark ''", out).code == 1);
+
+  std::this_thread::sleep_for(500ms);
+  ctl = rispactl(socket, "protocol pause", out);
+  CHECK(ctl.code == 0);
+  status = rispad.wait_state("hold");
+  CHECK(status["protocol"]["paused"] == true);
+  const double paused_at_s = status["protocol"]["phase_elapsed_s"].get<double>();
+  CHECK(paused_at_s > 0.3);
+  std::this_thread::sleep_for(600ms);
+  status = rispad.request({{"cmd", "status"}});
+  CHECK(status["state"] == "hold");
+  CHECK(status["protocol"]["phase_elapsed_s"].get<double>() == paused_at_s);  // the phase's clock stopped
+
+  CHECK(rispactl(socket, "protocol resume", out).code == 0);
+  status = rispad.wait_state("running");
+  CHECK(status["protocol"]["paused"] == false);
+  std::this_thread::sleep_for(300ms);
+  status = rispad.request({{"cmd", "status"}});
+  const double resumed_s = status["protocol"]["phase_elapsed_s"].get<double>();
+  CHECK(resumed_s > paused_at_s);        // continues where it paused ...
+  CHECK(resumed_s < paused_at_s + 1.0);  // ... not where it would have been without the pause
+  CHECK(status["protocol"]["phase"]["index"] == 1);
+
+  CHECK(rispactl(socket, "protocol skip", out).code == 0);
+  status = rispad.wait_status([](const json& s) { return s["protocol"]["phase"]["index"] == 2; });
+  CHECK(status["protocol"]["phase"]["name"] == "squeeze");
+  std::this_thread::sleep_for(500ms);
+
+  CHECK(rispactl(socket, "protocol abort", out).code == 0);
+  status = rispad.wait_state("hold");  // [program] on_end = "hold" in sim.toml
+  CHECK(status["protocol"]["stage"] == "ended");
+  CHECK(rispactl(socket, "protocol skip", out).code == 1);
+  CHECK(rispad.request({{"cmd", "program"}, {"type", "preset"}, {"name", "normal"}})["ok"] == true);  // free again
+
+  rispad.process().signal(SIGTERM);
+  CHECK(rispad.process().wait_for(10s) == 0);
+  const TelemetryCsv csv(telemetry);
+  std::size_t marked = 0;
+  std::map<std::string, std::size_t> phases;
+  for (std::size_t row = 0; row < csv.size(); ++row) {
+    if (!csv.text(row, "marker").empty()) {
+      ++marked;
+      CHECK(csv.text(row, "marker") == "meal added  250 ml");
+    }
+    ++phases[csv.text(row, "phase")];
+  }
+  CHECK(marked == 1);
+  CHECK(phases.count("1") == 1);
+  CHECK(phases.count("2") == 1);
+  CHECK(phases.count("3") == 0);  // skipped into 2, aborted there
+}
+
+TEST_CASE("protocol: a broken file is refused before anything moves", "[daemon][protocol][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  const std::string broken = scratch.file("broken.toml");
+  std::ofstream(broken) << "[[phase]]\nname = \"x\"\ntype = \"preset\"\npreset = \"hiccup\"\nduration_s = 5\n";
+  std::string err;
+  const std::string config = std::string(RISPA_SOURCE_DIR) + "/config/sim.toml";
+  CHECK(rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "5", "--telemetry",
+                             scratch.file("t.csv"), "--socket", scratch.file("s.sock"), "--protocol", broken},
+                            scratch.file("run"), nullptr, &err) == 2);
+  CHECK_THAT(err, Catch::Contains(broken + ":4: key 'phase[1].preset'"));
+  CHECK_FALSE(std::ifstream(scratch.file("t.csv")));  // never started
+
+  // [protocol] file in the configuration, checked by --check-config (relative to the configuration).
+  const std::string with_protocol = scratch.file("with_protocol.toml");
+  std::ofstream(with_protocol) << rispa::testing::read_text(config) << "\n[protocol]\nfile = \"broken.toml\"\n";
+  std::string out;
+  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", with_protocol}, scratch.file("check"), &out, &err) == 2);
+  CHECK_THAT(err, Catch::Contains(broken + ":4: key 'phase[1].preset'"));
+  std::ofstream(broken) << "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 5\n";
+  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", with_protocol}, scratch.file("check"), &out, &err) == 0);
+  CHECK_THAT(out, Catch::Contains("protocol " + broken + ": 1 phases, 5 s"));
+  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", config, "--protocol", kExample}, scratch.file("check"), &out,
+                            &err) == 0);
+  CHECK_THAT(out, Catch::Contains("4 phases, 160 s"));
+}
