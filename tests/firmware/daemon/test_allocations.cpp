@@ -3,13 +3,16 @@
 // with a program switch, a stop into hold, faults and every run-time fault injection along the way, count zero
 // heap allocations.
 
+#include <cmath>
 #include <memory>
 
 #include <catch2/catch.hpp>
 
 #include "alloc_counter.hpp"
 #include "process.hpp"
+#include "rispa/daemon/marker_book.hpp"
 #include "rispa/daemon/telemetry_record.hpp"
+#include "rispa/daemon/telemetry_summary.hpp"
 #include "rispa/service/notifier.hpp"
 #include "sim_rig.hpp"
 
@@ -62,4 +65,75 @@ TEST_CASE("the control loop does not allocate after arming", "[daemon][alloc]") 
   rig.mailbox().collect_retired();
   CHECK(rig.status().ticks.get() >= 10000);
   CHECK(allocations == 0);
+}
+
+TEST_CASE("protocol phases switch at their period, vented and re-armed, without allocating", "[daemon][alloc][protocol]") {
+  rispa::testing::ScratchDir scratch;
+  rispa::daemon::MarkerBook markers;
+  const auto configuration = rispa::testing::sim_configuration();
+  rispa::daemon::TelemetrySummary summary(5, configuration.daemon.limits.p_max_kpa, configuration.daemon.loop.period_ns, 0.02);
+  rispa::daemon::TelemetryWriter telemetry(scratch.file("t.csv"),
+                                           rispa::daemon::telemetry_csv_format(5, true, {&markers, &summary}));
+  rispa::daemon::LoopServices services;
+  services.telemetry = &telemetry;
+  rispa::testing::SimRig rig(R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":10})", services);
+  REQUIRE(rig.step_until(State::running, 100) > 0);
+  rispa::daemon::ProgramBuilder builder(configuration);
+  const std::vector<double> rest(5, 0.0);
+  const auto phase = [&](const char* json, uint16_t index, bool vented) {
+    rispa::daemon::ProgramSpec spec;
+    if (vented) {
+      spec.kind = rispa::daemon::ProgramKind::rest;
+      spec.duration_s = 100.0;
+    } else {
+      spec = rispa::daemon::program_spec_from_json(nlohmann::json::parse(json), 5, "test");
+    }
+    auto program = builder.build(spec, rest);
+    program->phase = index;
+    program->id = index;
+    program->vented = vented;
+    return program;
+  };
+  std::vector<std::unique_ptr<rispa::daemon::Program>> phases;
+  phases.push_back(phase(R"({"type":"preset","name":"normal"})", 2, false));
+  phases.push_back(phase("", 3, true));
+  phases.push_back(phase(R"({"type":"regulation","target_mm":[6],"time_s":2})", 4, false));
+  const auto slot = markers.add("meal");  // the text off the control thread; only its number goes through
+
+  uint64_t allocations = 0;
+  const auto counted_step = [&] {
+    const rispa::testing::AllocationCounter counter;
+    rig.step();
+    allocations += counter.allocations();
+  };
+  for (auto& program : phases) {
+    const uint16_t index = program->phase;
+    const int64_t now = std::llround(rig.status().time_s.get() / 0.02);
+    program->start_period = now + 200;
+    rig.mailbox().post_program(std::move(program));
+    int periods = 0;
+    while (rispa::daemon::started_program_id(rig.status().started_program.get()) != index && periods < 400) {
+      counted_step();
+      ++periods;
+    }
+    INFO("phase " << index);
+    CHECK(periods == 200);  // at its period, not when it was posted
+    CHECK(rispa::daemon::started_program_period(rig.status().started_program.get()) == now + 200);
+    CHECK(rig.loop().state() == State::running);
+    CHECK(rig.loop().last_record().phase == index);
+    CHECK(rig.loop().last_record().valve_enable == (index != 3));  // rest: vented while running
+    if (index == 3) rig.mailbox().post_marker(*slot);
+    for (int i = 0; i < 300; ++i) counted_step();
+    CHECK(rig.loop().last_record().valve_enable == (index != 3));
+    rig.mailbox().collect_retired();
+  }
+  CHECK(rig.loop().faults() == 0);
+  CHECK(allocations == 0);
+  telemetry.stop();
+  summary.finish();
+  const auto json = summary.to_json();
+  REQUIRE(json["phases"].size() == 3);
+  CHECK(json["phases"][1]["actuated_records"] == 0);  // the rest phase
+  CHECK(json["phases"][2]["actuated_records"] == 100);  // the regulation ends at its time_s: the phase with it
+  CHECK_THAT(rispa::testing::read_text(scratch.file("t.csv")), Catch::Contains(",3,meal\n"));
 }
