@@ -175,6 +175,7 @@ void ControlLoop::start_program_clock() noexcept {
   program_t_s_ = program_->start_t_s;
   holding_own_plan_ = true;
   phase_ = program_->phase;
+  successor_due_ = program_->successor_after_periods >= 0 ? period_index_ + program_->successor_after_periods : -1;
   status_.started_program.set(started_program_word(program_->id, period_index_));
 }
 
@@ -267,7 +268,8 @@ void ControlLoop::switch_program(Program* program) noexcept {
 }
 
 void ControlLoop::wait_for_due_program() noexcept {
-  while (is_actuating(state_) && mailbox_.program_overdue(period_index_) && !shutdown_requested()) {
+  while (is_actuating(state_) && successor_due_ >= 0 && successor_due_ <= period_index_ && mailbox_.successor_missing() &&
+         !shutdown_requested()) {
     timespec pause{0, 200'000};
     ::nanosleep(&pause, nullptr);
   }

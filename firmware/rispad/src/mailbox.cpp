@@ -61,20 +61,15 @@ Program* Mailbox::take_program(int64_t period) noexcept {
   // Taking it out makes it ours (the command side may replace, and free, only what is in the slot).
   Program* program = pending_.exchange(nullptr, std::memory_order_acq_rel);
   if (program == nullptr) return nullptr;
-  if (program->start_period <= period) {
-    int64_t due = program->start_period;
-    (void)due_period_.compare_exchange_strong(due, -1, std::memory_order_acq_rel);
-    return program;
-  }
+  if (program->start_period <= period) return program;
   // Not yet: put it back, unless a newer program took the slot meanwhile (that one replaces it).
   Program* empty = nullptr;
   if (!pending_.compare_exchange_strong(empty, program, std::memory_order_acq_rel)) (void)retire(program);
   return nullptr;
 }
 
-bool Mailbox::program_overdue(int64_t period) const noexcept {
-  const int64_t due = due_period_.load(std::memory_order_acquire);
-  return due >= 0 && due <= period && pending_.load(std::memory_order_acquire) == nullptr;
+bool Mailbox::successor_missing() const noexcept {
+  return successors_expected_.load(std::memory_order_acquire) && pending_.load(std::memory_order_acquire) == nullptr;
 }
 
 }  // namespace rispa::daemon

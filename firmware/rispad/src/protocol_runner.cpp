@@ -147,6 +147,7 @@ std::unique_ptr<Program> ProtocolRunner::build(Slot& slot, bool rearm) const {
   program->vented = spec.kind == ProgramKind::rest;
   program->rearm = rearm || phase.from_rest;
   program->start_t_s = slot.offset_s;
+  if (following(slot)) program->successor_after_periods = std::llround((phase.duration_s - slot.offset_s) / period_s_);
   uint32_t id = next_id_.fetch_add(1);
   if (id > kMaxProgramId) {  // wraps long after the older ids are gone
     next_id_.store(2);
@@ -174,17 +175,14 @@ std::unique_ptr<Program> ProtocolRunner::hold_here(bool vented, bool in_phase) c
 
 bool ProtocolRunner::post(std::unique_ptr<Program> program) {
   const std::lock_guard lock(mailbox_mutex_);
-  if (operator_stops_.load(std::memory_order_relaxed) != stops_at_start_) {
-    mailbox_.expect_program(-1);
-    return false;
-  }
+  if (operator_stops_.load(std::memory_order_relaxed) != stops_at_start_) return false;
   mailbox_.post_program(std::move(program));
   return true;
 }
 
 void ProtocolRunner::end(const std::string& reason) {
-  mailbox_.expect_program(-1);
-  const std::lock_guard lock(mutex_);
+  mailbox_.expect_successors(false);
+    const std::lock_guard lock(mutex_);
   if (stage_ != Stage::none && stage_ != Stage::ended && hooks_.log) hooks_.log("protocol " + protocol_.file + ": " + reason);
   stage_ = Stage::ended;
   end_reason_ = reason;
@@ -199,6 +197,7 @@ std::unique_ptr<Program> ProtocolRunner::load(Protocol protocol) {
   current_ = first;
   next_.reset();
   stage_ = Stage::waiting;
+  mailbox_.expect_successors(true);
   stops_at_start_ = operator_stops_.load(std::memory_order_relaxed);
   paused_periods_ = 0;
   if (summary_ != nullptr) {
@@ -226,8 +225,8 @@ nlohmann::json ProtocolRunner::start(Protocol protocol, uint64_t stops_seen) {
   if (operator_stops_.load(std::memory_order_relaxed) != stops_seen) {
     return error("cancelled: a stop or disarm arrived while it was being built");
   }
-  mailbox_.expect_program(-1);
-  mailbox_.post_program(std::move(program));
+    mailbox_.post_program(std::move(program));
+  mailbox_.expect_successors(true);
   {
     const std::lock_guard lock(mutex_);
     current_ = first;
@@ -288,7 +287,6 @@ void ProtocolRunner::step() {
     return;
   }
   const int64_t start_period = end_period(current_);
-  mailbox_.expect_program(start_period);  // virtual time waits for it rather than run past
   auto program = build(*next, current_.vented);
   program->start_period = start_period;
   if (!post(std::move(program))) {
@@ -303,8 +301,7 @@ nlohmann::json ProtocolRunner::pause() {
   if (stage_ != Stage::running) return error(stage_ == Stage::paused ? "the protocol is paused already" : "no protocol is running");
   if (!current_.started) return error("the phase has not started yet");
   const double program_t_s = status_.program_time_s.get();
-  mailbox_.expect_program(-1);
-  if (!post(hold_here(current_.vented, true))) {
+    if (!post(hold_here(current_.vented, true))) {
     end("stopped by the operator (stop or disarm)");
     return error("cancelled: a stop or disarm arrived");
   }
@@ -337,8 +334,7 @@ nlohmann::json ProtocolRunner::skip() {
   std::optional<Slot> next = following(current_);
   if (!next) return abort("the last phase was skipped");
   next->start_mm = here_mm();
-  mailbox_.expect_program(-1);
-  auto program = build(*next, current_.vented || !status_.valve_enable.get());
+    auto program = build(*next, current_.vented || !status_.valve_enable.get());
   if (!post(std::move(program))) {
     end("stopped by the operator (stop or disarm)");
     return error("cancelled: a stop or disarm arrived");
@@ -356,11 +352,9 @@ nlohmann::json ProtocolRunner::abort(const std::string& reason) {
   const bool actuating = is_actuating(status_.state.get());
   nlohmann::json reply = {{"ok", true}};
   if (actuating && configuration_.daemon.program.spec.on_end == ProgramEnd::hold) {
-    mailbox_.expect_program(-1);
-    if (!post(hold_here(current_.vented, false))) reply = error("cancelled: a stop or disarm arrived");
+        if (!post(hold_here(current_.vented, false))) reply = error("cancelled: a stop or disarm arrived");
   } else if (actuating) {
-    mailbox_.expect_program(-1);
-    const std::lock_guard lock(mailbox_mutex_);
+        const std::lock_guard lock(mailbox_mutex_);
     reply = hooks_.request(Request::disarm);
   }
   end(reason);

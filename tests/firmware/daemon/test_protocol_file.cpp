@@ -161,19 +161,30 @@ TEST_CASE("markers: commas, quotes and newlines cannot break the CSV", "[daemon]
 
 TEST_CASE("mailbox: a scheduled program is taken at its period, not before", "[daemon][protocol]") {
   rispa::daemon::Mailbox mailbox;
+  CHECK_FALSE(mailbox.successor_missing());  // no protocol: nothing to wait for
+  mailbox.expect_successors(true);
+  CHECK(mailbox.successor_missing());
   auto program = std::make_unique<rispa::daemon::Program>();
   program->start_period = 100;
   rispa::daemon::Program* posted = program.get();
-  mailbox.expect_program(100);
-  CHECK_FALSE(mailbox.program_overdue(99));
   mailbox.post_program(std::move(program));
+  CHECK_FALSE(mailbox.successor_missing());  // handed over
   CHECK(mailbox.take_program(99) == nullptr);
-  CHECK_FALSE(mailbox.program_overdue(100));  // handed over: nothing to wait for
+  CHECK_FALSE(mailbox.successor_missing());  // put back, still there
   rispa::daemon::Program* taken = mailbox.take_program(100);
   CHECK(taken == posted);
   delete taken;
-  CHECK_FALSE(mailbox.program_overdue(100));  // the expectation ended with it
-  mailbox.expect_program(200);
-  CHECK(mailbox.program_overdue(200));  // due and not there: virtual time waits
-  CHECK_FALSE(mailbox.program_overdue(199));
+  CHECK(mailbox.successor_missing());
+  mailbox.expect_successors(false);
+  CHECK_FALSE(mailbox.successor_missing());
+  // A newer program replaces one waiting for its period.
+  auto later = std::make_unique<rispa::daemon::Program>();
+  later->start_period = 500;
+  mailbox.post_program(std::move(later));
+  auto now = std::make_unique<rispa::daemon::Program>();
+  rispa::daemon::Program* immediate = now.get();
+  mailbox.post_program(std::move(now));
+  taken = mailbox.take_program(1);
+  CHECK(taken == immediate);
+  delete taken;
 }

@@ -327,3 +327,45 @@ TEST_CASE("protocol: a broken file is refused before anything moves", "[daemon][
                             &err) == 0);
   CHECK_THAT(out, Catch::Contains("4 phases, 160 s"));
 }
+
+TEST_CASE("protocol: repeat, until = \"end\", rest and from_rest keep the schedule", "[daemon][protocol][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  const std::string protocol = scratch.file("repeat.toml");
+  std::ofstream(protocol) << "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.2\namplitude_mm = 8\n"
+                             "duration_s = 5\nrepeat = 2\n\n"
+                             "[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\ntime_s = 2\n"
+                             "shape = \"paced\"\nuntil = \"end\"\nrepeat = 2\n\n"
+                             "[[phase]]\nname = \"rest\"\ntype = \"rest\"\nduration_s = 3\n\n"
+                             "[[phase]]\nname = \"again\"\ntype = \"regulation\"\ntarget_mm = [4]\ntime_s = 2\n"
+                             "shape = \"paced\"\nduration_s = 4\nfrom_rest = true\n";
+  const std::string telemetry = scratch.file("run.csv");
+  std::string err;
+  REQUIRE(rispa::testing::run({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
+                               "--virtual-time", "--duration", "30", "--telemetry", telemetry, "--socket",
+                               scratch.file("s.sock"), "--protocol", protocol},
+                              scratch.file("rispad"), nullptr, &err) == 0);
+  INFO(err);
+  const TelemetryCsv csv(telemetry);
+  const auto first = first_rows(csv);
+  REQUIRE(first.size() == 4);
+  const std::size_t start = first.at(1);
+  const auto row_at = [&](double offset_s) { return start + static_cast<std::size_t>(std::llround(offset_s / kPeriodS)); };
+  CHECK(first.at(2) == row_at(10.0));  // 2 x 5 s
+  CHECK(first.at(3) == row_at(14.0));  // 2 x the regulation's own 2 s
+  CHECK(first.at(4) == row_at(17.0));
+  // Each repetition runs its program from t = 0.
+  CHECK(csv.number(row_at(5.0), "program_t") == 0.0);
+  CHECK(csv.number(row_at(5.0) - 1, "program_t") == Approx(5.0 - kPeriodS));
+  CHECK(csv.number(row_at(12.0), "program_t") == 0.0);
+  CHECK(csv.text(row_at(5.0), "phase") == "1");
+  // The squeeze starts where the waves' reference ended (2 full periods: back at the wave's start) and gets there.
+  CHECK(csv.number(row_at(14.0) - 1, "ref1") == Approx(6.0).margin(1e-4));
+  // Rest: vented; the phase after it starts from rest and actuates again.
+  CHECK(csv.text(row_at(15.0), "valve_enable") == "0");
+  CHECK(csv.text(first.at(4), "valve_enable") == "1");
+  CHECK(csv.number(first.at(4), "ref1") == Approx(0.0).margin(1e-3));
+  CHECK(csv.number(row_at(21.0) - 1, "ref1") == Approx(4.0).margin(1e-3));
+  // The protocol ends at 21 s: hold ([program] on_end), no phase.
+  CHECK(csv.text(row_at(21.0), "phase") == "0");
+  CHECK(csv.text(row_at(22.0), "state") == "hold");
+}

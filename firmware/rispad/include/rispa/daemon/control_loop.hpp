@@ -124,6 +124,7 @@ class ControlLoop {
   double program_t_s_ = 0.0;
   int64_t period_index_ = 0;  // loop periods since start (the schedule of protocol phases)
   uint16_t phase_ = 0;        // the protocol phase running, 0 once its program ended
+  int64_t successor_due_ = -1;  // the period the running program's successor is due at (-1: none)
 
   Measurement measurement_;
   std::array<double, kMaxHcs> measured_r_m_{};

@@ -5,8 +5,8 @@
 //     answered through an acknowledgement word (the control thread never waits);
 //   - a new program as an atomic pointer swap (the control thread takes it between two ticks, or at the
 //     loop period its `start_period` names: a protocol's next phase is handed over ahead of its start);
-//   - the period a scheduled program is due at (virtual time waits for it rather than run past it) and the
-//     sequence number of the latest telemetry marker (`rispactl mark`; the text stays off the control thread);
+//   - whether a protocol's next phases are to come (virtual time waits for one that is due rather than run
+//     past it: ControlLoop, Program::successor_after_periods) and the sequence number of the latest telemetry marker (`rispactl mark`; the text stays off the control thread);
 //   - programs the control thread no longer uses, back through an SPSC ring to be freed off it
 //     (the control thread never frees). The ring has exactly one consumer: the first thread that
 //     calls collect_retired() (the daemon's supervising main thread) owns it; a call from any other
@@ -43,8 +43,8 @@ class Mailbox {
   [[nodiscard]] Refusal last_refusal() const noexcept { return static_cast<Refusal>(refusal_.load(std::memory_order_acquire)); }
   // Hands a program over; a previous one the control thread has not taken yet is freed here.
   void post_program(std::unique_ptr<Program> program);
-  // A program is being built to start at loop period `period` (-1: none is): virtual time waits for it.
-  void expect_program(int64_t period) noexcept { due_period_.store(period, std::memory_order_release); }
+  // Whether programs announced by Program::successor_after_periods are to come (a protocol runs).
+  void expect_successors(bool expected) noexcept { successors_expected_.store(expected, std::memory_order_release); }
   // The latest marker's sequence number (1, 2, ...), after its text is stored for the telemetry writer.
   void post_marker(uint64_t sequence) noexcept { marker_.store(sequence, std::memory_order_release); }
   // Frees what the control thread retired. Call regularly from one non-RT thread, always the same
@@ -57,8 +57,8 @@ class Mailbox {
   void answer(uint64_t sequence, Refusal refusal) noexcept;
   // The pending program (null if none, while no retire slot is free, or when it starts after `period`).
   Program* take_program(int64_t period) noexcept;
-  // Whether a program expected for `period` or earlier has not been handed over yet.
-  [[nodiscard]] bool program_overdue(int64_t period) const noexcept;
+  // Whether successors are expected and none is pending (virtual time then waits for the one due).
+  [[nodiscard]] bool successor_missing() const noexcept;
   [[nodiscard]] uint64_t marker() const noexcept { return marker_.load(std::memory_order_acquire); }
   // False when the retire ring is full: keep the program and try again next tick.
   bool retire(Program* program) noexcept { return program == nullptr || retired_.try_push(program); }
@@ -75,7 +75,7 @@ class Mailbox {
   std::atomic<uint64_t> acknowledged_{0};
   std::atomic<uint8_t> refusal_{0};
   std::atomic<Program*> pending_{nullptr};
-  std::atomic<int64_t> due_period_{-1};
+  std::atomic<bool> successors_expected_{false};
   std::atomic<uint64_t> marker_{0};
   service::SpscRing<Program*, kRetireCapacity> retired_;
   std::atomic<std::thread::id> retired_consumer_{};  // the one thread that pops retired_

@@ -34,6 +34,9 @@ struct Program {
   uint32_t id = 0;           // published when it starts running, so the runner sees which phase runs
   bool vented = false;       // a rest phase: state running, valve_enable low, 0 kPa, the controller disarmed
   bool rearm = false;        // restart the estimator at the measured state when it takes over
+  // A protocol's next phase is due this many periods after it starts (-1: none): virtual time waits there
+  // for it rather than run past while it is still being built.
+  int64_t successor_after_periods = -1;
 
   [[nodiscard]] bool holds_at_end() const noexcept { return spec.on_end == ProgramEnd::hold; }
 };

@@ -3,7 +3,7 @@
 // thread builds each phase's program while the phase before it runs and hands it over through the
 // mailbox with the loop period it starts at (Program::start_period): the control thread swaps it in at
 // exactly that period, bumplessly (the estimator carries over), whatever the builder's timing. In
-// virtual time the loop waits for a phase that is due and still being built (Mailbox::expect_program).
+// virtual time the loop waits for a phase that is due and still being built (Program::successor_after_periods).
 // A phase ends at its own program's end (duration_s), so a late hand-over (real time) holds, never runs on.
 //
 // The operator's protocol commands run on the same thread, in order (command()); a stop or disarm ends
