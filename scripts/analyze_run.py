@@ -26,7 +26,7 @@ def load(path):
         header = handle.readline().strip().split(",")
     if "t" not in header:
         sys.exit(f"{path}: no 't' column in the header")
-    text_columns = ("state", "faults")
+    text_columns = ("state", "faults", "marker")
     data = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8", autostrip=True)
     if data.size == 0:
         sys.exit(f"{path}: no telemetry rows")

@@ -83,7 +83,7 @@ void ProtocolRunner::run() {
 }
 
 nlohmann::json ProtocolRunner::execute(Job& job) {
-  follow_loop();
+  (void)follow_loop();
   switch (job.command) {
     case ProtocolCommand::start: return start(std::move(*job.protocol), job.stops_seen);
     case ProtocolCommand::pause: return pause();
@@ -252,12 +252,16 @@ nlohmann::json ProtocolRunner::start(Protocol protocol, uint64_t stops_seen) {
           {"duration_s", protocol_.total_s()}, {"state", to_string(status_.state.get())}};
 }
 
-void ProtocolRunner::follow_loop() {
-  if (stage_ == Stage::none || stage_ == Stage::ended) return;
+bool ProtocolRunner::follow_loop() {
+  {
+    // load() writes from the main thread: the first look is under the lock (and orders what follows).
+    const std::lock_guard lock(mutex_);
+    if (stage_ == Stage::none || stage_ == Stage::ended) return false;
+  }
   const State state = status_.state.get();
   if (state == State::safe) {
     end("ended by a fault (safe state)");
-    return;
+    return false;
   }
   const uint64_t word = status_.started_program.get();
   const uint32_t id = started_program_id(word);
@@ -266,7 +270,7 @@ void ProtocolRunner::follow_loop() {
     current_ = *next_;
     next_.reset();
   } else if (current_.started || id != current_.id || !is_actuating(state)) {
-    return;
+    return true;
   }
   current_.started = true;
   current_.start_period = started_program_period(word);
@@ -274,10 +278,11 @@ void ProtocolRunner::follow_loop() {
     stage_ = Stage::running;
     protocol_start_period_ = current_.start_period;
   }
+  return true;
 }
 
 void ProtocolRunner::step() {
-  follow_loop();
+  if (!follow_loop()) return;
   if (stage_ != Stage::running || !current_.started || next_) return;
   const State state = status_.state.get();
   std::optional<Slot> next = following(current_);

@@ -90,7 +90,8 @@ class ProtocolRunner {
   nlohmann::json abort(const std::string& reason);
   // Follows the loop (which program runs) and builds the next phase ahead.
   void step();
-  void follow_loop();
+  // Which phase runs now (from the published started program); false when no protocol is active.
+  bool follow_loop();
   [[nodiscard]] std::unique_ptr<Program> build(Slot& slot, bool rearm) const;
   // A hold where the reference is now (vented in a rest phase); `in_phase`: a pause, part of the phase.
   [[nodiscard]] std::unique_ptr<Program> hold_here(bool vented, bool in_phase) const;
