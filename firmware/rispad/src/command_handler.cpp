@@ -122,6 +122,10 @@ nlohmann::json DaemonCommands::stopped_by_operator(nlohmann::json reply) {
 }
 
 service::CommandResult DaemonCommands::arm() {
+  // A protocol loaded at start is armed like a program; a running or paused one owns arming (resume).
+  if (!protocols_->waiting_for_arm()) {
+    if (auto refused = protocol_owns_programs()) return *refused;
+  }
   return later([this](uint64_t stops_seen) {
     const State state = status_.state.get();
     if (state != State::idle && state != State::hold) {

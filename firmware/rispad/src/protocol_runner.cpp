@@ -372,6 +372,11 @@ bool ProtocolRunner::active() const {
   return stage_ == Stage::waiting || stage_ == Stage::running || stage_ == Stage::paused;
 }
 
+bool ProtocolRunner::waiting_for_arm() const {
+  const std::lock_guard lock(mutex_);
+  return stage_ == Stage::waiting;
+}
+
 nlohmann::json ProtocolRunner::status() const {
   const std::lock_guard lock(mutex_);
   if (stage_ == Stage::none) return nullptr;

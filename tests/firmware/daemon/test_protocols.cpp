@@ -262,6 +262,7 @@ TEST_CASE("protocol: start, mark, pause, resume, skip, abort and check over the 
   status = rispad.request({{"cmd", "status"}});
   CHECK(status["state"] == "hold");
   CHECK(status["protocol"]["phase_elapsed_s"].get<double>() == paused_at_s);  // the phase's clock stopped
+  CHECK(rispad.request({{"cmd", "arm"}})["ok"] == false);  // resume, not arm, continues a paused protocol
 
   CHECK(rispactl(socket, "protocol resume", out).code == 0);
   status = rispad.wait_state("running");

@@ -59,6 +59,8 @@ class ProtocolRunner {
   std::future<nlohmann::json> command(ProtocolCommand command, std::optional<Protocol> protocol, uint64_t stops_seen);
   // A protocol is loaded, running or paused (programs, streams and arm are then the protocol's).
   [[nodiscard]] bool active() const;
+  // Loaded at start, its first phase waiting for `arm`.
+  [[nodiscard]] bool waiting_for_arm() const;
   [[nodiscard]] nlohmann::json status() const;
 
  private:
