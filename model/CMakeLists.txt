@@ -15,6 +15,8 @@ add_library(rispa_model
   src/text_file.cpp
   src/toml_text.cpp
   src/trajectory_reference.cpp
+  src/trajectory_rows.cpp
+  src/trajectory_stream.cpp
 )
 add_library(rispa::model ALIAS rispa_model)
 target_include_directories(rispa_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -65,11 +65,20 @@ void LineReader::fail(const std::string& problem) const {
   throw FileError(shown_path_ + ":" + std::to_string(line_) + ": " + problem);
 }
 
+FileIdentity LineReader::identity() const {
+  struct stat st {};
+  if (::fstat(fd_.get(), &st) != 0) fail(std::string("cannot stat: ") + std::strerror(errno));
+  return FileIdentity{static_cast<std::uint64_t>(st.st_dev), static_cast<std::uint64_t>(st.st_ino),
+                      static_cast<std::uint64_t>(st.st_size),
+                      static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec};
+}
+
 bool LineReader::fill() {
   if (end_) return false;
   if (std::chrono::steady_clock::now() > deadline_) {
     fail("reading took longer than the limit of " + std::to_string(limits_.max_time.count()) + " ms");
   }
+  if (checks_identity_ && !(identity() == expected_)) fail("the file changed since it was checked");
   buffer_.erase(0, start_);
   start_ = 0;
   const std::size_t old_size = buffer_.size();

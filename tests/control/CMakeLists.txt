@@ -1,6 +1,6 @@
 # control/: Riccati numerics, the table, the controller, the CLI, the closed loop.
 rispa_add_test(NAME control_unit_tests LABEL unit
-  SOURCES test_riccati.cpp test_table.cpp test_config.cpp
+  SOURCES test_riccati.cpp test_table.cpp test_config.cpp test_plan_chunks.cpp
   LIBS rispa::control)
 target_compile_definitions(control_unit_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 

@@ -8,6 +8,7 @@ rispa_add_test(NAME model_tests LABEL unit
     test_sensor_curve.cpp
     test_trajectory.cpp
     test_trajectory_fuzz_findings.cpp
+    test_trajectory_stream.cpp
     test_toml_text.cpp
   LIBS rispa::model)
 

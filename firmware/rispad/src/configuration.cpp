@@ -47,8 +47,8 @@ void check_stroke_guard(SectionReader& root, const Configuration& configuration)
   }
 }
 
-// What a program must satisfy before it is built, named by its [program] key: the stroke rule, the plan's
-// size (a trajectory's file is read by --check-config, not here); and the plan of the hold after a program.
+// What a program must satisfy before it is built, named by its [program] key: the stroke rule, a periodic
+// plan's size (a trajectory's file is read by --check-config, not here).
 void check_programs(SectionReader& root, const Configuration& configuration) {
   const ProgramBuilder builder(configuration);
   const ProgramSpec& spec = configuration.daemon.program.spec;
@@ -57,12 +57,6 @@ void check_programs(SectionReader& root, const Configuration& configuration) {
     if (spec.kind != ProgramKind::none && spec.kind != ProgramKind::trajectory) {
       if (auto problem = builder.plan_size_problem(spec)) program->fail(problem->key, problem->message);
     }
-  }
-  const model::RegulationReference hold(std::vector<double>(configuration.hcs_count(), 0.0),
-                                        std::vector<double>(configuration.hcs_count(), 0.0),
-                                        configuration.controller.horizon_s);
-  if (auto problem = builder.plan_size_problem(hold)) {
-    root.table("controller").fail("horizon_s", "the hold after a program: " + *problem);
   }
 }
 

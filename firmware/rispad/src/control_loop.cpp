@@ -258,9 +258,28 @@ void ControlLoop::sample_reference(double t_s) noexcept {
     std::fill(reference_.begin(), reference_.end(), model::ReferenceSample{});
     return;
   }
-  const model::Reference& reference =
-      holding_own_plan_ || !program_->hold_reference ? *program_->reference : *program_->hold_reference;
+  const bool own = holding_own_plan_ || !program_->hold_reference;
+  if (own && !program_->reference) {
+    // A streamed trajectory: the reference as the plan sampled it (the last one shown while not in the ring).
+    const control::ProgramPlan& plan = *program_->plan;
+    const std::int64_t sample = plan.sample_at(t_s);
+    for (std::size_t i = 0; i < hcs_count_; ++i) {
+      const double z_mm = plan.sampled_reference_mm(i, sample);
+      if (std::isfinite(z_mm)) reference_[i] = {z_mm * 1e-3, 0.0, 0.0};
+    }
+    return;
+  }
+  const model::Reference& reference = own ? *program_->reference : *program_->hold_reference;
   reference.sample(t_s, std::span<model::ReferenceSample>(reference_.data(), hcs_count_));
+}
+
+void ControlLoop::wait_for_plan(const control::ProgramPlan& plan, double t_s) const noexcept {
+  // Virtual time has no deadline: wait for the builder, as for the telemetry writer (deterministic runs).
+  const std::int64_t sample = plan.sample_at(t_s);
+  while (!plan.ready(sample) && !plan.input_failed() && !shutdown_requested()) {
+    timespec pause{0, 200'000};
+    ::nanosleep(&pause, nullptr);
+  }
 }
 
 void ControlLoop::run_controller(double period_s) noexcept {
@@ -268,11 +287,21 @@ void ControlLoop::run_controller(double period_s) noexcept {
   const bool own = holding_own_plan_ || !program_->hold_plan;
   const control::ProgramPlan& plan = own ? *program_->plan : *program_->hold_plan;
   const double t_s = own ? program_t_s_ : static_cast<double>(now_ns_ - hold_start_ns_) * 1e-9;
+  if (plan.input_failed()) {
+    std::fill(command_pa_.begin(), command_pa_.end(), 0.0);
+    trip(Fault::reference_file, 0, t_s);
+    return;
+  }
+  if (options_.virtual_time) wait_for_plan(plan, t_s);
   sample_reference(t_s);
   const control::ControlStatus result = controller_.update(
       plan, t_s, std::span<const double>(measured_r_m_.data(), hcs_count_),
       std::span<const double>(applied_pa_.data(), hcs_count_), std::span<double>(command_pa_.data(), hcs_count_));
-  if (result != control::ControlStatus::ok) trip(Fault::estimator, 0, static_cast<double>(result));
+  if (result == control::ControlStatus::plan_not_ready) {
+    trip(plan.input_failed() ? Fault::reference_file : Fault::plan_behind, 0, t_s);
+  } else if (result != control::ControlStatus::ok) {
+    trip(Fault::estimator, 0, static_cast<double>(result));
+  }
 }
 
 void ControlLoop::cycle(const service::TickInfo& tick) noexcept {

@@ -2,7 +2,7 @@
 
 namespace rispa::daemon {
 namespace {
-constexpr int kFaultBits = 19;
+constexpr int kFaultBits = 21;
 }
 
 const char* fault_name(Fault fault) noexcept {
@@ -26,6 +26,8 @@ const char* fault_name(Fault fault) noexcept {
     case Fault::hardware: return "hardware";
     case Fault::valve_stuck_open: return "valve_stuck_open";
     case Fault::pressure_feedback: return "pressure_feedback";
+    case Fault::plan_behind: return "plan_behind";
+    case Fault::reference_file: return "reference_file";
   }
   return "unknown";
 }

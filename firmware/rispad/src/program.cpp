@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -99,12 +100,12 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
 
 ProgramBuilder::ProgramBuilder(const Configuration& configuration) : configuration_(&configuration) {}
 
-std::unique_ptr<const model::Reference> ProgramBuilder::make_reference(const ProgramSpec& spec,
+std::shared_ptr<const model::Reference> ProgramBuilder::make_reference(const ProgramSpec& spec,
                                                                        std::span<const double> start_mm) const {
   const std::size_t n = configuration_->hcs_count();
   switch (spec.kind) {
     case ProgramKind::regulation:
-      return std::make_unique<model::RegulationReference>(
+      return std::make_shared<model::RegulationReference>(
           to_metres(start_mm), to_metres(spec.target_mm), spec.time_s, 0.0,
           spec.paced ? model::RegulationShape::paced : model::RegulationShape::finite_time);
     case ProgramKind::peristalsis: {
@@ -114,21 +115,22 @@ std::unique_ptr<const model::Reference> ProgramBuilder::make_reference(const Pro
       wave.offset_m = spec.offset_mm * 1e-3;
       wave.pattern = spec.symmetric ? model::WavePattern::symmetric : model::WavePattern::travelling;
       wave.ramp_s = spec.ramp_s;
-      return std::make_unique<model::PeristalsisReference>(n, wave);
+      return std::make_shared<model::PeristalsisReference>(n, wave);
     }
     case ProgramKind::preset:
       return model::make_preset(preset_of(spec.preset), n, configuration_->plant ? configuration_->plant->realism.seed : 1);
-    case ProgramKind::trajectory:
-      return std::make_unique<model::TrajectoryReference>(
-          model::TrajectoryReference::load(spec.trajectory_file, stroke_m(configuration_->model),
-                                           trajectory_limits()));
     case ProgramKind::stream:
       // Hold where the ring is; streamed set-points then move it (transition()).
-      return std::make_unique<model::RegulationReference>(to_metres(start_mm), to_metres(start_mm), 0.5);
+      return std::make_shared<model::RegulationReference>(to_metres(start_mm), to_metres(start_mm), 0.5);
+    case ProgramKind::trajectory:  // open_trajectory()
     case ProgramKind::none:
       break;
   }
   throw std::runtime_error("no program to run (type = \"none\")");
+}
+
+std::unique_ptr<model::TrajectoryStream> ProgramBuilder::open_trajectory(const ProgramSpec& spec) const {
+  return model::TrajectoryStream::open(spec.trajectory_file, stroke_m(configuration_->model), trajectory_limits());
 }
 
 model::FileLimits ProgramBuilder::trajectory_limits() const {
@@ -137,15 +139,38 @@ model::FileLimits ProgramBuilder::trajectory_limits() const {
   return limits;
 }
 
-std::shared_ptr<const control::ProgramPlan> ProgramBuilder::make_plan(const model::Reference& reference) const {
-  control::PlanResult result = control::ProgramPlan::build(configuration_->model, configuration_->controller, reference);
+control::PlanOptions ProgramBuilder::plan_options() const {
+  control::PlanOptions options;
+  // The builder thread's report of a trajectory file that changed or broke while it ran (the control thread
+  // then trips reference_file and vents).
+  options.on_input_error = [](const std::string& problem) {
+    std::cerr << ("rispad: the program's reference cannot be read further: " + problem + "\n");
+  };
+  return options;
+}
+
+namespace {
+std::shared_ptr<const control::ProgramPlan> plan_or_throw(control::PlanResult result) {
   if (!result.plan) throw std::runtime_error("cannot build the controller's plan: " + result.error);
   return std::move(result.plan);
+}
+}  // namespace
+
+std::shared_ptr<const control::ProgramPlan> ProgramBuilder::make_plan(
+    std::shared_ptr<const model::Reference> reference) const {
+  return plan_or_throw(control::ProgramPlan::build(configuration_->model, configuration_->controller,
+                                                   std::move(reference), plan_options()));
+}
+
+std::shared_ptr<const control::ProgramPlan> ProgramBuilder::make_plan(
+    std::unique_ptr<model::TrajectoryStream> stream) const {
+  return plan_or_throw(control::ProgramPlan::build(configuration_->model, configuration_->controller,
+                                                   std::move(stream), plan_options()));
 }
 
 std::optional<std::string> ProgramBuilder::plan_size_problem(const model::Reference& reference) const {
   const control::ControllerConfig& controller = configuration_->controller;
-  const std::int64_t samples = control::ProgramPlan::horizon_samples_for(controller, reference);
+  const std::int64_t samples = control::ProgramPlan::table_samples_for(controller, reference);
   const std::int64_t limit = control::ProgramPlan::max_samples(configuration_->hcs_count(), controller.grid_points);
   if (samples <= limit) return std::nullopt;
   std::ostringstream text;
@@ -158,6 +183,7 @@ std::optional<std::string> ProgramBuilder::plan_size_problem(const model::Refere
 }
 
 std::optional<ProgramKeyProblem> ProgramBuilder::plan_size_problem(const ProgramSpec& spec) const {
+  if (spec.kind == ProgramKind::trajectory) return std::nullopt;
   const std::vector<double> rest(configuration_->hcs_count(), 0.0);
   if (auto problem = plan_size_problem(*make_reference(spec, rest))) {
     return ProgramKeyProblem{plan_length_key(spec.kind), *problem};
@@ -165,7 +191,7 @@ std::optional<ProgramKeyProblem> ProgramBuilder::plan_size_problem(const Program
   return std::nullopt;
 }
 
-std::unique_ptr<const model::Reference> ProgramBuilder::checked_reference(const ProgramSpec& spec,
+std::shared_ptr<const model::Reference> ProgramBuilder::checked_reference(const ProgramSpec& spec,
                                                                           std::span<const double> start_mm) const {
   if (auto problem = stroke_problem(spec, configuration_->model)) throw_problem(*problem);
   auto reference = make_reference(spec, start_mm);
@@ -176,13 +202,17 @@ std::unique_ptr<const model::Reference> ProgramBuilder::checked_reference(const 
 std::unique_ptr<Program> ProgramBuilder::build(const ProgramSpec& spec, std::span<const double> start_mm) const {
   auto program = std::make_unique<Program>();
   program->spec = spec;
-  program->reference = checked_reference(spec, start_mm);
-  program->plan = make_plan(*program->reference);
   // Regulation ends at its prescribed time, a trajectory with its file; the periodic programs run
   // until stopped unless a duration is given.
   double end_s = std::numeric_limits<double>::infinity();
-  if (spec.kind == ProgramKind::regulation || spec.kind == ProgramKind::trajectory) {
-    end_s = program->reference->duration_s();
+  if (spec.kind == ProgramKind::trajectory) {
+    auto stream = open_trajectory(spec);
+    end_s = stream->duration_s();
+    program->plan = make_plan(std::move(stream));
+  } else {
+    program->reference = checked_reference(spec, start_mm);
+    program->plan = make_plan(program->reference);
+    if (spec.kind == ProgramKind::regulation) end_s = program->reference->duration_s();
   }
   if (spec.duration_s > 0.0) end_s = spec.duration_s;
   program->end_s = end_s;
@@ -192,13 +222,18 @@ std::unique_ptr<Program> ProgramBuilder::build(const ProgramSpec& spec, std::spa
     program->reference->sample(end_s, last);
     std::vector<double> z_m;
     for (const auto& sample : last) z_m.push_back(sample.z_m);
-    program->hold_reference = std::make_unique<model::RegulationReference>(z_m, z_m, configuration_->controller.horizon_s);
-    program->hold_plan = make_plan(*program->hold_reference);
+    auto hold = std::make_shared<model::RegulationReference>(z_m, z_m, configuration_->controller.horizon_s);
+    program->hold_reference = hold;
+    program->hold_plan = make_plan(std::move(hold));
   }
   return program;
 }
 
 void ProgramBuilder::validate(const ProgramSpec& spec) const {
+  if (spec.kind == ProgramKind::trajectory) {
+    (void)open_trajectory(spec);
+    return;
+  }
   const std::vector<double> rest(configuration_->hcs_count(), 0.0);
   (void)checked_reference(spec, rest);
 }
@@ -210,8 +245,8 @@ std::unique_ptr<Program> ProgramBuilder::transition(std::span<const double> from
   program->spec.on_end = ProgramEnd::hold;
   program->spec.target_mm.assign(to_mm.begin(), to_mm.end());
   program->spec.time_s = time_s;
-  program->reference = std::make_unique<model::RegulationReference>(to_metres(from_mm), to_metres(to_mm), time_s);
-  program->plan = make_plan(*program->reference);
+  program->reference = std::make_shared<model::RegulationReference>(to_metres(from_mm), to_metres(to_mm), time_s);
+  program->plan = make_plan(program->reference);
   // Never "ends": it holds its target until the next program or set-point.
   return program;
 }

@@ -234,7 +234,7 @@ ProgramSpec parse_program_spec(SectionReader& section, std::size_t channel_count
 ProgramConfig parse_program(SectionReader& section, std::size_t channel_count) {
   ProgramConfig program;
   program.arm_at_start = section.boolean_or("arm_at_start", false);
-  program.trajectory_max_mib = to_int(section.integer_or("trajectory_max_mib", 64, 1, 1024));
+  program.trajectory_max_mib = to_int(section.integer_or("trajectory_max_mib", 256, 1, 4096));
   program.spec = parse_program_spec(section, channel_count);
   section.reject_unknown_keys();
   return program;

@@ -6,13 +6,15 @@ rispa_add_test(NAME daemon_unit_tests LABEL firmware
   LIBS rispa_daemon)
 
 rispa_add_test(NAME daemon_e2e_tests LABEL firmware
-  SOURCES test_check_config.cpp test_end_to_end.cpp test_socket_directory.cpp test_stroke_rule.cpp
+  SOURCES test_check_config.cpp test_end_to_end.cpp test_long_trajectory.cpp test_socket_directory.cpp
+          test_stroke_rule.cpp
   LIBS rispa_daemon)
 add_dependencies(daemon_e2e_tests rispad)
 target_compile_definitions(daemon_e2e_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")
 
 rispa_add_test(NAME daemon_loop_tests LABEL firmware
   SOURCES test_faults.cpp test_programs.cpp test_sim_calibration.cpp test_safety_hooks.cpp test_signals.cpp
+          test_plan_stream.cpp
   LIBS rispa_daemon)
 
 # Its own executable: the allocation counter replaces the global operator new.

@@ -2,6 +2,7 @@
 // The daemon's control loop in-process against the simulated rig, stepped one period at a time
 // on a virtual clock, so tests can inject faults between periods and look at everything.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,22 +28,35 @@ inline daemon::Configuration sim_configuration() {
 
 class SimRig {
  public:
+  // Makes the program (armed at start) from the rig's configuration.
+  using ProgramMaker = std::function<std::unique_ptr<daemon::Program>(const daemon::Configuration&)>;
+
   // `program_json`: the program (armed at start); `services` may carry a notifier or telemetry.
   explicit SimRig(const std::string& program_json, daemon::LoopServices extra = {})
+      : SimRig(
+            [&program_json](const daemon::Configuration& configuration) {
+              const daemon::ProgramSpec spec = daemon::program_spec_from_json(
+                  nlohmann::json::parse(program_json), configuration.hcs_count(), "test");
+              return daemon::ProgramBuilder(configuration)
+                  .build(spec, std::vector<double>(configuration.hcs_count(), 0.0));
+            },
+            extra, true) {}
+
+  // `virtual_time` false: the loop behaves as in real time (never waits for the plan's builder), the clock still
+  // stepped by the test.
+  SimRig(const ProgramMaker& make_program, daemon::LoopServices extra, bool virtual_time)
       : configuration_(sim_configuration()),
         hardware_(daemon::make_hardware(configuration_)),
         clock_(configuration_.daemon.loop.period_ns),
         log_([this](service::Severity, const std::string& line) { log_lines_.push_back(line); }),
         timing_(configuration_.daemon.loop.period_ns) {
-    const daemon::ProgramSpec spec =
-        daemon::program_spec_from_json(nlohmann::json::parse(program_json), configuration_.hcs_count(), "test");
-    auto program = daemon::ProgramBuilder(configuration_).build(spec, std::vector<double>(configuration_.hcs_count(), 0.0));
+    auto program = make_program(configuration_);
     (void)hardware_->initialise(std::chrono::nanoseconds{clock_.now_ns()});
     extra.log = &log_;
     extra.timing = &timing_;
     daemon::LoopOptions options;
     options.arm_at_start = true;
-    options.virtual_time = true;
+    options.virtual_time = virtual_time;
     loop_ = std::make_unique<daemon::ControlLoop>(configuration_, *hardware_, mailbox_, status_, extra, options,
                                                   std::move(program));
     clock_.restart();

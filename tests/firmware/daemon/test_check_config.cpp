@@ -100,7 +100,6 @@ TEST_CASE("check-config rejects broken configurations with file, line and key", 
        "preset 'normal': 15 mm is beyond the stroke (0..10 mm)"},
       {"34_recovery_beyond_self_test.toml", "sensor[1].recovery_periods", "recovery_periods = 100",
        "self-test could never pass"},
-      {"35_hold_plan_too_large.toml", "controller.horizon_s", "horizon_s = 600.0", "above the limit of 8910 samples"},
       {"36_stroke_guard_below_stroke.toml", "limits.stroke_max_mm", "stroke_max_mm = 18.0", "at least the model's stroke"},
       {"37_stroke_guard_below_zero.toml", "limits.stroke_min_mm", "stroke_min_mm = -10.0", "at least -5 mm"},
       {"38_plant_regulator_slow.toml", "plant.regulator_time_constant_s", "regulator_time_constant_s = 1.0",
@@ -128,6 +127,12 @@ TEST_CASE("check-config: usage errors exit 2, the valid base exits 0", "[daemon]
   CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", kConfigs + "valid_base.toml"}, scratch.file("base"), nullptr,
                             &err) == 0);
   INFO(err);
+  // The hold after a program is planned in chunks: a long horizon no longer meets a sample limit.
+  std::string hold_err;
+  const int hold = rispa::testing::run({RISPAD_PATH, "--check-config", kConfigs + "valid_long_hold.toml"},
+                                       scratch.file("hold"), nullptr, &hold_err);
+  INFO(hold_err);
+  CHECK(hold == 0);
 }
 
 TEST_CASE("check-config and start-up refuse a trajectory that is not a regular file, at once", "[daemon][config][e2e]") {

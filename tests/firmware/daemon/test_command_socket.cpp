@@ -213,7 +213,7 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
   }
 
   // A long build in flight, a client flooding requests without reading, 16 idle clients.
-  const std::string long_csv = write_long_trajectory(scratch.file("long.csv"), 1800.0);
+  const std::string long_csv = write_long_trajectory(scratch.file("long.csv"), 4 * 3600.0);  // checked whole before it is built: about 1 s
   rispa::service::CommandClient builder(socket, 60000ms);
   rispa::testing::RawConnection flooder(socket);
   std::vector<std::unique_ptr<rispa::testing::RawConnection>> idle;

@@ -1,5 +1,5 @@
 #pragma once
-// The real-time controller: per HCS a Kalman filter (state [r, r', theta, theta', p, d]) and the FH-SDRE (or SDRE)
+// The real-time controller: per HCS a Kalman filter (HcsEstimator, estimator.hpp) and the FH-SDRE (or SDRE)
 // law from a ProgramPlan's Riccati table. update() is noexcept and allocation-free; the plan is passed in on every
 // tick, so a program switch is a swap of the plan pointer between two ticks (the estimator state carries over).
 //
@@ -11,6 +11,7 @@
 #include <span>
 #include <vector>
 
+#include "rispa/control/estimator.hpp"
 #include "rispa/control/program_plan.hpp"
 
 namespace rispa::control {
@@ -20,6 +21,7 @@ enum class ControlStatus {
   not_armed,            // arm() was not called: commands are 0 (vent)
   size_mismatch,        // spans do not match hcs_count() of the controller and the plan
   non_finite_input,     // a NaN/inf measurement or pressure: commands are 0 (vent), estimator untouched
+  plan_not_ready,       // the plan's builder has not built this sample's gains yet: commands are 0 (vent)
 };
 constexpr const char* describe(ControlStatus s) noexcept {
   switch (s) {
@@ -27,6 +29,7 @@ constexpr const char* describe(ControlStatus s) noexcept {
     case ControlStatus::not_armed: return "controller not armed";
     case ControlStatus::size_mismatch: return "span sizes do not match the HCS count";
     case ControlStatus::non_finite_input: return "non-finite measurement or pressure";
+    case ControlStatus::plan_not_ready: return "the plan is not built this far yet";
   }
   return "unknown";
 }
@@ -53,15 +56,10 @@ class Controller {
                        std::span<const double> applied_pressure_pa, std::span<double> command_pa) noexcept;
 
   [[nodiscard]] HcsEstimate estimate(std::size_t i) const noexcept;
-  [[nodiscard]] double regulator_pressure_estimate_pa(std::size_t i) const noexcept;
   [[nodiscard]] double disturbance_estimate_pa(std::size_t i) const noexcept;
 
  private:
-  struct HcsState {
-    EstimatorVector x = EstimatorVector::Zero();
-    EstimatorMatrix p = EstimatorMatrix::Identity();
-  };
-  std::vector<HcsState> state_;
+  std::vector<HcsEstimator> state_;
   bool armed_ = false;
 };
 

@@ -17,6 +17,7 @@ namespace rispa::model {
 
 struct FileLimits {
   // 4.5 h at 50 Hz with t and 5 positions is 810 000 rows of about 50 bytes (ms and µm): 40 MB.
+  // (rispad's [program] trajectory_max_mib sets its own: the file is streamed there.)
   std::uint64_t max_bytes = std::uint64_t{64} << 20;
   std::chrono::milliseconds max_time{20000};
 };
@@ -41,6 +42,16 @@ class FileDescriptor {
   int fd_;
 };
 
+// What identifies a file's contents for a reader that comes back to it: a change in place (a write, a
+// truncation) changes the size or the modification time.
+struct FileIdentity {
+  std::uint64_t device = 0;
+  std::uint64_t inode = 0;
+  std::uint64_t size_bytes = 0;
+  std::int64_t modified_ns = 0;
+  bool operator==(const FileIdentity&) const = default;
+};
+
 // Opens `path` for reading: a regular file of at most limits.max_bytes (by its size now; LineReader
 // also counts what it reads). Throws FileError.
 [[nodiscard]] FileDescriptor open_regular_file(const std::string& path, const FileLimits& limits);
@@ -58,6 +69,16 @@ class LineReader {
   [[nodiscard]] const std::string& shown_path() const noexcept { return shown_path_; }
   // Throws FileError "PATH:LINE: problem".
   [[noreturn]] void fail(const std::string& problem) const;
+  // The open file's identity now (throws FileError when fstat fails).
+  [[nodiscard]] FileIdentity identity() const;
+  // From now on every read first checks that the file still is `expected` (else "changed since it was checked").
+  void expect(const FileIdentity& expected) {
+    expected_ = expected;
+    checks_identity_ = true;
+  }
+  // The time limit starts again now: a reader that reads a little now and then (a file streamed over hours)
+  // limits each burst of reads rather than the whole.
+  void restart_clock() { deadline_ = std::chrono::steady_clock::now() + limits_.max_time; }
 
  private:
   bool fill();  // reads one chunk; false at the end of the file
@@ -71,6 +92,8 @@ class LineReader {
   std::uint64_t bytes_read_ = 0;
   std::size_t line_ = 0;
   bool end_ = false;
+  FileIdentity expected_;
+  bool checks_identity_ = false;
 };
 
 }  // namespace rispa::model

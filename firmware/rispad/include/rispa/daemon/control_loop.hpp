@@ -83,6 +83,7 @@ class ControlLoop {
   void self_test_step(FaultMask detected) noexcept;
   void run_controller(double period_s) noexcept;
   void sample_reference(double t_s) noexcept;
+  void wait_for_plan(const control::ProgramPlan& plan, double t_s) const noexcept;
   void publish() noexcept;
   void push_telemetry(const service::TickInfo& tick, int64_t exec_ns) noexcept;
   [[nodiscard]] bool shutdown_requested() const noexcept;

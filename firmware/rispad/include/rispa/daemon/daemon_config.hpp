@@ -161,7 +161,7 @@ struct ProgramSpec {
 struct ProgramConfig {
   ProgramSpec spec;
   bool arm_at_start = false;  // arm as soon as self-test passes (unattended simulation runs)
-  int trajectory_max_mib = 64;  // a trajectory file (at start or from the socket) larger than this is refused
+  int trajectory_max_mib = 256;  // a trajectory file (at start or from the socket) larger than this is refused
 };
 
 struct DaemonSections {

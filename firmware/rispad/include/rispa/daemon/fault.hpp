@@ -27,6 +27,8 @@ enum class Fault : uint32_t {
   hardware = 1U << 16,           // any other failure reported by the hardware layer
   valve_stuck_open = 1U << 17,   // a channel's outlet pressure stays above its set-point
   pressure_feedback = 1U << 18,  // no pressure feedback (TPDO) from the valve node
+  plan_behind = 1U << 19,        // the plan's builder had not built the gains of the current sample (real time)
+  reference_file = 1U << 20,     // the program's trajectory file changed or failed to read while it ran
 };
 
 using FaultMask = uint32_t;

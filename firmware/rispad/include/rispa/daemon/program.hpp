@@ -1,7 +1,8 @@
 #pragma once
 // A motility program ready for the control thread: its reference and the Riccati table (plan)
 // built for it. Built on a non-RT thread (it allocates and takes milliseconds), handed to the
-// control thread by pointer, never modified afterwards, and freed on a non-RT thread.
+// control thread by pointer, never modified afterwards (a long plan fills its ring of chunks on its own
+// builder thread), and freed on a non-RT thread (which stops that thread).
 
 #include <cstddef>
 #include <limits>
@@ -13,17 +14,20 @@
 #include "rispa/control/program_plan.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/model/reference.hpp"
+#include "rispa/model/reference_stream.hpp"
 
 namespace rispa::daemon {
 
 struct Program {
   ProgramSpec spec;
-  std::unique_ptr<const model::Reference> reference;
+  // Null for a trajectory: its file is streamed by the plan's builder, and the control thread shows the reference
+  // the plan sampled (ProgramPlan::sampled_reference_mm).
+  std::shared_ptr<const model::Reference> reference;
   std::shared_ptr<const control::ProgramPlan> plan;
   double end_s = std::numeric_limits<double>::infinity();  // the program ends at t >= end_s
   // After the end with on_end = hold: a periodic program switches to a constant reference at its
   // last value (precomputed here); the others keep their own plan, which holds its final reference.
-  std::unique_ptr<const model::Reference> hold_reference;
+  std::shared_ptr<const model::Reference> hold_reference;
   std::shared_ptr<const control::ProgramPlan> hold_plan;
   // Taken over while running: `stop` enters hold with this program; otherwise it runs (bumpless).
   bool enter_hold = false;
@@ -55,17 +59,19 @@ class ProgramBuilder {
   explicit ProgramBuilder(const Configuration& configuration);
 
   // Throws std::runtime_error (or model's TrajectoryError) with one line naming the problem: "program.<key>: ..."
-  // for a reference beyond the stroke (stroke_problem()) or a plan larger than the limit (plan_size_problem()).
+  // for a reference beyond the stroke (stroke_problem()) or a periodic table larger than the limit
+  // (plan_size_problem()). A trajectory file is checked whole, then streamed.
   // `start_mm`: where the HCS are now (a regulation starts there).
   [[nodiscard]] std::unique_ptr<Program> build(const ProgramSpec& spec, std::span<const double> start_mm) const;
   // Checks what the program needs besides building the controller's plan (the stroke, a trajectory file,
   // the plan's size): what `rispad --check-config` and `--program` run. Throws like build().
   void validate(const ProgramSpec& spec) const;
   // Empty when the controller's plan for `reference` fits ProgramPlan::kMaxTableEntries, else why not (the
-  // sample count against the limit, one line).
+  // sample count against the limit, one line). Only a periodic program's table (start-up plus one period) has a
+  // size; the others are planned in chunks whatever their length.
   [[nodiscard]] std::optional<std::string> plan_size_problem(const model::Reference& reference) const;
-  // The same for `spec` started from rest, named by the [program] key that sets how long the program is.
-  // Reads a trajectory's file (throws like build() when it cannot).
+  // The same for `spec` started from rest, named by the [program] key that sets how long the program is
+  // (a trajectory has no size problem; its file is read by validate()).
   [[nodiscard]] std::optional<ProgramKeyProblem> plan_size_problem(const ProgramSpec& spec) const;
   // A transition from `from_mm` to `to_mm` in `time_s`, then held: `rispactl stop` (to = from) and
   // streamed set-points.
@@ -73,12 +79,17 @@ class ProgramBuilder {
                                                     double time_s, ProgramKind kind) const;
 
  private:
-  [[nodiscard]] std::unique_ptr<const model::Reference> make_reference(const ProgramSpec& spec,
+  // Every kind but a trajectory (open_trajectory()).
+  [[nodiscard]] std::shared_ptr<const model::Reference> make_reference(const ProgramSpec& spec,
                                                                        std::span<const double> start_mm) const;
   // make_reference() after the stroke rule, then the plan size checked.
-  [[nodiscard]] std::unique_ptr<const model::Reference> checked_reference(const ProgramSpec& spec,
+  [[nodiscard]] std::shared_ptr<const model::Reference> checked_reference(const ProgramSpec& spec,
                                                                           std::span<const double> start_mm) const;
-  [[nodiscard]] std::shared_ptr<const control::ProgramPlan> make_plan(const model::Reference& reference) const;
+  // The trajectory file checked whole (throws TrajectoryError), ready to stream.
+  [[nodiscard]] std::unique_ptr<model::TrajectoryStream> open_trajectory(const ProgramSpec& spec) const;
+  [[nodiscard]] std::shared_ptr<const control::ProgramPlan> make_plan(std::shared_ptr<const model::Reference> reference) const;
+  [[nodiscard]] std::shared_ptr<const control::ProgramPlan> make_plan(std::unique_ptr<model::TrajectoryStream> stream) const;
+  [[nodiscard]] control::PlanOptions plan_options() const;
   [[nodiscard]] model::FileLimits trajectory_limits() const;
 
   const Configuration* configuration_;
