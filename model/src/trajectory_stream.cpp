@@ -68,6 +68,14 @@ void TrajectoryStream::hold(const std::vector<double>& z_m, std::span<ReferenceS
 }
 
 void TrajectoryStream::sample(double t_s, std::span<ReferenceSample> out) {
+  try {
+    interpolate(t_s, out);
+  } catch (const FileError& error) {
+    throw TrajectoryError(error.what());
+  }
+}
+
+void TrajectoryStream::interpolate(double t_s, std::span<ReferenceSample> out) {
   if (!(t_s > first_t_s_)) return hold(first_z_m_, out);
   if (!(t_s < last_t_s_)) return hold(last_z_m_, out);
   const std::size_t n = stroke_m_.size();

@@ -134,7 +134,10 @@ TEST_CASE("A plan built in chunks ahead equals the plan of one sweep over the wh
   const auto whole = ProgramPlan::build(ring.hcs, c, *wave, one_sweep);
   const auto truncated = ProgramPlan::build(ring, c, wave, short_lookahead);
   REQUIRE(truncated.plan);
-  CHECK(compare(*truncated.plan, *whole.plan).u_ff_kpa > 1e-3);
+  const double truncation_kpa = compare(*truncated.plan, *whole.plan).u_ff_kpa;
+  std::cout << "[plan chunks] the wave with a lookahead of 5 samples: worst |u_ff difference| " << truncation_kpa
+            << " kPa\n";
+  CHECK(truncation_kpa > 1e-3);
 }
 
 TEST_CASE("A long plan keeps a ring of chunks: passed chunks go back to the builder", "[plan][chunks]") {

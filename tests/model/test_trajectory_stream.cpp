@@ -99,7 +99,8 @@ TEST_CASE("Trajectory stream: a broken file is refused up front with the reader'
     expected.replace(0, same.path().size(), path);
     CHECK(streamed == expected);
   }
-  CHECK(open_error("", path) == path + ":0: no data rows");
+  const std::string empty = open_error("", path);
+  CHECK(empty == path + ":0: no data rows");
 }
 
 TEST_CASE("Trajectory stream: a file changed in place while it is read is a clear error, a replaced one is not") {

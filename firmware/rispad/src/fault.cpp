@@ -1,10 +1,6 @@
 #include "rispa/daemon/fault.hpp"
 
 namespace rispa::daemon {
-namespace {
-constexpr int kFaultBits = 21;
-}
-
 const char* fault_name(Fault fault) noexcept {
   switch (fault) {
     case Fault::sensor_bus: return "sensor_bus";
@@ -33,7 +29,7 @@ const char* fault_name(Fault fault) noexcept {
 }
 
 const char* first_fault_name(FaultMask mask) noexcept {
-  for (int i = 0; i < kFaultBits; ++i) {
+  for (int i = 0; i < kFaultCount; ++i) {
     const FaultMask b = FaultMask{1} << i;
     if ((mask & b) != 0) return fault_name(static_cast<Fault>(b));
   }
@@ -42,7 +38,7 @@ const char* first_fault_name(FaultMask mask) noexcept {
 
 std::string describe_faults(FaultMask mask) {
   std::string out;
-  for (int i = 0; i < kFaultBits; ++i) {
+  for (int i = 0; i < kFaultCount; ++i) {
     const FaultMask b = FaultMask{1} << i;
     if ((mask & b) == 0) continue;
     if (!out.empty()) out += '|';

@@ -7,7 +7,7 @@ namespace rispa::daemon::messages {
 namespace {
 
 constexpr std::size_t kStates = 6;
-constexpr std::size_t kFaults = 19;
+constexpr auto kFaults = static_cast<std::size_t>(kFaultCount);
 
 // Texts with static storage duration, one per fault: "fault <name>: safe state, all channels vented".
 struct FaultTexts {

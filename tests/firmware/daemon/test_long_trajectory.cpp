@@ -16,6 +16,7 @@
 namespace {
 
 constexpr std::size_t kHcs = 5;
+constexpr double kHcsD = 5.0;
 
 // 40 min at 50 Hz of a wave that never repeats (incommensurate sines, 2..14 mm): scripts/make_trajectory.py's.
 void write_wave(const std::string& path, double duration_s) {
@@ -28,9 +29,9 @@ void write_wave(const std::string& path, double duration_s) {
     const double t = static_cast<double>(k) / 50.0;
     double z[kHcs];
     for (std::size_t i = 0; i < kHcs; ++i) {
-      const double phase = 2.0 * M_PI * static_cast<double>(i) / kHcs;
+      const double phase = 2.0 * M_PI * static_cast<double>(i) / kHcsD;
       double wave = 0.0;
-      for (int j = 0; j < 3; ++j) wave += w[j] * std::sin(2.0 * M_PI * f[j] * t + (j + 1) * phase);
+      for (int j = 0; j < 3; ++j) wave += w[j] * std::sin(2.0 * M_PI * f[j] * t + (j + 1.0) * phase);
       z[i] = 8.0 + 6.0 * wave;
     }
     std::snprintf(line, sizeof line, "%.2f,%.3f,%.3f,%.3f,%.3f,%.3f\n", t, z[0], z[1], z[2], z[3], z[4]);
@@ -120,15 +121,15 @@ TEST_CASE("end to end: a 40 min trajectory tracks past 1800 s in bounded memory"
   const Windows w = tracking(csv, 1800.0);
   REQUIRE(w.before_n > 0);
   REQUIRE(w.after_n > 0);
-  const double before_mm = std::sqrt(w.before_sq / static_cast<double>(w.before_n * kHcs));
-  const double after_mm = std::sqrt(w.after_sq / static_cast<double>(w.after_n * kHcs));
+  const double before_mm = std::sqrt(w.before_sq / (static_cast<double>(w.before_n) * kHcsD));
+  const double after_mm = std::sqrt(w.after_sq / (static_cast<double>(w.after_n) * kHcsD));
   WARN("40 min trajectory: RMSE " << before_mm << " mm in [300, 1800) s, " << after_mm << " mm in [1800, 2400) s; "
-                                  << "peak RSS " << peak_kib / 1024.0 << " MB");
+                                  << "peak RSS " << static_cast<double>(peak_kib) / 1024.0 << " MB");
   CHECK(w.last_running_t > 2399.0);  // tracked to the end of the file, then held
   CHECK(after_mm < 1.1 * before_mm);
-  CHECK(after_mm < 0.05);
+  CHECK(after_mm < 0.02);
   CHECK(peak_kib > 0);
   CHECK(peak_kib < 40 * 1024);
   // Nothing latched on the way (the builder never fell behind, the file never changed).
-  CHECK(rispad.err().find("fault") == std::string::npos);
+  CHECK(rispad.err().find(": fault ") == std::string::npos);
 }

@@ -51,6 +51,7 @@ class TrajectoryStream final : public ReferenceStream {
 
  private:
   TrajectoryStream(std::span<const double> stroke_m, const std::string& path, const FileLimits& limits);
+  void interpolate(double t_s, std::span<ReferenceSample> out);  // sample(), throwing FileError
   void read_row();  // appends the next row of the file to the window
   [[nodiscard]] double slope(std::size_t window_row, std::size_t hcs) const noexcept;
   void hold(const std::vector<double>& z_m, std::span<ReferenceSample> out) const noexcept;

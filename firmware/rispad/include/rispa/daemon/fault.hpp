@@ -32,6 +32,8 @@ enum class Fault : uint32_t {
 };
 
 using FaultMask = uint32_t;
+// How many bits Fault has (its names and log texts are tables of this size).
+inline constexpr int kFaultCount = 21;
 
 [[nodiscard]] constexpr FaultMask bit(Fault fault) noexcept { return static_cast<FaultMask>(fault); }
 
