@@ -83,6 +83,7 @@ CtlResult rispactl(const std::string& socket, const std::string& command, const 
 // A trajectory of `duration_s` at 50 Hz for 5 HCS: its plan takes a while to build.
 std::string write_long_trajectory(const std::string& path, double duration_s) {
   std::ofstream out(path);
+  out.precision(10);  // times past 10,000 s keep their 20 ms steps
   out << "t,z1,z2,z3,z4,z5\n";
   for (int k = 0; k * 0.02 <= duration_s; ++k) {
     const double z = 10.0 + 5.0 * std::sin(0.05 * k * 0.02);
