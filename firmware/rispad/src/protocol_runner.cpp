@@ -157,10 +157,8 @@ std::unique_ptr<Program> ProtocolRunner::build(Slot& slot, bool rearm) const {
   slot.id = id;
   slot.vented = program->vented;
   slot.started = false;
-  std::vector<model::ReferenceSample> end(configuration_.hcs_count());
-  program->reference->sample(phase.duration_s, end);
-  slot.end_mm.clear();
-  for (const auto& sample : end) slot.end_mm.push_back(program->vented ? 0.0 : sample.z_m * 1e3);
+  slot.end_mm = program->vented ? std::vector<double>(configuration_.hcs_count(), 0.0)
+                                 : builder_.reference_mm_at(*program, phase.duration_s);
   return program;
 }
 
