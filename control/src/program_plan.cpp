@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/LU>
+
 #include "rispa/control/riccati.hpp"
 #include "rispa/model/hcs_dynamics.hpp"
 #include "rispa/model/reference.hpp"

@@ -1,5 +1,5 @@
 // rispa-design riccati PROBLEM.toml: the finite-horizon DRE solution P(tau) of a small LQ problem, in the closed
-// form of control/riccati.hpp, as CSV on stdout. Exit code 2 and one line on stderr for a bad problem.
+// form of control/continuous_riccati.hpp, as CSV on stdout. Exit code 2 and one line on stderr for a bad problem.
 //
 //   A = [[0, 1], [-2, -3]]    # n x n, n <= 8 (arrays of rows)
 //   B = [[0], [1]]            # n x m, m <= 4
@@ -19,7 +19,7 @@
 
 #include "commands.hpp"
 #include "rispa/config/section_reader.hpp"
-#include "rispa/control/riccati.hpp"
+#include "rispa/control/continuous_riccati.hpp"
 
 namespace rispa::design {
 namespace {
@@ -98,8 +98,7 @@ int run(const std::string& path) {
         throw ProblemError(path + ":" + std::to_string(reader.line_of("taus")) + ": taus: element " +
                            std::to_string(i + 1) + " is negative (" + std::to_string(taus[i]) + "): times to go are >= 0");
     }
-    using Dre = control::ContinuousDre<Eigen::Dynamic, Eigen::Dynamic>;
-    const auto dre = Dre::create(a, b, q, r, f);
+    const auto dre = control::ContinuousDre::create(a, b, q, r, f);
     if (!dre.ok()) throw ProblemError(path + ": " + control::describe(dre.status));
 
     std::string line = "tau";

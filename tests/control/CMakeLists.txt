@@ -1,12 +1,12 @@
 # control/: Riccati numerics, the table, the controller, the CLI, the closed loop.
 rispa_add_test(NAME control_unit_tests LABEL unit
   SOURCES test_riccati.cpp test_table.cpp test_config.cpp
-  LIBS rispa::control)
+  LIBS rispa::control rispa::continuous_riccati)
 target_compile_definitions(control_unit_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
 rispa_add_test(NAME control_cli_tests LABEL unit
   SOURCES test_riccati_cli.cpp
-  LIBS rispa::control)
+  LIBS rispa::control rispa::continuous_riccati)
 target_compile_definitions(control_cli_tests PRIVATE
   RISPA_DESIGN_EXE="$<TARGET_FILE:rispa-design>")
 add_dependencies(control_cli_tests rispa-design)

@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "rispa/control/continuous_riccati.hpp"
 #include "rispa/control/program_plan.hpp"
 #include "rispa/control/riccati.hpp"
 #include "rispa/model/hcs_dynamics.hpp"
@@ -71,7 +72,7 @@ TEST_CASE("Lyapunov and Stein solutions have small residuals; a singular equatio
   V4 b;
   hcs_system(0.01, 0.5e-3, a, b);
   const M4 c = b * b.transpose();
-  const auto x = solve_lyapunov<4>(a, c);
+  const auto x = solve_lyapunov(a, c);
   REQUIRE(x.ok());
   CHECK(x.residual < 1e-12);
   CHECK((a * x.value + x.value * a.transpose() - c).norm() / c.norm() < 1e-10);
@@ -83,7 +84,7 @@ TEST_CASE("Lyapunov and Stein solutions have small residuals; a singular equatio
   CHECK(s.residual < 1e-12);
   Eigen::Matrix2d sing;
   sing << 0.0, 1.0, 0.0, -1.0;  // eigenvalue 0: lambda_i + lambda_j = 0
-  CHECK(solve_lyapunov<2>(sing, Eigen::Matrix2d::Identity()).status == RiccatiStatus::singular_equation);
+  CHECK(solve_lyapunov(sing, Eigen::Matrix2d::Identity()).status == RiccatiStatus::singular_equation);
 }
 
 TEST_CASE("CARE: stabilising solution of the stiff HCS system, with and without the lateral input (e = 0)") {
@@ -94,7 +95,7 @@ TEST_CASE("CARE: stabilising solution of the stiff HCS system, with and without 
     Eigen::EigenSolver<M4> open(a);
     INFO("open-loop eigenvalues " << open.eigenvalues().transpose());
     CHECK(open.eigenvalues().real().minCoeff() < -5000.0);  // the stiff mode
-    const auto care = solve_care<4, 1>(a, b, default_q(), default_r());
+    const auto care = solve_care(a, b, default_q(), default_r());
     REQUIRE(care.ok());
     CHECK(care.residual < 1e-12);
     Eigen::EigenSolver<M4> closed(care.value.a_cl);
@@ -124,7 +125,7 @@ TEST_CASE("CARE/DARE: invalid problems are errors, never NaN") {
     a2(1, 3) = 0.0;
     V4 b2 = b;
     b2(3) = 0.0;  // ...and not actuated (e = 0)
-    CHECK(solve_care<4, 1>(a2, b2, q, r).status == RiccatiStatus::not_stabilisable);
+    CHECK(solve_care(a2, b2, q, r).status == RiccatiStatus::not_stabilisable);
     M4 ad;
     V4 bd;
     zoh_discretise<4, 1>(a2, b2, 0.02, ad, bd);
@@ -133,26 +134,26 @@ TEST_CASE("CARE/DARE: invalid problems are errors, never NaN") {
   SECTION("Q not symmetric / indefinite, R not positive definite, NaN") {
     M4 qa = q;
     qa(0, 1) = 0.5;
-    CHECK(solve_care<4, 1>(a, b, qa, r).status == RiccatiStatus::q_not_symmetric);
+    CHECK(solve_care(a, b, qa, r).status == RiccatiStatus::q_not_symmetric);
     M4 qn = q;
     qn(0, 0) = -1.0;
-    CHECK(solve_care<4, 1>(a, b, qn, r).status == RiccatiStatus::q_not_psd);
-    CHECK(solve_care<4, 1>(a, b, q, R1::Constant(0.0)).status == RiccatiStatus::r_not_pd);
-    CHECK(solve_care<4, 1>(a, b, q, R1::Constant(-1.0)).status == RiccatiStatus::r_not_pd);
+    CHECK(solve_care(a, b, qn, r).status == RiccatiStatus::q_not_psd);
+    CHECK(solve_care(a, b, q, R1::Constant(0.0)).status == RiccatiStatus::r_not_pd);
+    CHECK(solve_care(a, b, q, R1::Constant(-1.0)).status == RiccatiStatus::r_not_pd);
     M4 an = a;
     an(1, 1) = std::nan("");
-    CHECK(solve_care<4, 1>(an, b, q, r).status == RiccatiStatus::non_finite);
+    CHECK(solve_care(an, b, q, r).status == RiccatiStatus::non_finite);
   }
   SECTION("F indefinite") {
     M4 f = M4::Zero();
     f(0, 0) = -1.0;
-    CHECK(ContinuousDre<4, 1>::create(a, b, q, r, f).status == RiccatiStatus::f_not_psd);
+    CHECK(ContinuousDre::create(a, b, q, r, f).status == RiccatiStatus::f_not_psd);
   }
   SECTION("an unobservable mode on the imaginary axis: no stabilising solution") {
     Eigen::Matrix2d a2;
     a2 << 0.0, 1.0, -1.0, 0.0;  // undamped oscillator
     Eigen::Matrix<double, 2, 1> b2(0.0, 1.0);
-    const auto s = solve_care<2, 1>(a2, b2, Eigen::Matrix2d::Zero(), R1::Constant(1.0));
+    const auto s = solve_care(a2, b2, Eigen::Matrix2d::Zero(), R1::Constant(1.0));
     CHECK_FALSE(s.ok());
     CHECK(s.status == RiccatiStatus::no_stabilising_solution);
   }
@@ -164,7 +165,7 @@ TEST_CASE("FH DRE closed form agrees with an independent RK4 backward integratio
   hcs_system(0.0, 0.5e-3, a, b);
   const M4 q = default_q();
   const R1 r = default_r();
-  const auto care = solve_care<4, 1>(a, b, q, r);
+  const auto care = solve_care(a, b, q, r);
   REQUIRE(care.ok());
   Eigen::EigenSolver<M4> closed(care.value.a_cl);
   INFO("A_cl eigenvalues " << closed.eigenvalues().transpose());
@@ -175,7 +176,7 @@ TEST_CASE("FH DRE closed form agrees with an independent RK4 backward integratio
   const Rk4Dre rk4{a, care.value.e, q};
   const double taus[] = {0.0, 1e-4, 1e-3, 5e-3, 0.02, 0.1, 0.3, 1.0, 2.0, 3.0, 5.0, 10.0};
   for (const auto& [name, f] : cases) {
-    const auto dre = ContinuousDre<4, 1>::create(a, b, q, r, f);
+    const auto dre = ContinuousDre::create(a, b, q, r, f);
     REQUIRE(dre.ok());
     M4 p_num = f;
     double t = 0.0;

@@ -15,8 +15,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "rispa/control/continuous_riccati.hpp"
 #include "rispa/control/program_plan.hpp"
-#include "rispa/control/riccati.hpp"
 
 namespace {
 
@@ -118,7 +118,7 @@ TEST_CASE("riccati CLI: the stiff 4x4 HCS problem, header row-major, equal to th
   CHECK(header[2] == "P_1_2");
   CHECK(header[5] == "P_2_1");
   CHECK(header[16] == "P_4_4");
-  const auto dre = rispa::control::ContinuousDre<4, 1>::create(a, b, q, Eigen::Matrix<double, 1, 1>::Constant(0.02), f);
+  const auto dre = rispa::control::ContinuousDre::create(a, b, q, Eigen::Matrix<double, 1, 1>::Constant(0.02), f);
   REQUIRE(dre.ok());
   const double taus[] = {0.0, 0.01, 0.5, 3.0};
   for (int k = 0; k < 4; ++k) {
