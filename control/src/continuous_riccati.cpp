@@ -9,7 +9,7 @@
 #include <Eigen/LU>
 #include <Eigen/QR>
 
-#include "riccati_detail.hpp"
+#include "riccati_impl.hpp"
 
 namespace rispa::control {
 namespace {

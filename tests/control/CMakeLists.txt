@@ -1,7 +1,9 @@
 # control/: Riccati numerics, the table, the controller, the CLI, the closed loop.
 rispa_add_test(NAME control_unit_tests LABEL unit
-  SOURCES test_riccati.cpp test_table.cpp test_config.cpp
+  SOURCES test_riccati.cpp riccati_test_sizes.cpp test_table.cpp test_config.cpp
   LIBS rispa::control rispa::continuous_riccati)
+# riccati_test_sizes.cpp instantiates the solvers' templates (control/src/riccati_impl.hpp) for the tests' sizes.
+target_include_directories(control_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/control/src)
 target_compile_definitions(control_unit_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
 rispa_add_test(NAME control_cli_tests LABEL unit

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <iostream>
 
+#include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 
 #include "rispa/control/continuous_riccati.hpp"

@@ -1,7 +1,7 @@
 #pragma once
 // Riccati numerics of the controller's sampled-data design, over the state size N and input size M. Declarations
-// only: the definitions and their explicit instantiations for the sizes below are compiled once, in
-// control/src/riccati.cpp (a size not listed there fails to link). Fixed sizes do not allocate.
+// only: the definitions are compiled once, in control/src/riccati.cpp, for the sizes the firmware uses (a size not
+// instantiated there fails to link). Fixed sizes do not allocate.
 //
 //  * expm                 matrix exponential, Pade 13 with scaling and squaring (Higham 2005)
 //  * solve_stein          X - A X A^T = C                (discrete Lyapunov)
@@ -112,8 +112,8 @@ template <int N, int M>
 void zoh_discretise(const Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<double, N, M>& b, double dt,
                     Eigen::Matrix<double, N, N>& ad, Eigen::Matrix<double, N, M>& bd);
 
-// No definitions here, so no user compiles these templates again: riccati.cpp instantiates them (at its end) for
-// the controller's design model (5 states) and estimator (6), the 4-state HCS problem and 2x2 cases of the tests,
-// and Eigen::Dynamic (expm) for the continuous DRE of rispa-design.
+// No definitions here (they are in control/src/riccati_impl.hpp), so no user compiles these templates again:
+// riccati.cpp instantiates them for the firmware's sizes (design model N = 5, estimator N = 6, M = 1), the tests
+// their own in tests/control/riccati_test_sizes.cpp.
 
 }  // namespace rispa::control
