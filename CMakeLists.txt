@@ -52,6 +52,14 @@ target_link_libraries(rispa_i2c INTERFACE ${I2C_LIBRARY})
 target_include_directories(rispa_i2c SYSTEM INTERFACE ${I2C_INCLUDE_DIR})
 find_package(Threads REQUIRED)
 
+# ---- Linker: lld (Debian's lld, scripts/setup) links the test executables, each carrying the debug info of the
+# Eigen-heavy objects, in a third of GNU ld's CPU time (control_unit_tests: 3.1 s vs 9.3 s). GNU ld without it.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=lld RISPA_HAVE_LLD)
+if(RISPA_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
+
 # ---- Project-wide compile options (project code only, not dependencies) ----
 add_library(rispa_warnings INTERFACE)
 target_compile_options(rispa_warnings INTERFACE
