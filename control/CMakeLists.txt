@@ -9,7 +9,13 @@ add_library(rispa_control
   src/plan_builder.cpp
   src/plan_design.cpp
   src/program_plan.cpp
+  src/riccati.cpp
 )
 add_library(rispa::control ALIAS rispa_control)
 target_include_directories(rispa_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rispa_control PUBLIC rispa::model Threads::Threads PRIVATE rispa_warnings)
+
+# The continuous-time Riccati solvers: only rispa-design (and its tests) use them.
+add_library(rispa_continuous_riccati src/continuous_riccati.cpp)
+add_library(rispa::continuous_riccati ALIAS rispa_continuous_riccati)
+target_link_libraries(rispa_continuous_riccati PUBLIC rispa::control PRIVATE rispa_warnings)
