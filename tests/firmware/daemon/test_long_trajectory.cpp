@@ -84,6 +84,7 @@ Windows tracking(const std::string& csv_path, double split_s) {
     f.clear();
     std::stringstream fields(line);
     for (std::string v; std::getline(fields, v, ',');) f.push_back(v);
+    if (!line.empty() && line.back() == ',') f.emplace_back();  // an empty last column (marker)
     if (f.size() < header.size() || f[state] != "running") continue;
     const double t = std::stod(f[program_t]);
     w.last_running_t = t;
