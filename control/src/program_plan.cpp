@@ -145,13 +145,14 @@ void ProgramPlan::run_builder() noexcept {
       ++j;
     }
   } catch (const std::exception& error) {
-    input_failed_.store(true, std::memory_order_release);
+    // Told first, then published: whoever sees input_failed() also sees the report (the contract of the header).
     if (options_.on_input_error) {
       try {
         options_.on_input_error(error.what());
       } catch (...) {  // the report is best effort: the fault is what counts
       }
     }
+    input_failed_.store(true, std::memory_order_release);
   }
 }
 

@@ -130,7 +130,13 @@ TEST_CASE("end to end: a 40 min trajectory tracks past 1800 s in bounded memory"
   CHECK(after_mm < 1.1 * before_mm);
   CHECK(after_mm < 0.02);
   CHECK(peak_kib > 0);
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  // A sanitizer's shadow memory and quarantine (77 MB measured under ASan) say nothing of rispad's own size:
+  // the bound is checked in the normal configuration only.
+  WARN("peak RSS bound not checked under a sanitizer");
+#else
   CHECK(peak_kib < 40 * 1024);
+#endif
   // Nothing latched on the way (the builder never fell behind, the file never changed).
   CHECK(rispad.err().find(": fault ") == std::string::npos);
 }
