@@ -16,7 +16,9 @@ class Counter {
   std::atomic<std::uint64_t> value_{0};
 };
 
-// A value published by the control thread for the status dump (enum or integer).
+// A value published by one writer thread (the control thread) for readers on any thread: status
+// dumps, the daemon's status command. Relaxed ordering: values of different channels may come from
+// adjacent periods.
 template <typename T>
 class Published {
  public:

@@ -1,5 +1,5 @@
 #pragma once
-// CiA 401-style analog-output node: frame encoding and decoding (shared/design/board.md).
+// CiA 401-style analog-output node: frame encoding and decoding (drivers/README.md, "Valves").
 // Pure functions, allocation-free, unit-tested byte by byte.
 #include <array>
 #include <cstddef>

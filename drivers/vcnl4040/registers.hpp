@@ -1,5 +1,5 @@
 #pragma once
-// VCNL4040 register map and field encoding (Vishay datasheet 84274, shared/design/board.md).
+// VCNL4040 register map and field encoding (Vishay datasheet 84274; drivers/README.md, "Sensors").
 // Every register is a 16-bit word, low byte first on the wire (SMBus word data); two 8-bit
 // "registers" share one command code: 0x03 = PS_CONF1 (low) | PS_CONF2 (high),
 // 0x04 = PS_CONF3 (low) | PS_MS (high). Registers are always written whole.

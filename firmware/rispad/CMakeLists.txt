@@ -6,7 +6,6 @@ add_library(rispa_daemon
   src/daemon.cpp
   src/daemon_sections_loader.cpp
   src/device_hardware.cpp
-  src/driver_configs.cpp
   src/envelope_guard.cpp
   src/fault.cpp
   src/hardware_factory.cpp

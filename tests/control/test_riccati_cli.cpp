@@ -17,6 +17,7 @@
 
 #include "rispa/control/continuous_riccati.hpp"
 #include "rispa/control/program_plan.hpp"
+#include "../support/scratch_dir.hpp"
 
 namespace {
 
@@ -25,13 +26,10 @@ struct Run {
   std::string out, err;
 };
 
+// One scratch directory for the whole run, removed at exit.
 std::filesystem::path temp_dir() {
-  static const std::filesystem::path dir = [] {
-    auto d = std::filesystem::temp_directory_path() / ("rispa_riccati_cli_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const rispa::testing::ScratchDir dir("rispa-riccati-cli");
+  return dir.path();
 }
 
 std::string slurp(const std::filesystem::path& p) {

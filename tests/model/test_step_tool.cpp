@@ -9,7 +9,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "temp_file.hpp"
+#include "../support/temp_file.hpp"
 
 using rispa::testing::TempFile;
 

@@ -6,7 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include "rispa/config/section_reader.hpp"
-#include "temp_file.hpp"
+#include "../support/temp_file.hpp"
 
 using rispa::config::ConfigError;
 using rispa::config::parse_file;

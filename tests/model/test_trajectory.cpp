@@ -10,7 +10,7 @@
 
 #include "reference_checks.hpp"
 #include "rispa/model/reference.hpp"
-#include "temp_file.hpp"
+#include "../support/temp_file.hpp"
 
 using rispa::model::TrajectoryError;
 using rispa::model::TrajectoryReference;

@@ -13,7 +13,7 @@
 
 #include "rispa/model/reference.hpp"
 #include "rispa/model/reference_stream.hpp"
-#include "temp_file.hpp"
+#include "../support/temp_file.hpp"
 
 using rispa::model::ReferenceSample;
 using rispa::model::TrajectoryError;

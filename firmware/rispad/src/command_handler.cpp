@@ -41,7 +41,7 @@ DaemonCommands::DaemonCommands(const Configuration& configuration, Mailbox& mail
   protocols_ = std::make_unique<ProtocolRunner>(configuration, mailbox, status, mutex_, operator_stops_, std::move(hooks));
 }
 
-std::vector<double> DaemonCommands::published(const std::array<Relaxed<double>, kMaxHcs>& values) const {
+std::vector<double> DaemonCommands::published(const std::array<Published<double>, kMaxHcs>& values) const {
   std::vector<double> out;
   for (std::size_t i = 0; i < configuration_.hcs_count(); ++i) out.push_back(values[i].get());
   return out;

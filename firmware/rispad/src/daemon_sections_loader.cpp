@@ -5,7 +5,6 @@
 #include <sstream>
 #include <string>
 
-#include "rispa/daemon/driver_configs.hpp"
 #include "rispa/daemon/section_parsers.hpp"
 
 namespace rispa::daemon {
@@ -39,10 +38,9 @@ void require_window(SectionReader& section, std::string_view key, int64_t period
 }
 
 // The checks between a sensor and the loop, the limits: each names the sensor's key.
-void check_sensor(SectionReader& table, const SensorConfig& sensor, const DaemonSections& sections) {
+void check_sensor(SectionReader& table, const drivers::vcnl4040::SensorConfig& sensor, const DaemonSections& sections) {
   const double period_ms = static_cast<double>(sections.loop.period_ns) * 1e-6;
-  const auto driver = sensor_driver_config(sensor, "sensor");
-  const double sample_ms = drivers::vcnl4040::sample_period_ms(driver.integration_time, driver.duty);
+  const double sample_ms = drivers::vcnl4040::sample_period_ms(sensor.integration_time, sensor.duty);
   if (sample_ms > period_ms * (1.0 + 1e-9)) {
     table.fail(table.has("integration_time") || !table.has("duty") ? "integration_time" : "duty",
                "the sensor samples every " + number(sample_ms) + " ms (integration time x duty), slower than the " +
@@ -56,7 +54,7 @@ void check_sensor(SectionReader& table, const SensorConfig& sensor, const Daemon
                                        " do not fit in half of [limits] self_test_timeout_s (" +
                                        number(sections.limits.self_test_timeout_s) + " s): the self-test could never pass");
   }
-  const double table_end_mm = sensor.calibration.position_mm.back();
+  const double table_end_mm = sensor.calibration.back().distance_mm;
   if (table_end_mm < sections.limits.stroke_max_mm) {
     table.fail("calibration_mm", "ends at " + number(table_end_mm) + " mm, short of [limits] stroke_max_mm (" +
                                      number(sections.limits.stroke_max_mm) +
@@ -67,7 +65,7 @@ void check_sensor(SectionReader& table, const SensorConfig& sensor, const Daemon
 
 void check_valve_node(SectionReader& node, const DaemonSections& sections) {
   const double period_ms = static_cast<double>(sections.loop.period_ns) * 1e-6;
-  const ValveNodeConfig& valve = sections.valve_node;
+  const drivers::valve_node::ValveNodeConfig& valve = sections.valve_node;
   if (valve.feedback_timeout_ms < 2.0 * period_ms) {
     node.fail("feedback_timeout_ms", "must be at least two loop periods (" + number(2.0 * period_ms) +
                                          " ms): pressure feedback comes once per period");
@@ -120,7 +118,7 @@ DaemonSections read_daemon_sections(SectionReader& root, std::optional<std::size
   if (sensor_tables.empty()) {
     throw config::ConfigError(root.file(), root.line(), "sensor", "required section [[sensor]] is missing");
   }
-  for (auto& table : sensor_tables) sections.sensors.push_back(parse_sensor(table));
+  for (std::size_t i = 0; i < sensor_tables.size(); ++i) sections.sensors.push_back(parse_sensor(sensor_tables[i], i));
   const std::size_t channels = sections.sensors.size();
   if (hcs_count && *hcs_count != channels) {
     throw config::ConfigError(root.file(), root.line_of("sensor"), "sensor",
@@ -128,13 +126,13 @@ DaemonSections read_daemon_sections(SectionReader& root, std::optional<std::size
   }
   for (std::size_t i = 0; i < channels; ++i) {
     for (std::size_t j = 0; j < i; ++j) {
-      const SensorConfig& a = sections.sensors[i];
-      const SensorConfig& b = sections.sensors[j];
+      const auto& a = sections.sensors[i];
+      const auto& b = sections.sensors[j];
       // Every VCNL4040 answers at 0x60: two on the same bus need distinct mux channels.
-      if (a.bus == b.bus && (!a.mux_address || !b.mux_address ||
-                             (*a.mux_address == *b.mux_address && a.mux_channel == b.mux_channel))) {
-        throw config::ConfigError(root.file(), a.line, "sensor[" + std::to_string(i + 1) + "]",
-                                  "shares bus " + std::to_string(a.bus) + " and mux channel with sensor[" +
+      if (a.bus_path == b.bus_path && (!a.mux || !b.mux || (a.mux->address == b.mux->address &&
+                                                            a.mux->channel == b.mux->channel))) {
+        throw config::ConfigError(root.file(), sensor_tables[i].line(), "sensor[" + std::to_string(i + 1) + "]",
+                                  "shares bus " + a.bus_path + " and mux channel with sensor[" +
                                       std::to_string(j + 1) + "] (both answer at address 0x60)");
       }
     }
@@ -142,6 +140,7 @@ DaemonSections read_daemon_sections(SectionReader& root, std::optional<std::size
 
   auto node = root.table("valve_node");
   sections.valve_node = parse_valve_node(node);
+  sections.valve_node.channel_count = channels;
   if (channels > 8) node.fail("node_id", "one valve node drives at most 8 HCS");
   {
     auto gpio = root.table("gpio");

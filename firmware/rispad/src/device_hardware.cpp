@@ -1,13 +1,12 @@
 #include "rispa/daemon/device_hardware.hpp"
 
-#include "rispa/daemon/driver_configs.hpp"
 
 namespace rispa::daemon {
 
 DeviceHardware::DeviceHardware(const Configuration& configuration, std::unique_ptr<Transports> transports)
     : transports_(std::move(transports)),
-      sensors_(sensor_driver_configs(configuration), transports_->bus_provider()),
-      valves_(valve_node_driver_config(configuration), transports_->can()),
+      sensors_(configuration.daemon.sensors, transports_->bus_provider()),
+      valves_(configuration.daemon.valve_node, transports_->can()),
       lines_(transports_->valve_enable(), transports_->estop(), transports_->status_led()),
       readings_(configuration.hcs_count()),
       vent_kpa_(configuration.hcs_count(), 0.0) {}

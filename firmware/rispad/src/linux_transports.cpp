@@ -1,15 +1,14 @@
 #include "rispa/daemon/linux_transports.hpp"
 
 #include "drivers/valve_node/protocol.hpp"
-#include "rispa/daemon/driver_configs.hpp"
 
 namespace rispa::daemon {
 
 LinuxTransports::LinuxTransports(const Configuration& configuration) {
-  const auto node = valve_node_driver_config(configuration);
+  const auto& node = configuration.daemon.valve_node;
   const auto filters = drivers::valve_node::receive_filters(node.node_id);
   can_ = std::make_unique<drivers::linux_backend::LinuxCanSocket>(node.interface, filters, drivers::valve_node::kErrorMask);
-  const auto gpio = gpio_driver_config(configuration);
+  const auto& gpio = configuration.daemon.gpio;
   chip_ = std::make_unique<drivers::linux_backend::LinuxGpioChip>(gpio.chip);
   // valve_enable is requested inactive: the regulators stay unpowered (vented) until armed.
   valve_enable_ = drivers::linux_backend::LinuxGpioLine::output(*chip_, gpio.valve_enable, gpio.consumer, false);

@@ -1,6 +1,7 @@
 #include "rispa/daemon/section_parsers.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "drivers/vcnl4040/config.hpp"
@@ -11,6 +12,9 @@ namespace {
 using config::SectionReader;
 
 int to_int(int64_t value) { return static_cast<int>(value); }
+// For values the reader has already range-checked to be non-negative.
+uint32_t to_u32(int64_t value) { return static_cast<uint32_t>(value); }
+unsigned to_unsigned(int64_t value) { return static_cast<unsigned>(value); }
 
 int integer_in_set(SectionReader& section, std::string_view key, int64_t fallback, const std::vector<int64_t>& allowed) {
   const int64_t value = section.integer_or(key, fallback, allowed.front(), allowed.back());
@@ -20,6 +24,31 @@ int integer_in_set(SectionReader& section, std::string_view key, int64_t fallbac
   std::string list;
   for (const int64_t candidate : allowed) list += (list.empty() ? "" : ", ") + std::to_string(candidate);
   section.fail(key, "value " + std::to_string(value) + " is not one of: " + list);
+}
+
+// A register field given by the physical value of one of its `codes` codes (50 .. 200 for the LED current in mA):
+// the code. `value_of` is the driver's table of the field.
+template <typename Code, typename ValueOf>
+Code code_by_value(SectionReader& section, std::string_view key, Code fallback, unsigned codes, ValueOf value_of) {
+  std::vector<int64_t> allowed;
+  for (unsigned code = 0; code < codes; ++code) allowed.push_back(static_cast<int64_t>(value_of(static_cast<Code>(code))));
+  const int value = integer_in_set(section, key, static_cast<int64_t>(value_of(fallback)), allowed);
+  for (unsigned code = 0; code < codes; ++code) {
+    if (allowed[code] == value) return static_cast<Code>(code);
+  }
+  return fallback;  // not reached: integer_in_set accepts only the listed values
+}
+
+// The same for a field given by name ("1.5T"): `name_of` is the driver's table of the field, as text.
+template <typename Code, typename NameOf>
+Code code_by_name(SectionReader& section, std::string_view key, Code fallback, unsigned codes, NameOf name_of) {
+  std::vector<std::string> names;
+  for (unsigned code = 0; code < codes; ++code) names.push_back(name_of(static_cast<Code>(code)));
+  const std::string name = section.choice_or(key, name_of(fallback), names);
+  for (unsigned code = 0; code < codes; ++code) {
+    if (names[code] == name) return static_cast<Code>(code);
+  }
+  return fallback;  // not reached: choice_or accepts only the listed names
 }
 
 void require_strictly_increasing(SectionReader& section, std::string_view key, const std::vector<double>& values) {
@@ -76,74 +105,92 @@ RtConfig parse_rt(SectionReader& section, RtFailurePolicy default_policy) {
   return rt;
 }
 
-SensorConfig parse_sensor(SectionReader& section) {
-  SensorConfig sensor;
-  sensor.line = to_int(section.line());
-  sensor.bus = to_int(section.integer("bus", 0, 255));
+drivers::vcnl4040::SensorConfig parse_sensor(SectionReader& section, std::size_t index) {
+  namespace vcnl = drivers::vcnl4040;
+  vcnl::SensorConfig sensor;  // the driver's defaults are the keys' defaults
+  sensor.name = "hcs" + std::to_string(index + 1);
+  sensor.bus_path = "/dev/i2c-" + std::to_string(section.integer("bus", 0, 255));
   if (section.has("mux_address")) {
-    sensor.mux_address = to_int(section.integer("mux_address", 0x70, 0x77));
-    sensor.mux_channel = to_int(section.integer("mux_channel", 0, 7));
+    sensor.mux = vcnl::MuxChannel{static_cast<uint8_t>(section.integer("mux_address", 0x70, 0x77)),
+                                  static_cast<uint8_t>(section.integer("mux_channel", 0, 7))};
   } else if (section.has("mux_channel")) {
     section.fail("mux_channel", "needs mux_address (the TCA9548A the channel belongs to)");
   }
-  static const std::vector<std::string> kIntegrationTimes = {"1T", "1.5T", "2T", "2.5T", "3T", "3.5T", "4T", "8T"};
-  const std::string it = section.choice_or("integration_time", "2T", kIntegrationTimes);
-  for (std::size_t code = 0; code < kIntegrationTimes.size(); ++code) {
-    if (kIntegrationTimes[code] == it) sensor.settings.integration_time_code = static_cast<int>(code);
-  }
-  sensor.settings.led_current_ma = integer_in_set(section, "led_current_ma", 100, {50, 75, 100, 120, 140, 160, 180, 200});
-  sensor.settings.duty_denominator = integer_in_set(section, "duty", 40, {40, 80, 160, 320});
-  sensor.settings.multipulse = integer_in_set(section, "multipulse", 1, {1, 2, 4, 8});
+  // Each register field by the physical value of its codes (registers.hpp's tables, nothing repeated here).
+  sensor.integration_time = code_by_name(section, "integration_time", sensor.integration_time, 8, [](auto code) {
+    std::ostringstream name;
+    name << vcnl::integration_time_factor(code) << "T";
+    return name.str();
+  });
+  sensor.led_current = code_by_value(section, "led_current_ma", sensor.led_current, 8, vcnl::led_current_ma);
+  sensor.duty = code_by_value(section, "duty", sensor.duty, 4, vcnl::duty_divisor);
+  sensor.multi_pulse = code_by_value(section, "multipulse", sensor.multi_pulse, 4, vcnl::pulse_count);
+  sensor.persistence = code_by_value(section, "persistence", sensor.persistence, 4,
+                                     [](vcnl::Persistence code) { return static_cast<unsigned>(code) + 1; });
+  sensor.smart_persistence = section.boolean_or("smart_persistence", sensor.smart_persistence);
+  sensor.output_16bit = section.boolean_or("output_16bit", sensor.output_16bit);
 
-  sensor.stuck_periods = to_int(section.integer_or("stuck_periods", 50, kMinStuckPeriods, 100000));
-  sensor.recovery_periods = to_int(section.integer_or("recovery_periods", 5, 1, 100000));
-  sensor.calibration.position_mm = section.number_array("calibration_mm", -50.0, 100.0);
-  sensor.calibration.counts = section.number_array("calibration_counts", 0.0, 65535.0);
-  if (sensor.calibration.position_mm.size() < 2) section.fail("calibration_mm", "needs at least two points");
-  if (sensor.calibration.position_mm.size() > drivers::vcnl4040::kMaxCalibrationPoints) {
-    section.fail("calibration_mm", "has " + std::to_string(sensor.calibration.position_mm.size()) +
-                                       " points, more than the limit of " +
-                                       std::to_string(drivers::vcnl4040::kMaxCalibrationPoints));
+  sensor.stuck_periods = to_u32(section.integer_or("stuck_periods", sensor.stuck_periods, kMinStuckPeriods, 100000));
+  sensor.recovery_periods = to_u32(section.integer_or("recovery_periods", sensor.recovery_periods, 1, 100000));
+  const std::vector<double> position_mm = section.number_array("calibration_mm", -50.0, 100.0);
+  const std::vector<double> counts =
+      section.number_array("calibration_counts", 0.0, vcnl::full_scale_counts(sensor.output_16bit));
+  if (position_mm.size() < 2) section.fail("calibration_mm", "needs at least two points");
+  if (position_mm.size() > vcnl::kMaxCalibrationPoints) {
+    section.fail("calibration_mm", "has " + std::to_string(position_mm.size()) + " points, more than the limit of " +
+                                       std::to_string(vcnl::kMaxCalibrationPoints));
   }
-  if (sensor.calibration.counts.size() != sensor.calibration.position_mm.size()) {
-    section.fail("calibration_counts", "has " + std::to_string(sensor.calibration.counts.size()) +
-                                           " points, calibration_mm has " +
-                                           std::to_string(sensor.calibration.position_mm.size()));
+  if (counts.size() != position_mm.size()) {
+    section.fail("calibration_counts", "has " + std::to_string(counts.size()) + " points, calibration_mm has " +
+                                           std::to_string(position_mm.size()));
   }
-  require_strictly_increasing(section, "calibration_mm", sensor.calibration.position_mm);
-  require_strictly_decreasing(section, "calibration_counts", sensor.calibration.counts);
+  require_strictly_increasing(section, "calibration_mm", position_mm);
+  require_strictly_decreasing(section, "calibration_counts", counts);
+  for (std::size_t k = 0; k < counts.size(); ++k) sensor.calibration.push_back({counts[k], position_mm[k]});
   section.reject_unknown_keys();
   return sensor;
 }
 
-ValveNodeConfig parse_valve_node(SectionReader& section) {
-  ValveNodeConfig node;
-  node.interface = section.string_or("interface", "can0");
+drivers::valve_node::ValveNodeConfig parse_valve_node(SectionReader& section) {
+  drivers::valve_node::ValveNodeConfig node;  // the driver's defaults are the keys' defaults
+  node.interface = section.string_or("interface", node.interface);
   if (node.interface.empty() || node.interface.size() >= 16) {
     section.fail("interface", "must be a network interface name of 1 to 15 characters");
   }
-  node.node_id = to_int(section.integer_or("node_id", 0x10, 1, 127));
-  node.full_scale_kpa = section.number_or("full_scale_kpa", 100.0, 1.0, 1000.0);
-  node.heartbeat_timeout_ms =
-      to_int(section.integer_or("heartbeat_timeout_ms", 300, kMinHeartbeatTimeoutMs, kMaxHeartbeatTimeoutMs));
-  node.feedback_timeout_ms = to_int(section.integer_or("feedback_timeout_ms", 100, 10, kMaxFeedbackTimeoutMs));
-  node.stuck_open_margin_kpa = section.number_or("stuck_open_margin_kpa", 10.0, kMinStuckOpenMarginKpa, 1000.0);
-  node.stuck_open_window_periods = to_int(section.integer_or("stuck_open_window_periods", 25, 1, 100000));
+  node.node_id = static_cast<uint8_t>(section.integer_or("node_id", node.node_id, 1, 127));
+  node.full_scale_kpa = section.number_or("full_scale_kpa", node.full_scale_kpa, 1.0, 1000.0);
+  node.heartbeat_timeout_ms = to_u32(
+      section.integer_or("heartbeat_timeout_ms", node.heartbeat_timeout_ms, kMinHeartbeatTimeoutMs, kMaxHeartbeatTimeoutMs));
+  node.feedback_timeout_ms =
+      to_u32(section.integer_or("feedback_timeout_ms", node.feedback_timeout_ms, 10, kMaxFeedbackTimeoutMs));
+  node.recovery_periods = to_u32(section.integer_or("recovery_periods", node.recovery_periods, 1, 100000));
+  node.node_rpdo_timeout_ms =
+      to_u32(section.integer_or("node_rpdo_timeout_ms", node.node_rpdo_timeout_ms, 10, kMaxNodeRpdoTimeoutMs));
+  node.stuck_open_margin_kpa =
+      section.number_or("stuck_open_margin_kpa", node.stuck_open_margin_kpa, kMinStuckOpenMarginKpa, 1000.0);
+  node.stuck_open_window_periods =
+      to_u32(section.integer_or("stuck_open_window_periods", node.stuck_open_window_periods, 1, 100000));
   section.reject_unknown_keys();
   return node;
 }
 
-GpioConfig parse_gpio(SectionReader& section) {
-  GpioConfig gpio;
-  gpio.chip = section.string_or("chip", "gpiochip0");
-  gpio.valve_enable_line = to_int(section.integer("valve_enable_line", 0, 1023));
-  gpio.estop_line = to_int(section.integer("estop_line", 0, 1023));
-  if (section.has("status_line")) gpio.status_line = to_int(section.integer("status_line", 0, 1023));
-  gpio.valve_enable_active_low = section.boolean_or("valve_enable_active_low", false);
-  gpio.estop_active_low = section.boolean_or("estop_active_low", true);
-  gpio.estop_pull_up = section.boolean_or("estop_pull_up", true);
-  if (gpio.estop_line == gpio.valve_enable_line) section.fail("estop_line", "is the same line as valve_enable_line");
-  if (gpio.status_line && (*gpio.status_line == gpio.valve_enable_line || *gpio.status_line == gpio.estop_line)) {
+drivers::gpio::GpioConfig parse_gpio(SectionReader& section) {
+  drivers::gpio::GpioConfig gpio;  // the driver's defaults are the keys' defaults
+  gpio.chip = section.string_or("chip", gpio.chip);
+  if (gpio.chip.empty()) section.fail("chip", "must name a GPIO chip (name, number or /dev/gpiochipN path)");
+  gpio.consumer = section.string_or("consumer", gpio.consumer);
+  if (gpio.consumer.empty() || gpio.consumer.size() > 31) section.fail("consumer", "must be 1 to 31 characters");
+  gpio.valve_enable.offset = to_unsigned(section.integer("valve_enable_line", 0, 1023));
+  gpio.estop.offset = to_unsigned(section.integer("estop_line", 0, 1023));
+  if (section.has("status_line")) {
+    gpio.status_led = drivers::gpio::LineConfig{to_unsigned(section.integer("status_line", 0, 1023)), false};
+  }
+  gpio.valve_enable.active_low = section.boolean_or("valve_enable_active_low", gpio.valve_enable.active_low);
+  gpio.estop.active_low = section.boolean_or("estop_active_low", gpio.estop.active_low);
+  gpio.estop_pull_up = section.boolean_or("estop_pull_up", gpio.estop_pull_up);
+  if (gpio.estop.offset == gpio.valve_enable.offset) section.fail("estop_line", "is the same line as valve_enable_line");
+  if (gpio.status_led &&
+      (gpio.status_led->offset == gpio.valve_enable.offset || gpio.status_led->offset == gpio.estop.offset)) {
     section.fail("status_line", "is already used by valve_enable_line or estop_line");
   }
   section.reject_unknown_keys();

@@ -1,13 +1,12 @@
 #include "rispa/daemon/sim_transports.hpp"
 
-#include "rispa/daemon/driver_configs.hpp"
 
 namespace rispa::daemon {
 namespace {
 
 drivers::sim::ValveNodeSimConfig node_sim_config(const Configuration& configuration) {
   drivers::sim::ValveNodeSimConfig node;
-  node.node_id = static_cast<uint8_t>(configuration.daemon.valve_node.node_id);
+  node.node_id = configuration.daemon.valve_node.node_id;
   node.channel_count = configuration.hcs_count();
   node.full_scale_kpa = configuration.daemon.valve_node.full_scale_kpa;
   return node;
@@ -40,8 +39,8 @@ double PlantAdapter::outlet_pressure_kpa(std::size_t channel) { return plant_->r
 SimTransports::SimTransports(const Configuration& configuration)
     : plant_(make_plant(configuration)),
       adapter_(*plant_),
-      board_(sensor_driver_configs(configuration), node_sim_config(configuration), adapter_) {
-  for (const auto& sensor : sensor_driver_configs(configuration)) {
+      board_(configuration.daemon.sensors, node_sim_config(configuration), adapter_) {
+  for (const auto& sensor : configuration.daemon.sensors) {
     routes_.push_back({&board_.i2c(sensor.bus_path),
                        sensor.mux ? std::optional<uint8_t>(sensor.mux->address) : std::nullopt});
   }

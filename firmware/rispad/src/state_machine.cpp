@@ -10,7 +10,6 @@ Transition next_state(State state, Event event, bool end_holds) noexcept {
       return event == Event::self_test_started ? Transition{State::self_test, true} : refused;
     case State::self_test:
       if (event == Event::self_test_passed) return {State::idle, true};
-      if (event == Event::self_test_failed) return {State::safe, true};
       return refused;
     case State::idle:
       return event == Event::arm ? Transition{State::running, true} : refused;
@@ -45,7 +44,6 @@ const char* to_string(Event event) noexcept {
   switch (event) {
     case Event::self_test_started: return "self_test_started";
     case Event::self_test_passed: return "self_test_passed";
-    case Event::self_test_failed: return "self_test_failed";
     case Event::arm: return "arm";
     case Event::disarm: return "disarm";
     case Event::program_ended: return "program_ended";

@@ -1,4 +1,4 @@
-// Plays the CAN valve node (shared/design/board.md) on a SocketCAN interface, for the kernel
+// Plays the CAN valve node (drivers/README.md, "Valves") on a SocketCAN interface, for the kernel
 // tests: a separate process, so the driver under test talks to a peer through the kernel's CAN
 // stack exactly as it talks to the real node. Deliberately written against raw SocketCAN with its
 // own frame coding, not the project's protocol.hpp, so that a coding error in the driver cannot

@@ -16,6 +16,8 @@
 #include <thread>
 #include <vector>
 
+#include "../../support/scratch_dir.hpp"
+
 extern char** environ;
 
 namespace rispa::testing {
@@ -26,24 +28,6 @@ inline std::string read_text(const std::string& path) {
   text << in.rdbuf();
   return text.str();
 }
-
-// A unique scratch directory under /tmp, removed by the destructor.
-class ScratchDir {
- public:
-  ScratchDir() {
-    char name[] = "/tmp/rispad-test-XXXXXX";
-    if (::mkdtemp(name) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = name;
-  }
-  ~ScratchDir() { std::system(("rm -rf '" + path_ + "'").c_str()); }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  [[nodiscard]] const std::string& path() const noexcept { return path_; }
-  [[nodiscard]] std::string file(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
 
 class Process {
  public:

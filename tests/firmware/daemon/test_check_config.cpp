@@ -60,7 +60,7 @@ TEST_CASE("check-config rejects broken configurations with file, line and key", 
       {"07_non_monotonic_calibration.toml", "sensor[2].calibration_counts", "7425.2, 7425.2", "must fall strictly"},
       {"08_bad_choice.toml", "hardware.backend", "backend = \"simulation\"", "not one of"},
       {"09_trip_below_pmax.toml", "limits.p_trip_kpa", "p_trip_kpa = 45.0", "above every p_max_kpa"},
-      {"10_duplicate_mux_channel.toml", "sensor[4]", "# HCS 4", "shares bus 1"},
+      {"10_duplicate_mux_channel.toml", "sensor[4]", "# HCS 4", "shares bus /dev/i2c-1"},
       {"11_bad_model_parameter.toml", "model.mass_kg", "mass_kg = -0.025", "must be"},
       {"12_sample_period_mismatch.toml", "controller.sample_period_s", "sample_period_s = 0.01", "loop period"},
       {"13_program_target_count.toml", "program.target_mm", "target_mm = [15.0, 15.0, 15.0]", "3 values for 5 HCS"},
@@ -123,10 +123,11 @@ TEST_CASE("check-config: usage errors exit 2, the valid base exits 0", "[daemon]
   rispa::testing::ScratchDir scratch;
   CHECK(rispa::testing::run({RISPAD_PATH, "--no-such-option"}, scratch.file("usage")) == 2);
   CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", scratch.file("missing.toml")}, scratch.file("missing")) == 2);
-  std::string err;
-  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", kConfigs + "valid_base.toml"}, scratch.file("base"), nullptr,
-                            &err) == 0);
-  INFO(err);
+  std::string base_err;
+  const int base = rispa::testing::run({RISPAD_PATH, "--check-config", kConfigs + "valid_base.toml"},
+                                       scratch.file("base"), nullptr, &base_err);
+  INFO(base_err);
+  CHECK(base == 0);
   // The hold after a program is planned in chunks: a long horizon no longer meets a sample limit.
   std::string hold_err;
   const int hold = rispa::testing::run({RISPAD_PATH, "--check-config", kConfigs + "valid_long_hold.toml"},

@@ -8,7 +8,6 @@
 
 #include "drivers/vcnl4040/config.hpp"
 #include "drivers/vcnl4040/registers.hpp"
-#include "rispa/daemon/driver_configs.hpp"
 #include "rispa/model/sensor_curve.hpp"
 #include "sim_rig.hpp"
 
@@ -16,7 +15,7 @@ TEST_CASE("sim.toml calibration tables match the plant's sensor curve", "[daemon
   namespace vcnl = rispa::drivers::vcnl4040;
   const auto configuration = rispa::testing::sim_configuration();
   const rispa::model::SensorCurve curve(configuration.plant->realism.sensor);
-  const auto sensors = rispa::daemon::sensor_driver_configs(configuration);
+  const auto& sensors = configuration.daemon.sensors;
   REQUIRE(sensors.size() == configuration.hcs_count());
   for (const vcnl::SensorConfig& sensor : sensors) {
     const double gain = vcnl::gain_vs_reference(sensor.integration_time, sensor.led_current, sensor.multi_pulse);

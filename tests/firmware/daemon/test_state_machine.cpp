@@ -33,7 +33,7 @@ TEST_CASE("state machine: every state faults to safe, latched until reset", "[da
     CHECK(t.next == State::safe);
   }
   CHECK(next_state(State::safe, Event::reset, true).next == State::idle);
-  CHECK(next_state(State::self_test, Event::self_test_failed, true).next == State::safe);
+  CHECK(next_state(State::self_test, Event::fault, true).next == State::safe);  // a failed self-test
 }
 
 TEST_CASE("state machine: refused events leave the state unchanged", "[daemon][state]") {

@@ -60,7 +60,7 @@ void leave_stale_socket(const std::string& path) {
 }  // namespace
 
 TEST_CASE("command server answers line-delimited JSON and adds ok") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   EchoHandler handler;
   CommandServer server(options_for(dir.file("rispad.sock")), handler);
   CommandClient client(server.path());
@@ -80,7 +80,7 @@ TEST_CASE("command server answers line-delimited JSON and adds ok") {
 }
 
 TEST_CASE("malformed requests get error replies and the connection survives") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   EchoHandler handler;
   CommandServer server(options_for(dir.file("rispad.sock")), handler);
   CommandClient client(server.path());
@@ -104,7 +104,7 @@ TEST_CASE("malformed requests get error replies and the connection survives") {
 }
 
 TEST_CASE("an oversized request is refused and that connection closed, others unaffected") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   EchoHandler handler;
   auto options = options_for(dir.file("rispad.sock"));
   options.max_request_bytes = 1024;
@@ -121,7 +121,7 @@ TEST_CASE("an oversized request is refused and that connection closed, others un
 }
 
 TEST_CASE("several clients are served concurrently") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   EchoHandler handler;
   CommandServer server(options_for(dir.file("rispad.sock")), handler);
   std::atomic<int> good{0};
@@ -150,7 +150,7 @@ TEST_CASE("several clients are served concurrently") {
 }
 
 TEST_CASE("socket path: stale file replaced, live socket and other files refused") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   EchoHandler handler;
   const std::string path = dir.file("rispad.sock");
   leave_stale_socket(path);
@@ -214,7 +214,7 @@ std::chrono::milliseconds time_of(F&& f) {
 }  // namespace
 
 TEST_CASE("a slow command is answered later; the other clients are served meanwhile") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   SlowHandler handler;
   CommandServer server(options_for(dir.file("rispad.sock")), handler);
   CommandClient builder(server.path(), 10s);
@@ -234,7 +234,7 @@ TEST_CASE("a slow command is answered later; the other clients are served meanwh
 }
 
 TEST_CASE("an unknown command's name is quoted bounded") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   EchoHandler handler;
   CommandServer server(options_for(dir.file("rispad.sock")), handler);
   CommandClient client(server.path());
@@ -245,7 +245,7 @@ TEST_CASE("an unknown command's name is quoted bounded") {
 }
 
 TEST_CASE("a handler's library exception is answered without the library's text") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   SlowHandler handler;
   auto options = options_for(dir.file("rispad.sock"));
   options.commands.push_back("leak");
@@ -258,7 +258,7 @@ TEST_CASE("a handler's library exception is answered without the library's text"
 }
 
 TEST_CASE("idle clients are closed after the idle timeout; a half-closed client still gets its reply") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   EchoHandler handler;
   auto options = options_for(dir.file("rispad.sock"));
   options.idle_timeout = 300ms;
@@ -280,7 +280,7 @@ TEST_CASE("idle clients are closed after the idle timeout; a half-closed client 
 }
 
 TEST_CASE("a client that sends without reading is no longer read beyond the output cap, then closed") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   EchoHandler handler;
   auto options = options_for(dir.file("rispad.sock"));
   options.max_output_bytes = 16 * 1024;
@@ -301,7 +301,7 @@ TEST_CASE("a client that sends without reading is no longer read beyond the outp
 }
 
 TEST_CASE("with every slot taken, a reserve slot still takes the operator's stop") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   EchoHandler handler;
   auto options = options_for(dir.file("rispad.sock"));
   options.max_clients = 3;

@@ -1,5 +1,5 @@
 #pragma once
-// Small helpers shared by the service tests: a temp directory and a file reader.
+// Small helpers shared by the service tests: file readers (the scratch directory is tests/support's).
 #include <stdlib.h>
 
 #include <filesystem>
@@ -9,27 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "../../support/scratch_dir.hpp"
+
 namespace rispa::testing {
-
-class TempDir {
- public:
-  TempDir() {
-    char name[] = "/tmp/rispa-service-XXXXXX";
-    if (::mkdtemp(name) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = name;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  [[nodiscard]] std::string file(const std::string& name) const { return (path_ / name).string(); }
-  [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 inline std::string read_file(const std::string& path) {
   std::ifstream in(path);

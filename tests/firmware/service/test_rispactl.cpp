@@ -64,7 +64,7 @@ int run(const std::string& command_line) {
 }  // namespace
 
 TEST_CASE("rispactl exits 0 on ok, 1 on an error reply, 2 on usage or connection errors") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   ScriptedHandler handler;
   rispa::service::CommandServerOptions options;
   options.socket_path = dir.file("rispad.sock");

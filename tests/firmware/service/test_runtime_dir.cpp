@@ -46,7 +46,7 @@ void give_to_another_user(const std::string& path) {
 }  // namespace
 
 TEST_CASE("Socket directory: a private directory of this user is accepted as configured", "[service][socket]") {
-  rispa::testing::TempDir dir;  // mkdtemp: 0700, ours
+  rispa::testing::ScratchDir dir;  // mkdtemp: 0700, ours
   const std::string path = dir.file("rispad.sock");
   CHECK(resolve_socket_path(path, {}) == path);
   REQUIRE(::chmod(dir.path().c_str(), 0750) == 0);  // systemd's RuntimeDirectoryMode=0750 for /run/rispa
@@ -54,11 +54,11 @@ TEST_CASE("Socket directory: a private directory of this user is accepted as con
 }
 
 TEST_CASE("Socket directory: world- or group-writable directories are refused, /tmp itself too", "[service][socket]") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   const std::string path = dir.file("rispad.sock");
   REQUIRE(::chmod(dir.path().c_str(), 0777) == 0);
   const std::string message = refusal(path);
-  CHECK_THAT(message, Catch::Contains("command socket directory " + dir.path().string() + " refused"));
+  CHECK_THAT(message, Catch::Contains("command socket directory " + dir.path() + " refused"));
   CHECK_THAT(message, Catch::Contains("mode 0777 lets group or others create the socket's name first"));
   REQUIRE(::chmod(dir.path().c_str(), 0770) == 0);
   CHECK_THAT(refusal(path), Catch::Contains("mode 0770"));
@@ -67,7 +67,7 @@ TEST_CASE("Socket directory: world- or group-writable directories are refused, /
 }
 
 TEST_CASE("Socket directory: a directory owned by another user is refused", "[service][socket]") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   const std::string squatted = dir.file("squatted");
   REQUIRE(::mkdir(squatted.c_str(), 0755) == 0);
   give_to_another_user(squatted);
@@ -77,7 +77,7 @@ TEST_CASE("Socket directory: a directory owned by another user is refused", "[se
 }
 
 TEST_CASE("Socket directory: a symbolic link, a file or a missing directory is refused", "[service][socket]") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   const std::string link = dir.file("link");
   std::filesystem::create_directory_symlink(dir.path(), link);
   CHECK_THAT(refusal(link + "/rispad.sock"), Catch::Contains("refused: it is a symbolic link"));
@@ -97,7 +97,7 @@ TEST_CASE("Socket directory: $XDG_RUNTIME_DIR, else /tmp/rispa-<uid>", "[service
 }
 
 TEST_CASE("Socket directory: the per-user path is created private, a squatted one refused", "[service][socket]") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   const RuntimeBase base{dir.file("rispa-1000"), true};  // stands for /tmp/rispa-<uid>
   const std::string socket = "$XDG_RUNTIME_DIR/rispa/rispad-sim.sock";
   CHECK(resolve_socket_path(socket, base) == base.path + "/rispa/rispad-sim.sock");

@@ -65,7 +65,7 @@ TEST_CASE("rispad.service passes systemd-analyze verify") {
   require_systemd_analyze();
   // verify checks that ExecStart's binary exists; /usr/bin/rispad is not installed on a build
   // machine, so a copy with ExecStart=/bin/true (same arguments) is verified instead.
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   std::string rewritten = rispa::testing::read_file(RISPAD_UNIT_PATH);
   const std::string exec_start = "\nExecStart=/usr/bin/rispad ";
   const auto at = rewritten.find(exec_start);

@@ -38,7 +38,7 @@ CsvFormat<Record> record_format() {
 }  // namespace
 
 TEST_CASE("telemetry writer writes the header and every queued record on stop") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   const std::string path = dir.file("run.csv");
   auto writer = std::make_unique<TelemetryWriter<Record, 1024>>(path, record_format());
   for (int64_t i = 0; i < 500; ++i) REQUIRE(writer->push(Record{i, 0.5 * static_cast<double>(i)}));
@@ -53,7 +53,7 @@ TEST_CASE("telemetry writer writes the header and every queued record on stop") 
 }
 
 TEST_CASE("telemetry writer drops and counts when full, never blocking the producer") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   const std::string path = dir.file("run.csv");
   auto writer = std::make_unique<TelemetryWriter<Record, 8>>(path, record_format(), std::chrono::milliseconds(50));
   constexpr int kPushes = 20'000;
@@ -70,7 +70,7 @@ TEST_CASE("telemetry writer drops and counts when full, never blocking the produ
 }
 
 TEST_CASE("telemetry push does not allocate on the producer thread") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   auto writer = std::make_unique<TelemetryWriter<Record, 4096>>(dir.file("run.csv"), record_format());
   rispa::testing::AllocationCounter counter;
   for (int64_t i = 0; i < 10'000; ++i) writer->push(Record{i, 1.0});
@@ -79,7 +79,7 @@ TEST_CASE("telemetry push does not allocate on the producer thread") {
 }
 
 TEST_CASE("telemetry writer survives a throwing formatter and reports an unwritable path") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   CsvFormat<Record> picky{"tick", [](const Record& r, std::string& line) {
                             if (r.tick == 1) throw std::runtime_error("bad record");
                             line += std::to_string(r.tick);
@@ -107,7 +107,7 @@ TEST_CASE("telemetry writer counts records lost to a full disk apart from drops 
 }
 
 TEST_CASE("telemetry writer to a pipe whose reader left: EPIPE, records counted as lost") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   const std::string fifo = dir.file("telemetry.fifo");
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   // Without a reader a FIFO is refused at once (no blocking open).
@@ -131,7 +131,7 @@ TEST_CASE("telemetry writer to a pipe whose reader left: EPIPE, records counted 
 }
 
 TEST_CASE("telemetry writer to a pipe nobody reads: lines are lost after the stall limit, stop() returns") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   const std::string fifo = dir.file("telemetry.fifo");
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // open, never read

@@ -60,7 +60,7 @@ class DaemonCommands final : public service::CommandHandler {
   nlohmann::json stopped_by_operator(nlohmann::json reply);
   [[nodiscard]] bool overtaken(uint64_t stops_seen) const;
   [[nodiscard]] nlohmann::json overtaken_reply() const;
-  [[nodiscard]] std::vector<double> published(const std::array<Relaxed<double>, kMaxHcs>& values) const;
+  [[nodiscard]] std::vector<double> published(const std::array<Published<double>, kMaxHcs>& values) const;
 
   const Configuration& configuration_;
   Mailbox& mailbox_;

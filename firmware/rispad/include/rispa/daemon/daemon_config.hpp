@@ -1,18 +1,24 @@
 #pragma once
-// The daemon's own configuration sections, as plain values. Loading and validation live in
-// config_loader.hpp; the [model], [plant] and [controller] sections belong to model/ and control/
-// and are held by DaemonConfiguration (config_loader.hpp) next to these.
+// The daemon's own configuration sections, as plain values. section_parsers.cpp reads each section and
+// daemon_sections_loader.cpp checks them together; the [model], [plant] and [controller] sections belong
+// to model/ and control/ and are held by Configuration (configuration.hpp) next to these. The [[sensor]],
+// [valve_node] and [gpio] sections are read straight into the drivers' own configuration structs: their
+// defaults are the drivers'.
 
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "drivers/gpio/config.hpp"
+#include "drivers/valve_node/config.hpp"
+#include "drivers/vcnl4040/config.hpp"
+
 namespace rispa::daemon {
 
 // ---- Bounds that keep every safety function able to act (firmware/rispad/README.md "Configuration") ----
 // Each is a limit a value that passes the plain range check could still defeat; the reasons come from the
-// valve node, regulator and sensor facts in shared/design/board.md and model.md.
+// valve node, regulator and sensor facts of drivers/README.md and model/README.md.
 
 // The valve node vents after 100 ms without an RPDO: a period of at most half that survives one late cycle.
 inline constexpr double kMaxPeriodMs = 50.0;
@@ -29,6 +35,10 @@ inline constexpr int kMaxHeartbeatTimeoutMs = 1000;
 // Pressure feedback comes every period; one older than the node's 100 ms RPDO timeout could hide an
 // over-pressure from the guard. At least two periods (one late TPDO is not a fault).
 inline constexpr int kMaxFeedbackTimeoutMs = 100;
+// The node's own RPDO timeout (it vents after this long without a set-point; 100 ms on ours) is a fact of the
+// node's firmware that the late-write counter compares against: at most 1 s, as a node waiting longer keeps a
+// dead controller's last pressures for that long.
+inline constexpr int kMaxNodeRpdoTimeoutMs = 1000;
 // Stuck-open margin: above the regulator's error and the set-point's DAC step (well under 0.5 kPa on a
 // 100 kPa node), at most a quarter of the smallest p_max (a valve stuck open while vented is flagged before
 // it reaches a quarter of the working range; p_trip only catches it at the top).
@@ -63,54 +73,6 @@ struct RtConfig {
   bool lock_memory = true;
   int64_t prefault_stack_bytes = 256 * 1024;
   RtFailurePolicy on_failure = RtFailurePolicy::refuse;
-};
-
-// VCNL4040 register settings (board.md "Sensors"), kept as the datasheet's encodings' meanings.
-struct SensorSettings {
-  int integration_time_code = 2;  // PS_IT: 0 = 1T, 1 = 1.5T, 2 = 2T, ... 6 = 4T, 7 = 8T
-  int led_current_ma = 100;       // 50, 75, 100, 120, 140, 160, 180, 200
-  int duty_denominator = 40;      // duty 1/40, 1/80, 1/160, 1/320
-  int multipulse = 1;             // 1, 2, 4, 8 pulses
-};
-
-// Counts → radial contraction (mm), piecewise linear between measured points (the driver's
-// vcnl4040::Calibration). Position strictly increasing, counts strictly falling (the sensor sits at
-// the bottom of the bellows: contraction moves the target away), at least two points.
-struct CalibrationTable {
-  std::vector<double> position_mm;
-  std::vector<double> counts;
-};
-
-struct SensorConfig {
-  int bus = 1;                     // /dev/i2c-<bus>
-  std::optional<int> mux_address;  // TCA9548A 7-bit address (0x70..0x77), none: sensor alone on the bus
-  int mux_channel = 0;             // 0..7, only with mux_address
-  SensorSettings settings;
-  int stuck_periods = 50;     // identical PS_DATA for this many periods = stuck (0: off)
-  int recovery_periods = 5;   // good periods before a recovered sensor counts as healthy
-  CalibrationTable calibration;
-  int line = 0;  // configuration line of this [[sensor]] (for later diagnostics)
-};
-
-struct ValveNodeConfig {
-  std::string interface = "can0";
-  int node_id = 0x10;
-  double full_scale_kpa = 100.0;
-  int heartbeat_timeout_ms = 300;
-  int feedback_timeout_ms = 100;     // TPDO age after which a channel has no feedback
-  double stuck_open_margin_kpa = 10.0;
-  int stuck_open_window_periods = 25;
-  // Node outputs 1..N drive HCS 1..N in order.
-};
-
-struct GpioConfig {
-  std::string chip = "gpiochip0";
-  int valve_enable_line = 17;
-  int estop_line = 27;
-  std::optional<int> status_line;
-  bool valve_enable_active_low = false;
-  bool estop_active_low = true;  // the button pulls the line to ground
-  bool estop_pull_up = true;
 };
 
 struct LimitsConfig {
@@ -176,9 +138,9 @@ struct DaemonSections {
   Backend backend = Backend::simulation;
   LoopConfig loop;
   RtConfig rt;
-  std::vector<SensorConfig> sensors;
-  ValveNodeConfig valve_node;
-  GpioConfig gpio;
+  std::vector<drivers::vcnl4040::SensorConfig> sensors;  // [[sensor]] k (1-based) is named "hcs<k>"
+  drivers::valve_node::ValveNodeConfig valve_node;      // channel_count: one output per [[sensor]]
+  drivers::gpio::GpioConfig gpio;
   LimitsConfig limits;
   TelemetryConfig telemetry;
   SocketConfig socket;

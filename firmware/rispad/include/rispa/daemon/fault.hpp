@@ -8,7 +8,7 @@
 namespace rispa::daemon {
 
 enum class Fault : uint32_t {
-  sensor_bus = 1U << 0,          // NACK / I/O error on a sensor, persisting
+  sensor_bus = 1U << 0,          // NACK / I/O error on a sensor, or one not yet recovered from it
   sensor_stale = 1U << 1,        // a sensor returns the same sample for too long (stuck)
   sensor_identity = 1U << 2,     // wrong ID or configuration read-back mismatch
   sensor_saturated = 1U << 3,    // counts at full scale, position unknown

@@ -4,24 +4,17 @@
 // periods; status needs no more.
 
 #include <array>
-#include <atomic>
 #include <cstdint>
 
+#include "drivers/hal/counter.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/fault.hpp"
 #include "rispa/daemon/state_machine.hpp"
 
 namespace rispa::daemon {
 
-template <typename T>
-class Relaxed {
- public:
-  void set(T value) noexcept { value_.store(value, std::memory_order_relaxed); }
-  [[nodiscard]] T get() const noexcept { return value_.load(std::memory_order_relaxed); }
-
- private:
-  std::atomic<T> value_{};
-};
+// The drivers' single-writer relaxed atomic: one class for every value published for status.
+using drivers::Published;
 
 inline constexpr int kStartedPeriodBits = 40;
 [[nodiscard]] constexpr uint64_t started_program_word(uint32_t id, int64_t period) noexcept {
@@ -35,31 +28,31 @@ inline constexpr int kStartedPeriodBits = 40;
 }
 
 struct PublishedStatus {
-  Relaxed<State> state;
-  Relaxed<FaultMask> faults;         // latched since the last reset
-  Relaxed<FaultMask> first_fault;    // the bit that tripped the safe state
-  Relaxed<FaultMask> unhealthy;      // what self-test is still waiting for
-  Relaxed<uint32_t> fault_channel;   // HCS (1-based) of the first fault, 0 if none applies
-  Relaxed<double> fault_value;       // the value that tripped the envelope guard
-  Relaxed<double> fault_time_s;
-  Relaxed<uint64_t> ticks;
-  Relaxed<double> time_s;
-  Relaxed<double> program_time_s;
-  Relaxed<ProgramKind> program_kind;
-  Relaxed<bool> program_loaded;
+  Published<State> state;
+  Published<FaultMask> faults;         // latched since the last reset
+  Published<FaultMask> first_fault;    // the bit that tripped the safe state
+  Published<FaultMask> unhealthy;      // what self-test is still waiting for
+  Published<uint32_t> fault_channel;   // HCS (1-based) of the first fault, 0 if none applies
+  Published<double> fault_value;       // the value that tripped the envelope guard
+  Published<double> fault_time_s;
+  Published<uint64_t> ticks;
+  Published<double> time_s;
+  Published<double> program_time_s;
+  Published<ProgramKind> program_kind;
+  Published<bool> program_loaded;
   // The program running and the loop period it started at as one word (id << 40 | period, see
   // started_program_word()), so a reader never pairs one program's id with another's period.
-  Relaxed<uint64_t> started_program;
-  Relaxed<uint16_t> phase;           // the protocol phase running (1-based, 0: none)
-  Relaxed<bool> valve_enable;
-  Relaxed<bool> finished;            // the loop has ended (duration reached or shutdown)
-  Relaxed<uint64_t> telemetry_pushed;
-  Relaxed<uint64_t> log_dropped;
-  std::array<Relaxed<double>, kMaxHcs> reference_mm;
-  std::array<Relaxed<double>, kMaxHcs> position_mm;
-  std::array<Relaxed<double>, kMaxHcs> estimate_mm;
-  std::array<Relaxed<double>, kMaxHcs> command_kpa;
-  std::array<Relaxed<double>, kMaxHcs> pressure_kpa;
+  Published<uint64_t> started_program;
+  Published<uint16_t> phase;           // the protocol phase running (1-based, 0: none)
+  Published<bool> valve_enable;
+  Published<bool> finished;            // the loop has ended (duration reached or shutdown)
+  Published<uint64_t> telemetry_pushed;
+  Published<uint64_t> log_dropped;
+  std::array<Published<double>, kMaxHcs> reference_mm;
+  std::array<Published<double>, kMaxHcs> position_mm;
+  std::array<Published<double>, kMaxHcs> estimate_mm;
+  std::array<Published<double>, kMaxHcs> command_kpa;
+  std::array<Published<double>, kMaxHcs> pressure_kpa;
 };
 
 }  // namespace rispa::daemon

@@ -3,7 +3,7 @@
 // unit-tested. Outputs are vented in every state but running and hold.
 //
 //   boot → self_test → idle ⇄ running → hold | idle (program end)
-//   any state --fault--> safe (latched) --reset--> idle
+//   any state --fault--> safe (latched) --reset--> idle   (a failed self-test is a fault: Fault::self_test)
 
 #include <cstdint>
 
@@ -13,7 +13,6 @@ enum class State : uint8_t { boot, self_test, idle, running, hold, safe };
 enum class Event : uint8_t {
   self_test_started,
   self_test_passed,
-  self_test_failed,
   arm,            // start the loaded program (bumpless)
   disarm,         // back to idle, vented
   program_ended,  // the program reached its end: hold its last reference or go idle
