@@ -111,9 +111,10 @@ TEST_CASE("rispad.service keeps real time, devices and CAN") {
 }
 
 TEST_CASE("rispad.service bounds memory with room for the measured peak") {
-  // README "Running on the board": peak VmHWM of rispad in the simulation (181 MB at start with a 4.5 h
-  // trajectory file), twice over while one such file replaces another (rispactl program trajectory while running).
-  constexpr double kPeakMiB = 2 * 181e6 / (1024.0 * 1024.0);
+  // README "Running on the board": peak VmHWM of rispad in the simulation with the largest plan there is, the
+  // table of the slowest periodic wave (0.001 Hz, one 1000 s period: 145 MB), twice over while one such program
+  // replaces another (rispactl program while running).
+  constexpr double kPeakMiB = 2 * 145e6 / (1024.0 * 1024.0);
   const double high = mebibytes(unit_value("MemoryHigh"));
   const double max = mebibytes(unit_value("MemoryMax"));
   INFO("MemoryHigh=" << unit_value("MemoryHigh") << " MemoryMax=" << unit_value("MemoryMax"));
