@@ -26,6 +26,7 @@ add_library(rispa_daemon
   src/sim_faults.cpp
   src/sim_transports.cpp
   src/state_machine.cpp
+  src/telemetry_header.cpp
   src/telemetry_record.cpp
   src/telemetry_summary.cpp
 )
@@ -33,7 +34,26 @@ add_library(rispa::daemon ALIAS rispa_daemon)
 target_include_directories(rispa_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rispa_daemon
   PUBLIC rispa::model rispa::control rispa::drivers rispa_drivers_sim rispa::service nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE rispa_warnings)
+  PRIVATE OpenSSL::Crypto rispa_warnings)
+
+# The telemetry header's firmware commit, baked in at configure time ("unknown" outside a git checkout;
+# "-dirty" with uncommitted changes then). Only telemetry_header.cpp includes it.
+set(RISPA_GIT_COMMIT "unknown")
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE rispa_commit RESULT_VARIABLE rispa_commit_rc OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(rispa_commit_rc EQUAL 0)
+    set(RISPA_GIT_COMMIT "${rispa_commit}")
+    execute_process(COMMAND ${GIT_EXECUTABLE} diff --quiet HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                    RESULT_VARIABLE rispa_dirty ERROR_QUIET)
+    if(NOT rispa_dirty EQUAL 0)
+      string(APPEND RISPA_GIT_COMMIT "-dirty")
+    endif()
+  endif()
+endif()
+configure_file(build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/rispa/daemon/build_info.hpp @ONLY)
+target_include_directories(rispa_daemon PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 add_executable(rispad src/main.cpp)
 target_link_libraries(rispad PRIVATE rispa_daemon CLI11::CLI11 rispa_warnings)

@@ -9,10 +9,11 @@ add_library(rispa_service
   src/periodic_clock.cpp
   src/rt_setup.cpp
   src/runtime_dir.cpp
+  src/telemetry_output.cpp
   src/timing_stats.cpp
 )
 add_library(rispa::service ALIAS rispa_service)
 target_include_directories(rispa_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rispa_service
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PkgConfig::SYSTEMD rispa_warnings)
+  PRIVATE PkgConfig::SYSTEMD PkgConfig::ZSTD rispa_warnings)

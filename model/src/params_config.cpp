@@ -9,23 +9,7 @@ namespace {
 
 using config::SectionReader;
 
-struct Member {
-  std::string_view key;
-  double HcsParameters::*field;
-};
-
-constexpr std::array<Member, 10> kMembers{{
-    {"mass_kg", &HcsParameters::mass_kg},
-    {"stiffness_n_per_m", &HcsParameters::stiffness_n_per_m},
-    {"damping_n_s_per_m", &HcsParameters::damping_n_s_per_m},
-    {"bellows_area_m2", &HcsParameters::bellows_area_m2},
-    {"inner_radius_m", &HcsParameters::inner_radius_m},
-    {"outer_radius_m", &HcsParameters::outer_radius_m},
-    {"torsional_stiffness_n_m_per_rad", &HcsParameters::torsional_stiffness_n_m_per_rad},
-    {"torsional_damping_n_m_s_per_rad", &HcsParameters::torsional_damping_n_m_s_per_rad},
-    {"lever_arm_m", &HcsParameters::lever_arm_m},
-    {"stroke_m", &HcsParameters::stroke_m},
-}};
+constexpr const auto& kMembers = kHcsParameterMembers;
 
 constexpr double kLowest = std::numeric_limits<double>::lowest();
 constexpr double kHighest = std::numeric_limits<double>::max();

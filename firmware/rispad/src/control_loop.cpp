@@ -469,7 +469,8 @@ void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns)
   record_.exec_ns = exec_ns;
   record_.missed_periods = tick.missed_periods;
   TelemetryWriter* writer = services_.telemetry;
-  if (writer == nullptr || ticks_ % static_cast<uint64_t>(configuration_.daemon.telemetry.decimation) != 0) return;
+  // Every period: the writer decimates ([telemetry] every), after the summary has seen the record.
+  if (writer == nullptr) return;
   if (options_.virtual_time) {
     // Virtual time has no deadline to miss: wait for the writer instead of dropping, so a
     // simulated run's CSV is complete and deterministic. (Real time never waits.) The writer takes

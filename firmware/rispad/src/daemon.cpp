@@ -14,6 +14,7 @@
 #include "rispa/daemon/safety_hooks.hpp"
 #include "rispa/daemon/signal_policy.hpp"
 #include "rispa/daemon/sim_transports.hpp"
+#include "rispa/daemon/telemetry_header.hpp"
 #include "rispa/daemon/telemetry_record.hpp"
 #include "rispa/daemon/telemetry_summary.hpp"
 #include "rispa/service/command_server.hpp"
@@ -238,13 +239,15 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
                                                                     : options.telemetry_path;
   try {
     if (!telemetry_path.empty()) {
-      const int decimation = configuration.daemon.telemetry.decimation;
       rt.summary = std::make_unique<TelemetrySummary>(
           configuration.hcs_count(), configuration.daemon.limits.p_max_kpa, configuration.daemon.loop.period_ns,
-          static_cast<double>(configuration.daemon.loop.period_ns) * 1e-9 * decimation);
+          static_cast<double>(configuration.daemon.loop.period_ns) * 1e-9);
+      const RunDescription run{options.protocol ? nullptr : &spec, options.protocol ? &*options.protocol : nullptr,
+                               options.virtual_time, options.duration_s};
       rt.telemetry = std::make_unique<TelemetryWriter>(
-          telemetry_path, telemetry_csv_format(configuration.hcs_count(), rt.hardware->has_truth(),
-                                               TelemetryExtras{&rt.markers, rt.summary.get()}));
+          telemetry_path, telemetry_file_format(configuration, rt.hardware->has_truth(),
+                                                TelemetryExtras{&rt.markers, rt.summary.get()},
+                                                telemetry_preamble(configuration, run)));
     }
   } catch (const std::exception& error) {
     log_line(std::string("telemetry: ") + error.what());

@@ -171,7 +171,11 @@ LimitsConfig parse_limits(SectionReader& section) {
 TelemetryConfig parse_telemetry(SectionReader& section) {
   TelemetryConfig telemetry;
   telemetry.file = section.string_or("file", "");
-  telemetry.decimation = to_int(section.integer_or("decimation", 1, 1, 10000));
+  telemetry.every = to_int(section.integer_or("every", 1, 1, 10000));
+  telemetry.rotate_mib = to_int(section.integer_or("rotate_mib", 0, 0, 1 << 20));
+  telemetry.rotate_s = section.number_or("rotate_s", 0.0, 0.0, 366.0 * 86400.0);
+  if (telemetry.rotate_mib != 0 && telemetry.rotate_s != 0.0) section.fail("rotate_s", "give rotate_mib or rotate_s, not both");
+  telemetry.zstd = section.choice_or("compress", "none", {"none", "zstd"}) == "zstd";
   section.reject_unknown_keys();
   return telemetry;
 }

@@ -5,7 +5,7 @@
 #include <cerrno>
 #include <system_error>
 
-#include "rispa/service/telemetry_writer.hpp"
+#include "rispa/service/csv_file.hpp"
 
 namespace rispa::service {
 
@@ -26,7 +26,7 @@ CsvFile::CsvFile(const std::string& path)
 
 CsvFile::~CsvFile() { ::close(fd_); }
 
-bool CsvFile::write(const std::string& text) noexcept {
+bool CsvFile::write(std::string_view text) noexcept {
   std::size_t done = 0;
   while (done < text.size()) {
     const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);

@@ -2,8 +2,10 @@
 // Physical parameters of one hollow circular sector (HCS) of the RiSPA, in SI units.
 // Defaults are the reconstructed values of model/README.md (the paper's lost Table 1).
 
+#include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace rispa::model {
 
@@ -21,6 +23,25 @@ struct HcsParameters {
 
   bool operator==(const HcsParameters&) const = default;
 };
+
+// Every member with its configuration key (the member's name): the loader reads them, the telemetry
+// header lists them.
+struct HcsParameterMember {
+  std::string_view key;
+  double HcsParameters::*field;
+};
+inline constexpr std::array<HcsParameterMember, 10> kHcsParameterMembers{{
+    {"mass_kg", &HcsParameters::mass_kg},
+    {"stiffness_n_per_m", &HcsParameters::stiffness_n_per_m},
+    {"damping_n_s_per_m", &HcsParameters::damping_n_s_per_m},
+    {"bellows_area_m2", &HcsParameters::bellows_area_m2},
+    {"inner_radius_m", &HcsParameters::inner_radius_m},
+    {"outer_radius_m", &HcsParameters::outer_radius_m},
+    {"torsional_stiffness_n_m_per_rad", &HcsParameters::torsional_stiffness_n_m_per_rad},
+    {"torsional_damping_n_m_s_per_rad", &HcsParameters::torsional_damping_n_m_s_per_rad},
+    {"lever_arm_m", &HcsParameters::lever_arm_m},
+    {"stroke_m", &HcsParameters::stroke_m},
+}};
 
 // A violated constraint: `field` is the member name above (which is also the configuration key).
 struct ParameterError {

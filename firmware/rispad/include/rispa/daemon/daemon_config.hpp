@@ -125,7 +125,10 @@ struct LimitsConfig {
 
 struct TelemetryConfig {
   std::string file;  // CSV path, empty: none (overridden by --telemetry)
-  int decimation = 1;  // one record every N periods
+  int every = 1;          // one row every N periods (the summary still sums every period)
+  int rotate_mib = 0;     // a new file once this one holds this many MiB (0: never)
+  double rotate_s = 0.0;  // a new file every rotate_s of loop time (0: never)
+  bool zstd = false;      // compress = "zstd": a zstd stream (zstdcat reads it)
 };
 
 struct SocketConfig {

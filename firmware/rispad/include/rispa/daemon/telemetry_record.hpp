@@ -41,7 +41,8 @@ using TelemetryWriter = service::TelemetryWriter<TelemetryRecord, kTelemetryCapa
 class MarkerBook;
 class TelemetrySummary;
 
-// What the writer thread adds to the records: marker texts and the per-phase summary (both optional).
+// What the writer thread adds to the records: marker texts and the per-phase summary (both optional; the
+// summary sees every record, also those decimation leaves out of the file).
 struct TelemetryExtras {
   MarkerBook* markers = nullptr;
   TelemetrySummary* summary = nullptr;
@@ -51,5 +52,10 @@ struct TelemetryExtras {
 // latency_us,exec_us,missed,program_t,phase,marker.
 service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, bool with_truth,
                                                          TelemetryExtras extras = {});
+
+// The same with the file's settings from [telemetry] (every, rotation, compression) and the header's
+// comment lines (telemetry_header.hpp).
+service::CsvFormat<TelemetryRecord> telemetry_file_format(const Configuration& configuration, bool with_truth,
+                                                          TelemetryExtras extras, std::string preamble);
 
 }  // namespace rispa::daemon
