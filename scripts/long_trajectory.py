@@ -24,7 +24,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def hourly_rmse(path):
     sums = {}
     with open(path) as f:
-        for row in csv.DictReader(f):
+        for row in csv.DictReader(line for line in f if not line.startswith("#")):
             if row["state"] != "running":
                 continue
             t = float(row["program_t"])

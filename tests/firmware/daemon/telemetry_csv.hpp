@@ -1,5 +1,6 @@
 #pragma once
-// Reads a rispad telemetry CSV (header + rows) for the end-to-end checks.
+// Reads a rispad telemetry CSV (comment lines "# key = value", the column names, rows) for the end-to-end
+// checks.
 
 #include <cmath>
 #include <cstddef>
@@ -19,7 +20,10 @@ class TelemetryCsv {
     std::ifstream in(path);
     if (!in) throw std::runtime_error("cannot open " + path);
     std::string line;
-    std::getline(in, line);
+    while (std::getline(in, line) && line.rfind('#', 0) == 0) {
+      const std::size_t equals = line.find(" = ");
+      if (equals != std::string::npos) comments_[line.substr(2, equals - 2)] = line.substr(equals + 3);
+    }
     std::stringstream header(line);
     std::string name;
     while (std::getline(header, name, ',')) columns_[name] = columns_.size();
@@ -34,6 +38,8 @@ class TelemetryCsv {
   }
 
   [[nodiscard]] std::size_t size() const noexcept { return rows_.size(); }
+  // The header's "# key = value" entries (values as written: strings keep their quotes).
+  [[nodiscard]] const std::map<std::string, std::string>& comments() const noexcept { return comments_; }
   [[nodiscard]] bool has(const std::string& column) const { return columns_.count(column) != 0; }
   [[nodiscard]] const std::string& text(std::size_t row, const std::string& column) const {
     return rows_.at(row).at(columns_.at(column));
@@ -41,6 +47,7 @@ class TelemetryCsv {
   [[nodiscard]] double number(std::size_t row, const std::string& column) const { return std::stod(text(row, column)); }
 
  private:
+  std::map<std::string, std::string> comments_;
   std::map<std::string, std::size_t> columns_;
   std::vector<std::vector<std::string>> rows_;
 };

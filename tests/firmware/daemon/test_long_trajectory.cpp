@@ -63,7 +63,8 @@ struct Windows {
 Windows tracking(const std::string& csv_path, double split_s) {
   std::ifstream in(csv_path);
   std::string line;
-  std::getline(in, line);
+  while (std::getline(in, line) && line.rfind('#', 0) == 0) {
+  }  // the self-describing header's comment lines
   std::vector<std::string> header;
   {
     std::stringstream fields(line);

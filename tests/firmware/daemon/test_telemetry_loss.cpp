@@ -104,7 +104,7 @@ TEST_CASE("a file-size limit: the file holds exactly the records counted as writ
   const std::string text = rispa::testing::read_text(csv);
   REQUIRE(!text.empty());
   CHECK(text.back() == '\n');
-  const std::size_t rows = count(text, "\n") - 1;  // minus the header
+  const std::size_t rows = count(text, "\n") - 1 - (count(text, "\n#") + 1);  // minus the column names and comments
   CHECK(rows > 10);
   const Counts counts = exit_counts(err);
   REQUIRE(counts.found);
