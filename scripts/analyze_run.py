@@ -20,7 +20,16 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import rispa_metrics  # noqa: E402
 
 
-def plot(out_dir, label, t, ref, position, command, columns):
+def shade_phases(ax, phases, names):
+    """Protocol phases as alternating shaded spans, named at the top when `names`."""
+    for k, (name, start, end) in enumerate(phases):
+        ax.axvspan(start, end, color=f"C{k % 10}", alpha=0.08, lw=0)
+        if names:
+            ax.text((start + end) / 2, 1.02, name, transform=ax.get_xaxis_transform(), ha="center", va="bottom",
+                    fontsize=8)
+
+
+def plot(out_dir, label, t, ref, position, command, columns, phases=()):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -34,6 +43,7 @@ def plot(out_dir, label, t, ref, position, command, columns):
         ax.plot(t, position[i], lw=1.2, label="position")
         ax.set_ylabel(f"HCS {i + 1}\nr (mm)")
         ax.grid(alpha=0.3)
+        shade_phases(ax, phases, names=i == 0)
     axes[0][0].legend(loc="upper right", fontsize=8)
     axes[-1][0].set_xlabel("t (s)")
     fig.suptitle(f"{label}: reference and position")
@@ -48,9 +58,10 @@ def plot(out_dir, label, t, ref, position, command, columns):
     axes[0].set_ylabel("pressure command (kPa)")
     axes[1].set_ylabel("tracking error (mm)")
     axes[1].set_xlabel("t (s)")
-    for ax in axes:
+    for k, ax in enumerate(axes):
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=7, ncol=count)
+        shade_phases(ax, phases, names=k == 0)
     fig.suptitle(f"{label}: commands and tracking error")
     fig.tight_layout()
     fig.savefig(os.path.join(out_dir, f"{label}_commands_error.png"), dpi=110)

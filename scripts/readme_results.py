@@ -16,8 +16,8 @@ EVIDENCE = os.path.join(ROOT, "tests", "results")
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
 
 SCENARIOS = [
-    ("default", "Default: normal 0.05 Hz peristalsis for 60 s, then regulation to 15 mm in 3 s",
-     ["peristalsis_0p05_Hz_position.png", "peristalsis_0p05_Hz_ring.png", "regulation_T3_s_position.png"]),
+    ("default", "Default: one protocol in one rispad run (healthy 3 cpm, gastroparesis, regulation to 15 mm in "
+     "3 s, rest), one row per phase", ["default_position.png", "default_commands_error.png"]),
     ("frequencies", "Frequency comparison (the paper's Fig. 7; paper: 1.05 / 1.66 / 3.63 mm)",
      ["peristalsis_1_Hz_position.png"]),
     ("regulation", "Regulation in a prescribed time T: there by T, or paced over T",

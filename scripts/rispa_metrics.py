@@ -16,6 +16,8 @@ The pins: tests/python/test_rispa_metrics.py and tests/firmware/daemon/test_metr
 on tests/data/telemetry_regulation.csv and compare with tests/data/telemetry_regulation.metrics.json.
 """
 import csv
+import io
+import subprocess
 
 import numpy as np
 
@@ -26,12 +28,49 @@ class TelemetryError(Exception):
     """A telemetry file that cannot be read: names the file and what is wrong."""
 
 
+def _open_text(path):
+    if not path.endswith(".zst"):
+        return open(path, encoding="utf-8", newline="")
+    result = subprocess.run(["zstd", "-q", "-d", "-c", path], capture_output=True, check=False)
+    if result.returncode != 0:
+        raise TelemetryError(f"{path}: zstd cannot decompress it (exit {result.returncode})")
+    return io.StringIO(result.stdout.decode("utf-8"), newline="")
+
+
+def header(path):
+    """The self-describing header's `# key = value` entries of a telemetry file (TOML strings unquoted)."""
+    entries = {}
+    with _open_text(path) as handle:
+        for line in handle:
+            if not line.startswith("#"):
+                break
+            key, equals, value = line[1:].strip().partition(" = ")
+            if equals:
+                entries[key] = value[1:-1] if value.startswith('"') and value.endswith('"') else value
+    return entries
+
+
+def phase_spans(columns):
+    """The protocol phases in the rows: (phase number, first t, last t) per run of one nonzero `phase` value."""
+    spans = []
+    for t, phase in zip(columns["t"], columns["phase"]):
+        number = int(phase)
+        if number == 0:
+            continue
+        if spans and spans[-1][0] == number:
+            spans[-1][2] = float(t)
+        else:
+            spans.append([number, float(t), float(t)])
+    return [tuple(span) for span in spans]
+
+
 def load(path):
     """Columns of a telemetry CSV as float arrays (text columns: `state` as strings, `faults` as 0/1).
 
-    Lines starting with '#' (a self-describing header) are skipped.
+    Lines starting with '#' (a self-describing header) are skipped. A `.zst` file ([telemetry] compress = "zstd")
+    is read through the zstd CLI.
     """
-    with open(path, encoding="utf-8", newline="") as handle:
+    with _open_text(path) as handle:
         records = list(csv.reader(line for line in handle if not line.startswith("#")))
     if not records:
         raise TelemetryError(f"{path}: no header line")

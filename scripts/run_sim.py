@@ -5,6 +5,7 @@ then writes telemetry CSVs, PNG plots and a summary table into the results folde
 Called by scripts/run-sim, which builds rispad first. See scripts/run-sim --help for the scenarios.
 """
 import argparse
+import csv
 import json
 import os
 import subprocess
@@ -33,12 +34,11 @@ def regulation(time_s, shape="finite_time"):
 # A window: label, from/to (s of telemetry time), skip_s (a first period not scored), target_mm.
 SCENARIOS = {
     "default": {
-        "about": "normal 0.05 Hz peristalsis for 60 s, then a contractive regulation from rest to 15 mm in 3 s",
-        "runs": [{"name": "default_peristalsis", "programs": [peristalsis(0.05)], "duration_s": 60.0 + ARM_AT,
-                  "windows": [{"label": "peristalsis 0.05 Hz", "from": ARM_AT, "skip_s": 20.0}]},
-                 {"name": "default_regulation", "programs": [regulation(3.0)], "duration_s": ARM_AT + 5.0,
-                  "windows": [{"label": "regulation T=3 s", "from": ARM_AT, "to": ARM_AT + 3.0, "target_mm": 15.0,
-                               "terminal_at": ARM_AT + 3.0}]}],
+        "about": "one protocol in one rispad run (config/protocols/healthy_then_pathological.toml): healthy "
+                 "3 cpm peristalsis, gastroparesis, a regulation to 15 mm in 3 s, rest; one row per phase",
+        "runs": [{"name": "default", "protocol": os.path.join(ROOT, "config", "protocols",
+                                                              "healthy_then_pathological.toml"),
+                  "duration_s": 170.0, "windows": "phases"}],
     },
     "dumping": {"about": "dumping syndrome preset (accelerated motility)",
                 "runs": [{"name": "dumping", "programs": [{"type": "preset", "name": "dumping"}],
@@ -93,8 +93,10 @@ def run_rispad(args, run, out_dir):
     telemetry = os.path.join(out_dir, f"{run['name']}.csv")
     command = [args.rispad, "--config", config, "--duration", str(run["duration_s"]), "--telemetry", telemetry,
                "--socket", os.path.join(out_dir, "rispad.sock")]
-    for program in run["programs"]:
+    for program in run.get("programs", []):
         command += ["--program", json.dumps(program)]
+    if "protocol" in run:
+        command += ["--protocol", run["protocol"]]
     if not args.real_time:
         command.append("--virtual-time")
     log_path = os.path.join(out_dir, f"{run['name']}.log")
@@ -103,18 +105,67 @@ def run_rispad(args, run, out_dir):
     start = time.monotonic()
     with open(log_path, "w", encoding="utf-8") as log:
         process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
+        shown = False
         while process.poll() is None:
             time.sleep(0.5)
-            if args.real_time and os.path.exists(telemetry):
-                print(f"\r  {time.monotonic() - start:5.0f} / {run['duration_s']:g} s", end="", flush=True)
+            shown = show_progress(telemetry, run["duration_s"], time.monotonic() - start) or shown
     wall_s = time.monotonic() - start
-    if args.real_time:
+    if shown:
         print()
     if process.returncode != 0:
         with open(log_path, encoding="utf-8") as log:
             sys.stderr.write(log.read())
         sys.exit(f"run-sim: rispad exited with {process.returncode} in run {run['name']} (log: {log_path})")
     return telemetry, wall_s
+
+
+def last_row(path):
+    """The last complete row of a telemetry file being written (None before the first)."""
+    try:
+        with open(path, "rb") as handle:
+            handle.seek(0, os.SEEK_END)
+            handle.seek(max(0, handle.tell() - 4096))
+            lines = handle.read().decode("utf-8", "replace").split("\n")[:-1]  # the part after the last \n
+    except OSError:
+        return None
+    rows = [line for line in lines[1:] if line and not line.startswith("#") and not line.startswith("t,")]
+    return next(csv.reader([rows[-1]])) if rows else None
+
+
+def show_progress(telemetry, duration_s, wall_s):
+    """One progress line, rewritten in place: simulated time, protocol phase, speed. False before any row."""
+    row = last_row(telemetry)
+    if row is None or wall_s <= 0:
+        return False
+    t_s, phase = float(row[0]), row[-2]
+    if phase != "0":
+        phase = rispa_metrics.header(telemetry).get(f"protocol.phase{phase}.name", phase)
+    else:
+        phase = "-"
+    print(f"\r  t = {t_s:7.1f} / {duration_s:g} s   phase {phase:<16.16}   {t_s / wall_s:6.1f} x real time ",
+          end="", flush=True)
+    return True
+
+
+def phase_windows(telemetry, columns):
+    """One window per protocol phase in the rows, named and scored as the header says its program is."""
+    entries = rispa_metrics.header(telemetry)
+    windows = []
+    for number, start, end in rispa_metrics.phase_spans(columns):
+        prefix = f"protocol.phase{number}."
+        window = {"label": f"{number} {entries.get(prefix + 'name', '?')}", "from": start, "to": end}
+        if entries.get(prefix + "program.type") == "regulation":
+            window["target_mm"] = float(entries[prefix + "program.target_mm1"])
+            window["terminal_at"] = start + float(entries[prefix + "program.time_s"])
+        windows.append(window)
+    return windows
+
+
+def plot_protocol_run(telemetry, out_dir, name, columns, windows):
+    """The whole run in one set of plots, each phase shaded and named."""
+    _, t, ref, position, command = rispa_metrics.summarise(columns, name)
+    analyze_run.plot(out_dir, name, t, ref, position, command, columns,
+                     phases=[(w["label"], w["from"], w["to"]) for w in windows])
 
 
 def score(telemetry, out_dir, window, wall_s, plots):
@@ -172,8 +223,15 @@ def main():
     rows = []
     for run in scenario["runs"]:
         telemetry, wall_s = run_rispad(args, run, out_dir)
-        for window in run["windows"]:
-            summary = score(telemetry, out_dir, window, wall_s, not args.no_plots)
+        windows, plots = run["windows"], not args.no_plots
+        if windows == "phases":
+            columns = rispa_metrics.load(telemetry)
+            windows = phase_windows(telemetry, columns)
+            if plots:
+                plot_protocol_run(telemetry, out_dir, run["name"], columns, windows)
+            plots = False
+        for window in windows:
+            summary = score(telemetry, out_dir, window, wall_s, plots)
             summary["telemetry"] = os.path.relpath(telemetry, ROOT)
             summary["wall_s"] = wall_s
             rows.append(summary)

@@ -4,6 +4,8 @@ checks against the same JSON."""
 import json
 import math
 import os
+import shutil
+import subprocess
 import sys
 
 import pytest
@@ -66,6 +68,26 @@ def test_header_comments_and_quoted_text_columns(tmp_path):
     assert list(columns["marker"]) == ["", "meal added, 200 ml"]
     summary, *_ = rispa_metrics.summarise(columns, "c")
     assert summary["rmse_mm"] == [pytest.approx(math.sqrt(0.5))]
+
+
+def test_header_entries_and_phase_spans(tmp_path):
+    text = ('# protocol.phase1.name = "healthy"\n# telemetry.every = 1\n'
+            't,ref1,true1,cmd1,phase,marker\n0.02,1,1,2,0,\n0.04,1,1,2,1,\n0.06,1,1,2,1,\n0.08,1,1,2,2,\n')
+    path = write(tmp_path, text)
+    assert rispa_metrics.header(path) == {"protocol.phase1.name": "healthy", "telemetry.every": "1"}
+    assert rispa_metrics.phase_spans(rispa_metrics.load(path)) == [(1, 0.04, 0.06), (2, 0.08, 0.08)]
+
+
+@pytest.mark.skipif(shutil.which("zstd") is None, reason="zstd CLI not installed")
+def test_a_zstd_file_reads_as_its_text(tmp_path):
+    text = '# file.sequence = 1\nt,ref1,true1,cmd1,marker\n0.02,1,1,2,\n0.04,1,2,2,\n'
+    plain = write(tmp_path, text)
+    subprocess.run(["zstd", "-q", plain, "-o", plain + ".zst"], check=True)
+    packed, unpacked = rispa_metrics.load(plain + ".zst"), rispa_metrics.load(plain)
+    assert packed.keys() == unpacked.keys()
+    assert all(list(packed[k]) == list(unpacked[k]) for k in packed)
+    with pytest.raises(rispa_metrics.TelemetryError, match="zstd cannot decompress"):
+        rispa_metrics.load(write(tmp_path, text, name="not.csv.zst"))
 
 
 @pytest.mark.parametrize("text, message", [
