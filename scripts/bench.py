@@ -8,6 +8,9 @@
   (e) heap allocations per period after arming (the whole loop, mock drivers and plant)
   (f) peak resident memory of rispad
   (g) counts -> mm calibration lookup against the table's size
+  (h) soak: 24 h of simulated time (config/protocols/soak_hour.toml repeated) in virtual time, telemetry on with
+      [telemetry] every = 50: speed, peak RSS, RSS growth after the first simulated hour, RMSE per simulated hour
+      (from the per-phase summary, which sums every period), overruns
 The benchmark executables print one JSON object each; this script runs them and collects their figures.
 Called by scripts/bench, which builds the binaries first.
 """
@@ -79,7 +82,7 @@ def rispad_real_time(build, duration_s, out_dir):
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     peak_kib = 0
     while process.poll() is None:  # VmHWM: the process's own peak resident set, read while it runs
-        peak_kib = max(peak_kib, vm_hwm_kib(process.pid))
+        peak_kib = max(peak_kib, proc_status_kib(process.pid, "VmHWM:"))
         time.sleep(0.2)
     log = process.stdout.read()
     if process.returncode != 0:
@@ -91,15 +94,83 @@ def rispad_real_time(build, duration_s, out_dir):
     return latency, {"peak_rss_mib": peak_kib / 1024.0}, rt_line
 
 
-def vm_hwm_kib(pid):
+def proc_status_kib(pid, field):
     try:
         with open(f"/proc/{pid}/status", encoding="utf-8") as handle:
             for line in handle:
-                if line.startswith("VmHWM:"):
+                if line.startswith(field):
                     return int(line.split()[1])
     except OSError:
         pass
     return 0
+
+
+SOAK_EVERY = 50  # one telemetry row per second of simulated time
+
+
+def soak_hourly_rmse(summary):
+    """RMSE per simulated hour from the summary's phases (soak_hour.toml: four phases an hour)."""
+    hours = {}
+    for phase in summary["phases"]:
+        if phase["rmse_mm"] is None:
+            continue
+        sums = hours.setdefault(int(phase["start_t_s"] // 3600.0), [0.0, 0])
+        sums[0] += phase["rmse_mm"] ** 2 * phase["actuated_records"]
+        sums[1] += phase["actuated_records"]
+    return [float(np.sqrt(total / count)) for _, (total, count) in sorted(hours.items())]
+
+
+def soak(build, hours, out_dir):
+    """rispad in virtual time over `hours` simulated hours; RSS sampled against the simulated time."""
+    with open(os.path.join(ROOT, "config", "protocols", "soak_hour.toml"), encoding="utf-8") as source:
+        hour = source.read()
+    protocol = os.path.join(out_dir, "soak.toml")
+    with open(protocol, "w", encoding="utf-8") as handle:
+        handle.write(hour * hours)
+    with open(os.path.join(ROOT, "config", "sim.toml"), encoding="utf-8") as source:
+        text = source.read()
+    if "[telemetry]\n" not in text:
+        sys.exit("bench: config/sim.toml has no [telemetry] section")
+    config = os.path.join(out_dir, "soak_sim.toml")
+    with open(config, "w", encoding="utf-8") as handle:
+        handle.write(text.replace("[telemetry]\n", f"[telemetry]\nevery = {SOAK_EVERY}\n", 1))
+    telemetry = os.path.join(out_dir, "soak.csv")
+    duration_s = hours * 3600.0 + 1.0
+    command = [f"{build}/firmware/rispad/rispad", "--config", config, "--virtual-time", "--duration", str(duration_s),
+               "--telemetry", telemetry, "--protocol", protocol, "--socket", os.path.join(out_dir, "soak.sock")]
+    start = time.monotonic()
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    samples = []  # (simulated s, VmRSS KiB)
+    peak_kib = 0
+    shown = 0.0
+    while process.poll() is None:
+        time.sleep(0.1)
+        row = rispa_metrics.last_row(telemetry)
+        rss_kib = proc_status_kib(process.pid, "VmRSS:")
+        peak_kib = max(peak_kib, proc_status_kib(process.pid, "VmHWM:"))
+        if row is not None and rss_kib > 0:
+            samples.append((float(row[0]), rss_kib))
+        if samples and time.monotonic() - shown >= 1.0:
+            shown = time.monotonic()
+            print(f"\r  t = {samples[-1][0] / 3600.0:5.2f} / {hours} h simulated, RSS {rss_kib / 1024.0:.1f} MiB, "
+                  f"{samples[-1][0] / (time.monotonic() - start):.0f} x real time ", end="", flush=True)
+    wall_s = time.monotonic() - start
+    print()
+    log = process.stdout.read()
+    if process.returncode != 0:
+        sys.exit(f"bench: soak rispad failed ({process.returncode}):\n{log[-4000:]}")
+    with open(telemetry + ".summary.json", encoding="utf-8") as handle:
+        summary = json.load(handle)
+    after_first_hour = [rss for t, rss in samples if t >= 3600.0]
+    hourly = soak_hourly_rmse(summary)
+    return {"simulated_h": hours, "wall_s": wall_s, "times_real_time": duration_s / wall_s,
+            "telemetry_every": SOAK_EVERY, "peak_rss_mib": peak_kib / 1024.0,
+            "rss_growth_after_first_hour_mib": (max(after_first_hour) - after_first_hour[0]) / 1024.0
+            if after_first_hour else None,
+            "rss_samples_kib": samples[::max(1, len(samples) // 200)],
+            "hourly_rmse_mm": hourly, "hourly_rmse_spread_percent": (max(hourly) / min(hourly) - 1.0) * 100.0,
+            "overruns": summary["run"]["overruns"], "missed_periods": summary["run"]["missed_periods"],
+            "faults": summary["run"]["faults"]}
 
 
 def cyclictest(duration_s):
@@ -128,9 +199,17 @@ def main():
     parser.add_argument("--build", required=True)
     parser.add_argument("--json", default=os.path.join(ROOT, "results", "bench", "bench.json"))
     parser.add_argument("--latency-s", type=float, default=30.0)
+    parser.add_argument("--soak-h", type=int, default=24, help="simulated hours of the soak (h); 0: none")
+    parser.add_argument("--soak-only", action="store_true", help="only the soak (h), into SOAK.json beside --json")
     args = parser.parse_args()
     out_dir = os.path.dirname(args.json)
     os.makedirs(out_dir, exist_ok=True)
+    if args.soak_only:
+        report = {"soak": run_soak(args)}
+        with open(os.path.join(out_dir, "soak.json"), "w", encoding="utf-8") as handle:
+            json.dump(report, handle, indent=2)
+        print_soak(report["soak"])
+        return
 
     report = {"machine": {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count(),
                           "kernel": platform.release(), "load_average_1_5_15": list(os.getloadavg())}}
@@ -156,10 +235,35 @@ def main():
     report["loop"] = loop_allocations(args.build)
     print("bench: (g) calibration lookup ...", flush=True)
     report["calibration"] = calibration_lookup(args.build)
+    if args.soak_h > 0:
+        report["soak"] = run_soak(args)
     with open(args.json, "w", encoding="utf-8") as handle:
         json.dump(report, handle, indent=2)
     print_table(report)
+    if "soak" in report:
+        print_soak(report["soak"])
     print(f"bench: figures in {os.path.relpath(args.json, ROOT)}")
+
+
+def run_soak(args):
+    print(f"bench: (h) soak, {args.soak_h} h simulated in virtual time ...", flush=True)
+    return soak(args.build, args.soak_h, os.path.dirname(args.json))
+
+
+def print_soak(k):
+    growth = k["rss_growth_after_first_hour_mib"]
+    rows = [("(h) soak speed", f"{k['times_real_time']:.0f} x real time ({k['simulated_h']} h in {k['wall_s']:.0f} s)",
+             ">= 500 x"),
+            ("(h) soak peak resident memory", f"{k['peak_rss_mib']:.1f} MiB", ""),
+            ("(h) soak RSS growth after the first hour", "-" if growth is None else f"{growth * 1024:.0f} KiB", "< 1 MB"),
+            ("(h) soak hourly RMSE (mm) min/max, spread",
+             f"{min(k['hourly_rmse_mm']):.4f} / {max(k['hourly_rmse_mm']):.4f}, "
+             f"{k['hourly_rmse_spread_percent']:.2f} %", "within 5 %"),
+            ("(h) soak overruns, missed periods, faults", f"{k['overruns']}, {k['missed_periods']}, {k['faults']}",
+             "0")]
+    width = max(len(name) for name, _, _ in rows)
+    for name, value, target in rows:
+        print(f"{name:<{width}}  {value:<40} {target}")
 
 
 def cpu_model():

@@ -17,6 +17,7 @@ on tests/data/telemetry_regulation.csv and compare with tests/data/telemetry_reg
 """
 import csv
 import io
+import os
 import subprocess
 
 import numpy as np
@@ -48,6 +49,19 @@ def header(path):
             if equals:
                 entries[key] = value[1:-1] if value.startswith('"') and value.endswith('"') else value
     return entries
+
+
+def last_row(path):
+    """The last complete row of a telemetry file being written (None before the first)."""
+    try:
+        with open(path, "rb") as handle:
+            handle.seek(0, os.SEEK_END)
+            handle.seek(max(0, handle.tell() - 4096))
+            lines = handle.read().decode("utf-8", "replace").split("\n")[:-1]  # the part after the last \n
+    except OSError:
+        return None
+    rows = [line for line in lines[1:] if line and not line.startswith("#") and not line.startswith("t,")]
+    return next(csv.reader([rows[-1]])) if rows else None
 
 
 def phase_spans(columns):

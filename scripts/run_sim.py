@@ -5,7 +5,6 @@ then writes telemetry CSVs, PNG plots and a summary table into the results folde
 Called by scripts/run-sim, which builds rispad first. See scripts/run-sim --help for the scenarios.
 """
 import argparse
-import csv
 import json
 import os
 import subprocess
@@ -119,22 +118,9 @@ def run_rispad(args, run, out_dir):
     return telemetry, wall_s
 
 
-def last_row(path):
-    """The last complete row of a telemetry file being written (None before the first)."""
-    try:
-        with open(path, "rb") as handle:
-            handle.seek(0, os.SEEK_END)
-            handle.seek(max(0, handle.tell() - 4096))
-            lines = handle.read().decode("utf-8", "replace").split("\n")[:-1]  # the part after the last \n
-    except OSError:
-        return None
-    rows = [line for line in lines[1:] if line and not line.startswith("#") and not line.startswith("t,")]
-    return next(csv.reader([rows[-1]])) if rows else None
-
-
 def show_progress(telemetry, duration_s, wall_s):
     """One progress line, rewritten in place: simulated time, protocol phase, speed. False before any row."""
-    row = last_row(telemetry)
+    row = rispa_metrics.last_row(telemetry)
     if row is None or wall_s <= 0:
         return False
     t_s, phase = float(row[0]), row[-2]

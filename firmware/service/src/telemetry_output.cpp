@@ -68,8 +68,14 @@ TelemetryOutput::TelemetryOutput(std::string path, TelemetryFileOptions options)
   file_ = std::make_unique<CsvFile>(path_);  // the first file's failure is the caller's (refused start)
   sequence_ = 1;
   files_.store(1, std::memory_order_relaxed);
-  const std::string header = options_.preamble + "# file.sequence = 1\n" + options_.header + '\n';
-  if (!put(header, true)) header_failed_.store(true, std::memory_order_relaxed);
+  if (!put(file_header(), true)) header_failed_.store(true, std::memory_order_relaxed);
+}
+
+// The preamble, with rotation the file's sequence number, the column names.
+std::string TelemetryOutput::file_header() const {
+  const bool rotating = options_.rotate_bytes != 0 || options_.rotate_rows != 0;
+  return options_.preamble + (rotating ? "# file.sequence = " + std::to_string(sequence_) + '\n' : std::string()) +
+         options_.header + '\n';
 }
 
 TelemetryOutput::~TelemetryOutput() { close(); }
@@ -120,9 +126,7 @@ void TelemetryOutput::open_next() {
   rows_in_file_ = 0;
   broken_ = false;
   if (compressor_) compressor_->restart();
-  const std::string header =
-      options_.preamble + "# file.sequence = " + std::to_string(sequence) + '\n' + options_.header + '\n';
-  if (!put(header, false)) header_failed_.store(true, std::memory_order_relaxed);
+  if (!put(file_header(), false)) header_failed_.store(true, std::memory_order_relaxed);
 }
 
 bool TelemetryOutput::rotation_due(std::size_t next_row_bytes) const {

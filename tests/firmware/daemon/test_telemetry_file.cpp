@@ -92,7 +92,7 @@ TEST_CASE("telemetry header: firmware, configuration hash and the effective para
   CHECK((commit == "\"unknown\"" || commit.size() >= 42));
   CHECK(header.at("program.type") == "\"peristalsis\"");
   CHECK(header_number(csv, "program.frequency_hz") == 0.5);
-  CHECK(header.at("file.sequence") == "1");
+  CHECK(header.count("file.sequence") == 0);  // rotation only
 
   const auto configuration = rispa::daemon::load_configuration(kSimConfig);
   REQUIRE(configuration.plant);
@@ -173,4 +173,19 @@ TEST_CASE("telemetry compress = zstd: zstdcat gives the rows of an uncompressed 
     for (const std::string& row : machine_free_rows(csv)) rows.push_back(row);
   }
   CHECK(rows == machine_free_rows(TelemetryCsv(scratch.file("plain.csv"))));
+}
+
+TEST_CASE("telemetry compress = zstd to a full disk: records lost, exit 3, as uncompressed", "[daemon][telemetry][e2e]") {
+  ScratchDir scratch;
+  const std::string config = sim_config_with(scratch, "compress = \"zstd\"");
+  std::string err;
+  const int code = rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "5",
+                                        "--telemetry", "/dev/full", "--program", kProgram, "--socket",
+                                        scratch.file("rispad.sock")},
+                                       scratch.file("rispad"), nullptr, &err);
+  INFO(err);
+  CHECK(code == 3);
+  CHECK(err.find("is incomplete: 0 records written, 0 dropped (queue full), 250 lost to write errors, header not "
+                 "written (No space left on device)") != std::string::npos);
+  CHECK(err.find("ended in state idle") != std::string::npos);
 }

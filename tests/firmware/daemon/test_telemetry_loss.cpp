@@ -93,9 +93,10 @@ TEST_CASE("a file-size limit: the file holds exactly the records counted as writ
           "[daemon][telemetry][e2e]") {
   rispa::testing::ScratchDir scratch;
   const std::string csv = scratch.file("t.csv");
-  // ulimit -f 16: 16 KiB, a few dozen rows. SIGXFSZ is ignored, the writes fail with EFBIG.
+  // ulimit -f 48: 48 KiB, the header (about 14 KiB) and about a hundred rows of the 250. SIGXFSZ is ignored,
+  // the writes fail with EFBIG.
   auto args = rispad_virtual(scratch.file("s.sock"), csv, "5");
-  args.insert(args.begin(), {"/bin/sh", "-c", "ulimit -f 16 && exec \"$@\"", "sh"});
+  args.insert(args.begin(), {"/bin/sh", "-c", "ulimit -f 48 && exec \"$@\"", "sh"});
   Process rispad(args, scratch.file("fsize"));
   const int code = rispad.wait_for(60000ms);
   const std::string err = rispad.err();

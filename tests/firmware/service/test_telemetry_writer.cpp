@@ -147,3 +147,42 @@ TEST_CASE("telemetry writer to a pipe nobody reads: lines are lost after the sta
   CHECK(writer->last_error() == EAGAIN);
   ::close(reader);
 }
+
+TEST_CASE("telemetry writer every = 3: a line per third record, observe sees them all, the preamble first") {
+  rispa::testing::TempDir dir;
+  CsvFormat<Record> format = record_format();
+  int64_t observed = 0;
+  format.observe = [&observed](const Record&) { ++observed; };
+  format.every = 3;
+  format.preamble = "# made by = \"test\"\n";
+  auto writer = std::make_unique<TelemetryWriter<Record, 64>>(dir.file("run.csv"), format);
+  for (int64_t i = 0; i < 10; ++i) REQUIRE(writer->push(Record{i, 0.0}));
+  writer->stop();
+  CHECK(observed == 10);
+  CHECK(writer->written() == 4);
+  CHECK(writer->decimated() == 6);
+  CHECK(rispa::testing::read_lines(dir.file("run.csv")) ==
+        std::vector<std::string>{"# made by = \"test\"", "tick,z_mm", "0,0.000", "3,0.000", "6,0.000", "9,0.000"});
+}
+
+TEST_CASE("telemetry writer rotating every 4 rows: numbered files, each with its header, no row lost") {
+  rispa::testing::TempDir dir;
+  CsvFormat<Record> format = record_format();
+  format.rotate_rows = 4;
+  const std::string path = dir.file("run.csv");
+  auto writer = std::make_unique<TelemetryWriter<Record, 64>>(path, format);
+  for (int64_t i = 0; i < 10; ++i) REQUIRE(writer->push(Record{i, 0.0}));
+  writer->stop();
+  CHECK(writer->files() == 3);
+  CHECK(rispa::service::sequence_path(path, 2) == dir.file("run-0002.csv"));
+  CHECK(rispa::service::sequence_path("/a.b/run", 3) == "/a.b/run-0003");
+  CHECK(rispa::service::sequence_path("x/.hidden.csv.zst", 2) == "x/.hidden-0002.csv.zst");
+  CHECK(rispa::testing::read_lines(rispa::service::sequence_path(path, 3)) ==
+        std::vector<std::string>{"# file.sequence = 3", "tick,z_mm", "8,0.000", "9,0.000"});
+  std::size_t rows = 0;
+  for (uint64_t sequence = 1; sequence <= 3; ++sequence) {
+    rows += rispa::testing::read_lines(rispa::service::sequence_path(path, sequence)).size() - 2;
+  }
+  CHECK(rows == 10);
+  CHECK(writer->written() == 10);
+}

@@ -1,6 +1,7 @@
 #pragma once
 // Where the telemetry writer's rows go: one file, or a sequence of files rotated by size or by rows, each
-// starting with the same preamble (comment lines), its sequence number and the column names; plain text or a
+// starting with the same preamble (comment lines), its sequence number (`# file.sequence = n`, with rotation)
+// and the column names; plain text or a
 // zstd stream (zstdcat reads it, and a concatenation of the files' rows is the run's rows, in order). Used by
 // the writer thread only; the counters are read by any thread.
 //
@@ -63,6 +64,7 @@ class TelemetryOutput {
   class Compressor;
   static constexpr std::chrono::seconds kFlushInterval{1};
 
+  [[nodiscard]] std::string file_header() const;
   void open_next();
   void finish_file();
   [[nodiscard]] bool rotation_due(std::size_t next_row_bytes) const;

@@ -28,9 +28,9 @@ template <typename T>
 struct CsvFormat {
   std::string header;                                    // column names, without '\n'
   std::function<void(const T& record, std::string& line)> line;  // appends one line, without '\n'
-  std::function<void(const T& record)> observe;          // every record, written or not (optional)
+  std::function<void(const T& record)> observe{};        // every record, written or not (optional)
   uint64_t every = 1;                                    // a line for every N-th record (the first, N+1-th, ...)
-  std::string preamble;                                  // comment lines, each "# ...\n", atop every file
+  std::string preamble{};                                // comment lines, each "# ...\n", atop every file
   uint64_t rotate_bytes = 0;                             // see TelemetryFileOptions
   uint64_t rotate_rows = 0;
   bool zstd = false;

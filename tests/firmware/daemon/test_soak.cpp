@@ -1,0 +1,116 @@
+// The soak in CI: two simulated hours of config/protocols/soak_hour.toml (its text twice: eight phases) through
+// rispad in virtual time with telemetry decimated (every = 50). Resident memory sampled against the simulated
+// time stays flat after the first hour, and the two hours track alike (RMSE from the per-phase summary, which
+// sums every period). scripts/bench runs the same for 24 h and reports the figures.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "process.hpp"
+
+namespace {
+
+using rispa::testing::ScratchDir;
+
+long status_kib(pid_t pid, const std::string& field) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string key;
+  while (status >> key) {
+    if (key == field) {
+      long value = -1;
+      status >> value;
+      return value;
+    }
+    status.ignore(4096, '\n');
+  }
+  return -1;
+}
+
+// t of the last whole row of a telemetry file being written (-1 before the first row).
+double last_row_t(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return -1.0;
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
+  in.seekg(from);
+  std::string tail(static_cast<std::size_t>(size - from), '\0');
+  in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  const std::size_t end = tail.rfind('\n');
+  if (end == std::string::npos || end == 0) return -1.0;
+  const std::size_t begin = tail.rfind('\n', end - 1);
+  const std::size_t start = begin == std::string::npos ? 0 : begin + 1;
+  const std::string line = tail.substr(start, end - start);
+  if (line.empty() || line[0] == '#' || line[0] == 't') return -1.0;
+  return std::stod(line);
+}
+
+std::string write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("soak: 2 h of a four-phase protocol in virtual time, flat memory, the hours alike",
+          "[daemon][telemetry][soak]") {
+  ScratchDir scratch;
+  const std::string hour = rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/protocols/soak_hour.toml");
+  REQUIRE(!hour.empty());
+  const std::string protocol = write_text(scratch.file("soak.toml"), hour + hour);
+  std::string config = rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
+  const std::size_t section = config.find("[telemetry]\n");
+  REQUIRE(section != std::string::npos);
+  config.insert(section + 12, "every = 50\n");
+  const std::string csv = scratch.file("soak.csv");
+  rispa::testing::Process rispad({RISPAD_PATH, "--config", write_text(scratch.file("sim.toml"), config),
+                                  "--virtual-time", "--duration", "7201", "--telemetry", csv, "--protocol", protocol,
+                                  "--socket", scratch.file("rispad.sock")},
+                                 scratch.file("rispad"));
+  long rss_at_hour_kib = -1;
+  long rss_max_after_hour_kib = -1;
+  int code = -1;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);  // sanitizers: slow
+  while (!rispad.try_wait(code)) {
+    REQUIRE(std::chrono::steady_clock::now() < deadline);
+    const long rss_kib = status_kib(rispad.pid(), "VmRSS:");
+    if (last_row_t(csv) >= 3600.0 && rss_kib > 0) {
+      if (rss_at_hour_kib < 0) rss_at_hour_kib = rss_kib;
+      rss_max_after_hour_kib = std::max(rss_max_after_hour_kib, rss_kib);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  INFO(rispad.err());
+  REQUIRE(code == 0);
+
+  const auto summary = nlohmann::json::parse(rispa::testing::read_text(csv + ".summary.json"));
+  REQUIRE(summary["phases"].size() == 8);
+  std::vector<double> sq(2, 0.0), n(2, 0.0);
+  for (const auto& phase : summary["phases"]) {
+    const auto hour_index = static_cast<std::size_t>(phase["start_t_s"].get<double>() / 3600.0);
+    REQUIRE(hour_index < 2);
+    const double rmse = phase["rmse_mm"].get<double>();
+    const auto records = phase["actuated_records"].get<double>();
+    sq[hour_index] += rmse * rmse * records;
+    n[hour_index] += records;
+  }
+  const double first_mm = std::sqrt(sq[0] / n[0]);
+  const double second_mm = std::sqrt(sq[1] / n[1]);
+  WARN("soak 2 h: RMSE " << first_mm << " mm in hour 1, " << second_mm << " mm in hour 2; RSS " << rss_at_hour_kib
+                         << " KiB at 1 h, at most " << rss_max_after_hour_kib << " KiB after");
+  CHECK(std::abs(second_mm / first_mm - 1.0) < 0.05);
+  CHECK(summary["run"]["faults"] == 0);
+  REQUIRE(rss_at_hour_kib > 0);
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  WARN("RSS growth bound not checked under a sanitizer (its quarantine grows by design)");
+#else
+  CHECK(rss_max_after_hour_kib - rss_at_hour_kib < 1024);
+#endif
+}
