@@ -9,7 +9,8 @@
   (f) peak resident memory of rispad
   (g) counts -> mm calibration lookup against the table's size
   (h) soak: 24 h of simulated time (config/protocols/soak_hour.toml repeated) in virtual time, telemetry on with
-      [telemetry] every = 50: speed, peak RSS, RSS growth after the first simulated hour, RMSE per simulated hour
+      [telemetry] every = 50: speed, peak RSS, RSS growth after the first simulated hour (a later hour's peak above
+      the second hour's), RMSE per simulated hour
       (from the per-phase summary, which sums every period), overruns
 The benchmark executables print one JSON object each; this script runs them and collects their figures.
 Called by scripts/bench, which builds the binaries first.
@@ -161,12 +162,20 @@ def soak(build, hours, out_dir):
         sys.exit(f"bench: soak rispad failed ({process.returncode}):\n{log[-4000:]}")
     with open(telemetry + ".summary.json", encoding="utf-8") as handle:
         summary = json.load(handle)
-    after_first_hour = [rss for t, rss in samples if t >= 3600.0]
+    # Resident memory follows the plan of the phase running (and, while the next phase's plan is built ahead,
+    # of both), so hours are compared at their peaks. The second hour is the first whose plans are all built by
+    # the runner thread (the first phase's is built before the start): growth is how far a later hour's peak
+    # rises above the second hour's.
+    peaks = {}
+    for t, rss in samples:
+        peaks[int(t // 3600.0)] = max(peaks.get(int(t // 3600.0), 0), rss)
+    hourly_peaks = [peaks[h] for h in sorted(peaks)]
     hourly = soak_hourly_rmse(summary)
     return {"simulated_h": hours, "wall_s": wall_s, "times_real_time": duration_s / wall_s,
             "telemetry_every": SOAK_EVERY, "peak_rss_mib": peak_kib / 1024.0,
-            "rss_growth_after_first_hour_mib": (max(after_first_hour) - after_first_hour[0]) / 1024.0
-            if after_first_hour else None,
+            "hourly_peak_rss_kib": hourly_peaks,
+            "rss_growth_after_first_hour_mib": (max(hourly_peaks[1:]) - hourly_peaks[1]) / 1024.0
+            if len(hourly_peaks) > 2 else None,
             "rss_samples_kib": samples[::max(1, len(samples) // 200)],
             "hourly_rmse_mm": hourly, "hourly_rmse_spread_percent": (max(hourly) / min(hourly) - 1.0) * 100.0,
             "overruns": summary["run"]["overruns"], "missed_periods": summary["run"]["missed_periods"],
@@ -255,7 +264,7 @@ def print_soak(k):
     rows = [("(h) soak speed", f"{k['times_real_time']:.0f} x real time ({k['simulated_h']} h in {k['wall_s']:.0f} s)",
              ">= 500 x"),
             ("(h) soak peak resident memory", f"{k['peak_rss_mib']:.1f} MiB", ""),
-            ("(h) soak RSS growth after the first hour", "-" if growth is None else f"{growth * 1024:.0f} KiB", "< 1 MB"),
+            ("(h) soak RSS growth after the first hour (peaks)", "-" if growth is None else f"{growth * 1024:.0f} KiB", "< 1 MB"),
             ("(h) soak hourly RMSE (mm) min/max, spread",
              f"{min(k['hourly_rmse_mm']):.4f} / {max(k['hourly_rmse_mm']):.4f}, "
              f"{k['hourly_rmse_spread_percent']:.2f} %", "within 5 %"),

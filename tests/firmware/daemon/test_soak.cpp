@@ -1,7 +1,9 @@
-// The soak in CI: two simulated hours of config/protocols/soak_hour.toml (its text twice: eight phases) through
-// rispad in virtual time with telemetry decimated (every = 50). Resident memory sampled against the simulated
-// time stays flat after the first hour, and the two hours track alike (RMSE from the per-phase summary, which
-// sums every period). scripts/bench runs the same for 24 h and reports the figures.
+// The soak in CI: three simulated hours of config/protocols/soak_hour.toml (its text three times: twelve phases)
+// through rispad in virtual time with telemetry decimated (every = 50). Resident memory, sampled against the
+// simulated time, follows the plan of the phase running (and of the next, built ahead), so hours are compared at
+// their peaks: the third hour's stays within 1 MiB of the second's, the first whose plans are all built by the
+// runner thread (the first phase's is built before the start). The hours track alike (RMSE from the per-phase
+// summary, which sums every period). scripts/bench runs the same for 24 h and reports the figures.
 
 #include <algorithm>
 #include <chrono>
@@ -59,31 +61,31 @@ std::string write_text(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-TEST_CASE("soak: 2 h of a four-phase protocol in virtual time, flat memory, the hours alike",
+TEST_CASE("soak: 3 h of a four-phase protocol in virtual time, flat memory, the hours alike",
           "[daemon][telemetry][soak]") {
   ScratchDir scratch;
   const std::string hour = rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/protocols/soak_hour.toml");
   REQUIRE(!hour.empty());
-  const std::string protocol = write_text(scratch.file("soak.toml"), hour + hour);
+  const std::string protocol = write_text(scratch.file("soak.toml"), hour + hour + hour);
   std::string config = rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
   const std::size_t section = config.find("[telemetry]\n");
   REQUIRE(section != std::string::npos);
   config.insert(section + 12, "every = 50\n");
   const std::string csv = scratch.file("soak.csv");
   rispa::testing::Process rispad({RISPAD_PATH, "--config", write_text(scratch.file("sim.toml"), config),
-                                  "--virtual-time", "--duration", "7201", "--telemetry", csv, "--protocol", protocol,
+                                  "--virtual-time", "--duration", "10801", "--telemetry", csv, "--protocol", protocol,
                                   "--socket", scratch.file("rispad.sock")},
                                  scratch.file("rispad"));
-  long rss_at_hour_kib = -1;
-  long rss_max_after_hour_kib = -1;
+  std::vector<long> hourly_peak_kib(3, -1);
   int code = -1;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);  // sanitizers: slow
   while (!rispad.try_wait(code)) {
     REQUIRE(std::chrono::steady_clock::now() < deadline);
     const long rss_kib = status_kib(rispad.pid(), "VmRSS:");
-    if (last_row_t(csv) >= 3600.0 && rss_kib > 0) {
-      if (rss_at_hour_kib < 0) rss_at_hour_kib = rss_kib;
-      rss_max_after_hour_kib = std::max(rss_max_after_hour_kib, rss_kib);
+    const double t_s = last_row_t(csv);
+    if (t_s >= 0.0 && t_s < 3 * 3600.0 && rss_kib > 0) {
+      long& peak = hourly_peak_kib[static_cast<std::size_t>(t_s / 3600.0)];
+      peak = std::max(peak, rss_kib);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -91,26 +93,29 @@ TEST_CASE("soak: 2 h of a four-phase protocol in virtual time, flat memory, the 
   REQUIRE(code == 0);
 
   const auto summary = nlohmann::json::parse(rispa::testing::read_text(csv + ".summary.json"));
-  REQUIRE(summary["phases"].size() == 8);
-  std::vector<double> sq(2, 0.0), n(2, 0.0);
+  REQUIRE(summary["phases"].size() == 12);
+  std::vector<double> sq(3, 0.0), n(3, 0.0);
   for (const auto& phase : summary["phases"]) {
     const auto hour_index = static_cast<std::size_t>(phase["start_t_s"].get<double>() / 3600.0);
-    REQUIRE(hour_index < 2);
+    REQUIRE(hour_index < 3);
     const double rmse = phase["rmse_mm"].get<double>();
     const auto records = phase["actuated_records"].get<double>();
     sq[hour_index] += rmse * rmse * records;
     n[hour_index] += records;
   }
-  const double first_mm = std::sqrt(sq[0] / n[0]);
-  const double second_mm = std::sqrt(sq[1] / n[1]);
-  WARN("soak 2 h: RMSE " << first_mm << " mm in hour 1, " << second_mm << " mm in hour 2; RSS " << rss_at_hour_kib
-                         << " KiB at 1 h, at most " << rss_max_after_hour_kib << " KiB after");
-  CHECK(std::abs(second_mm / first_mm - 1.0) < 0.05);
+  std::vector<double> rmse_mm;
+  for (std::size_t h = 0; h < 3; ++h) rmse_mm.push_back(std::sqrt(sq[h] / n[h]));
+  WARN("soak 3 h: RMSE per hour " << rmse_mm[0] << ", " << rmse_mm[1] << ", " << rmse_mm[2] << " mm; peak RSS per hour "
+                                  << hourly_peak_kib[0] << ", " << hourly_peak_kib[1] << ", " << hourly_peak_kib[2]
+                                  << " KiB");
+  const auto [lowest, highest] = std::minmax_element(rmse_mm.begin(), rmse_mm.end());
+  CHECK(*highest / *lowest - 1.0 < 0.05);
   CHECK(summary["run"]["faults"] == 0);
-  REQUIRE(rss_at_hour_kib > 0);
+  for (const long peak : hourly_peak_kib) REQUIRE(peak > 0);
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-  WARN("RSS growth bound not checked under a sanitizer (its quarantine grows by design)");
+  WARN("RSS bounds not checked under a sanitizer (its shadow memory and quarantine say nothing of rispad's own)");
 #else
-  CHECK(rss_max_after_hour_kib - rss_at_hour_kib < 1024);
+  CHECK(hourly_peak_kib[2] - hourly_peak_kib[1] < 1024);
+  CHECK(hourly_peak_kib[2] < 40 * 1024);
 #endif
 }
