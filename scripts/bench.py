@@ -168,7 +168,8 @@ def soak(build, hours, out_dir):
     # rises above the second hour's.
     peaks = {}
     for t, rss in samples:
-        peaks[int(t // 3600.0)] = max(peaks.get(int(t // 3600.0), 0), rss)
+        if t < hours * 3600.0:  # not the exit
+            peaks[int(t // 3600.0)] = max(peaks.get(int(t // 3600.0), 0), rss)
     hourly_peaks = [peaks[h] for h in sorted(peaks)]
     hourly = soak_hourly_rmse(summary)
     return {"simulated_h": hours, "wall_s": wall_s, "times_real_time": duration_s / wall_s,

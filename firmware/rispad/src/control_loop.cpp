@@ -11,6 +11,20 @@
 namespace rispa::daemon {
 namespace {
 
+// Virtual time only: waits (polling) while `waiting()` holds; returns the nanoseconds waited. Such waits are
+// the simulation's, not the cycle's work, and are kept out of exec_us: a virtual-time run that outpaces the
+// plan builder would otherwise count overruns a real-time run cannot have (there it faults plan_behind).
+template <typename Waiting>
+int64_t wait_while(Waiting waiting) noexcept {
+  if (!waiting()) return 0;
+  const int64_t start_ns = service::monotonic_now_ns();
+  while (waiting()) {
+    timespec pause{0, 200'000};
+    ::nanosleep(&pause, nullptr);
+  }
+  return service::monotonic_now_ns() - start_ns;
+}
+
 using drivers::ChannelStatus;
 using drivers::LinkStatus;
 using drivers::SensorStatus;
@@ -268,11 +282,10 @@ void ControlLoop::switch_program(Program* program) noexcept {
 }
 
 void ControlLoop::wait_for_due_program() noexcept {
-  while (is_actuating(state_) && successor_due_ >= 0 && successor_due_ <= period_index_ && mailbox_.successor_missing() &&
-         !shutdown_requested()) {
-    timespec pause{0, 200'000};
-    ::nanosleep(&pause, nullptr);
-  }
+  virtual_wait_ns_ += wait_while([this] {
+    return is_actuating(state_) && successor_due_ >= 0 && successor_due_ <= period_index_ &&
+           mailbox_.successor_missing() && !shutdown_requested();
+  });
 }
 
 void ControlLoop::take_program() noexcept {
@@ -300,13 +313,11 @@ void ControlLoop::sample_reference(double t_s) noexcept {
   reference.sample(t_s, std::span<model::ReferenceSample>(reference_.data(), hcs_count_));
 }
 
-void ControlLoop::wait_for_plan(const control::ProgramPlan& plan, double t_s) const noexcept {
+void ControlLoop::wait_for_plan(const control::ProgramPlan& plan, double t_s) noexcept {
   // Virtual time has no deadline: wait for the builder, as for the telemetry writer (deterministic runs).
   const std::int64_t sample = plan.sample_at(t_s);
-  while (!plan.ready(sample) && !plan.input_failed() && !shutdown_requested()) {
-    timespec pause{0, 200'000};
-    ::nanosleep(&pause, nullptr);
-  }
+  virtual_wait_ns_ +=
+      wait_while([&] { return !plan.ready(sample) && !plan.input_failed() && !shutdown_requested(); });
 }
 
 void ControlLoop::run_controller(double period_s) noexcept {
@@ -333,6 +344,7 @@ void ControlLoop::run_controller(double period_s) noexcept {
 
 void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
   const int64_t cycle_start_ns = service::monotonic_now_ns();
+  virtual_wait_ns_ = 0;
   const std::chrono::nanoseconds period{period_ns_};
   if (tick.missed_periods > 0) {
     // Skipped periods still pass for the simulated plant, with the last set-points held.
@@ -429,7 +441,7 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
   // 8. Telemetry and status.
   if (hardware_.has_truth()) hardware_.truth(std::span<double>(truth_mm_.data(), hcs_count_));
   if (!actuating) sample_reference(program_t_s_);
-  const int64_t exec_ns = service::monotonic_now_ns() - cycle_start_ns;
+  const int64_t exec_ns = service::monotonic_now_ns() - cycle_start_ns - virtual_wait_ns_;
   push_telemetry(tick, exec_ns);
   publish();
 

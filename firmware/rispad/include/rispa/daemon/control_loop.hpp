@@ -91,7 +91,7 @@ class ControlLoop {
   void self_test_step(FaultMask detected) noexcept;
   void run_controller(double period_s) noexcept;
   void sample_reference(double t_s) noexcept;
-  void wait_for_plan(const control::ProgramPlan& plan, double t_s) const noexcept;
+  void wait_for_plan(const control::ProgramPlan& plan, double t_s) noexcept;
   void publish() noexcept;
   void push_telemetry(const service::TickInfo& tick, int64_t exec_ns) noexcept;
   [[nodiscard]] bool shutdown_requested() const noexcept;
@@ -137,6 +137,7 @@ class ControlLoop {
   TelemetryRecord record_;
   uint64_t ticks_ = 0;
   uint64_t telemetry_pushed_ = 0;
+  int64_t virtual_wait_ns_ = 0;  // this cycle's waits for the plan builder (virtual time only), not in exec_us
 };
 
 }  // namespace rispa::daemon
