@@ -99,6 +99,8 @@ nlohmann::json telemetry_json(const TelemetryWriter* telemetry) {
                         {"written", telemetry ? telemetry->written() : 0},
                         {"dropped", telemetry ? telemetry->dropped() : 0},
                         {"lost", telemetry ? telemetry->lost() : 0},
+                        {"decimated", telemetry ? telemetry->decimated() : 0},
+                        {"files", telemetry ? telemetry->files() : 0},
                         {"header_failed", telemetry ? telemetry->header_failed() : false}};
   if (telemetry && telemetry->last_error() != 0) out["error"] = error_text(telemetry->last_error());
   return out;

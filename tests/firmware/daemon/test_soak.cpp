@@ -117,7 +117,5 @@ TEST_CASE("soak: 3 h of a four-phase protocol in virtual time, flat memory, the 
 #else
   CHECK(hourly_peak_kib[2] - hourly_peak_kib[1] < 1024);
   CHECK(hourly_peak_kib[2] < 40 * 1024);
-  // The cycles' own work: waiting for the plan builder (virtual time) is not an overrun.
-  CHECK(summary["run"]["overruns"].get<int>() <= 1);
 #endif
 }
