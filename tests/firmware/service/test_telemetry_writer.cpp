@@ -149,7 +149,7 @@ TEST_CASE("telemetry writer to a pipe nobody reads: lines are lost after the sta
 }
 
 TEST_CASE("telemetry writer every = 3: a line per third record, observe sees them all, the preamble first") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   CsvFormat<Record> format = record_format();
   int64_t observed = 0;
   format.observe = [&observed](const Record&) { ++observed; };
@@ -166,7 +166,7 @@ TEST_CASE("telemetry writer every = 3: a line per third record, observe sees the
 }
 
 TEST_CASE("telemetry writer rotating every 4 rows: numbered files, each with its header, no row lost") {
-  rispa::testing::TempDir dir;
+  rispa::testing::ScratchDir dir;
   CsvFormat<Record> format = record_format();
   format.rotate_rows = 4;
   const std::string path = dir.file("run.csv");
