@@ -115,11 +115,11 @@ void FeasibleReferences::apply(std::size_t i, const std::vector<model::HcsParame
   }
   if (!clipped || !c.saturation_aware || m > kMaxBoundedSamples) return;
   // The model inversion needs pressures outside the limits: follow the best feasible periodic motion over
-  // the repeating samples [W, N) (a start-up before W keeps the clamped inversion).
+  // the repeating samples [W, N) (a start-up before W keeps the inversion; the command saturates).
   std::vector<double> z(m), u(m);
   for (std::size_t k = 0; k < m; ++k) {
     z[k] = refs[w + k].z_mm;
-    u[k] = refs[w + k].b;
+    u[k] = std::clamp(refs[w + k].b, c.pressure_min_pa * 1e-3, c.pressure_max_pa * 1e-3);  // a feasible start
   }
   std::vector<DesignVector> xs;
   bool solved = reuse(i, hcs, z, u, xs);

@@ -186,8 +186,13 @@ RefPoint PlanBuilder::ref_point(std::size_t i, std::int64_t k) const noexcept {
       0.0, p_now;
   // Discrete inversion of the lag: p_{k+1} = alpha p_k + (1 - alpha) u_k.
   const double u = (p_next - alpha_ * p_now) / (1.0 - alpha_);
-  rp.b = std::clamp(u, config_.pressure_min_pa * 1e-3, config_.pressure_max_pa * 1e-3);
-  rp.clip_kpa = std::abs(rp.b - u);
+  // Not clipped to the pressure limits: the limits bound the command u = v - d, not the design model's effective
+  // pressure v, and d (the rig against the model) is unknown here. A clipped b next to the unclipped pressure state
+  // of rp.a is no equilibrium of the model: the hold then settles short of a target the rig can reach (a softer rig
+  // at the stroke end). The command is saturated at the end instead; clip_kpa measures what the model inversion
+  // asks beyond the limits (a periodic program then tracks the bounded optimum, bounded_reference.cpp).
+  rp.b = u;
+  rp.clip_kpa = std::abs(u - std::clamp(u, config_.pressure_min_pa * 1e-3, config_.pressure_max_pa * 1e-3));
   return rp;
 }
 

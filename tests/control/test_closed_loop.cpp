@@ -143,6 +143,45 @@ TEST_CASE("Offset-free: plain state feedback leaves a static offset on the 10 %-
   CHECK(max_abs(d.metrics.final_offset_m) < 0.1e-3);
 }
 
+// Issue 14: the hold is offset-free over the whole stroke on a rig 20 % off the model. The rig here is softer,
+// more damped and heavier (stiffness 0.85, damping 1.2, mass 1.2 times the model), so it needs less pressure than
+// the model believes: 20 mm takes 42.5 kPa where the model says 50. With a 45 kPa limit the model's pressure for
+// the target lies beyond the limit although the rig's does not; a plan that clipped its reference input to the
+// limit (while its state reference kept the unclipped pressure) settled short (19.1 mm).
+TEST_CASE("Offset-free at the stroke end on a rig 20 % off, with and without pressure headroom in the model") {
+  model::RingParameters rig = kModel;
+  for (model::HcsParameters& h : rig.hcs) {
+    h.stiffness_n_per_m *= 0.85;
+    h.damping_n_s_per_m *= 1.2;
+    h.mass_kg *= 1.2;
+  }
+  const model::RegulationReference ref(std::vector<double>(5, 0.0), std::vector<double>(5, 0.020), 3.0);
+  ClosedLoopOptions o;
+  o.duration_s = 8.0;
+  for (const double p_max_pa : {50e3, 45e3}) {
+    ControllerConfig c;
+    c.pressure_max_pa = p_max_pa;
+    const auto r = run_closed_loop(kModel, rig, model::PlantRealism{}, c, ref, o);
+    REQUIRE(r.error.empty());
+    // The final offset of the true position, averaged over the last second (the sensor noise moves it a little).
+    const std::size_t n = r.log.hcs_count, samples = r.log.t_s.size();
+    double worst_mm = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double sum = 0.0;
+      std::size_t count = 0;
+      for (std::size_t k = 0; k < samples; ++k) {
+        if (r.log.t_s[k] < o.duration_s - 1.0) continue;
+        sum += r.log.true_r_m[k * n + i] - 0.020;
+        ++count;
+      }
+      worst_mm = std::max(worst_mm, std::abs(sum / static_cast<double>(count)) * 1e3);
+    }
+    std::printf("[offset] 20 mm on the 0.85/1.2/1.2 rig, p_max %.0f kPa: worst mean offset %.4f mm\n", p_max_pa * 1e-3,
+                worst_mm);
+    CHECK(worst_mm < 0.05);
+  }
+}
+
 TEST_CASE("Peristalsis, 15 mm travelling wave: RMSE after the first period at 0.05, 0.5 and 1 Hz") {
   const ControllerConfig c;
   struct Case {
