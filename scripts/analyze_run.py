@@ -27,10 +27,14 @@ def plot(out_dir, label, t, ref, position, command, columns):
     import matplotlib.pyplot as plt
 
     count = ref.shape[0]
+    # The requested reference is drawn where it is not what the controller tracks (a regulation in T).
+    requested = rispa_metrics.requested_series(columns, np.isin(columns["t"], t))
     fig, axes = plt.subplots(count, 1, figsize=(10, 1.6 * count + 1), sharex=True, squeeze=False)
     for i in range(count):
         ax = axes[i][0]
-        ax.plot(t, ref[i], "k--", lw=1, label="reference")
+        ax.plot(t, ref[i], "k--", lw=1, label="reference (tracked)")
+        if not np.allclose(requested[i], ref[i]):
+            ax.plot(t, requested[i], ":", color="grey", lw=1, label="requested")
         ax.plot(t, position[i], lw=1.2, label="position")
         ax.set_ylabel(f"HCS {i + 1}\nr (mm)")
         ax.grid(alpha=0.3)

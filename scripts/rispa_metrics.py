@@ -1,6 +1,7 @@
 """The figures of a rispad telemetry CSV, defined once (run-sim, bench, analyze_run and readme_results use them).
 
-Definitions, over a window [start, end] of telemetry time t, for each HCS i:
+Definitions, over a window [start, end] of telemetry time t, for each HCS i (ref_i: the `ref` columns, the
+reference the controller tracks; the program's requested reference, where it differs, is `ref_requested`):
   rmse_mm[i]           sqrt(mean((position_i - ref_i)^2)) over the window's rows with t >= start + skip_s;
                        position is the plant's true position (`true` columns, simulation) or else the measured one
   max_error_mm[i]      max |position_i - ref_i| over the same rows
@@ -56,6 +57,12 @@ def load(path):
             except ValueError as error:
                 raise TelemetryError(f"{path}: column '{name}': {error}") from None
     return columns
+
+
+def requested_series(columns, window):
+    """The program's requested reference (HCS x rows) in the window; the tracked `ref` for an older file."""
+    requested = series(columns, "ref_requested")
+    return (requested if requested.size else series(columns, "ref"))[:, window]
 
 
 def series(columns, prefix):

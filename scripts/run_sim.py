@@ -14,6 +14,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import analyze_run  # noqa: E402
 import rispa_metrics  # noqa: E402
+import robustness  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TRAVELLING_15MM = {"type": "peristalsis", "amplitude_mm": 15.0, "pattern": "travelling"}
@@ -157,13 +158,16 @@ def print_table(rows, path):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("scenario", nargs="?", default="default", choices=sorted(SCENARIOS))
+    parser.add_argument("scenario", nargs="?", default="default", choices=sorted(SCENARIOS) + ["robustness"])
     parser.add_argument("--rispad", required=True)
     parser.add_argument("--config", default=os.path.join(ROOT, "config", "sim.toml"))
     parser.add_argument("--results", default=os.path.join(ROOT, "results"))
     parser.add_argument("--real-time", action="store_true")
     parser.add_argument("--no-plots", action="store_true")
     args = parser.parse_args()
+    if args.scenario == "robustness":  # its own module: many rigs, and the optimum of each
+        robustness.run(args)
+        return
 
     scenario = SCENARIOS[args.scenario]
     out_dir = os.path.join(args.results, args.scenario)

@@ -21,6 +21,7 @@ add_library(rispa_daemon
   src/protocol.cpp
   src/protocol_runner.cpp
   src/safety_hooks.cpp
+  src/saturation_monitor.cpp
   src/section_parsers.cpp
   src/signal_policy.cpp
   src/sim_faults.cpp

@@ -69,10 +69,13 @@ nlohmann::json DaemonCommands::status() const {
                       {"t_s", status_.program_time_s.get()}};
   reply["valve_enable"] = status_.valve_enable.get();
   reply["reference_mm"] = published(status_.reference_mm);
+  reply["reference_requested_mm"] = published(status_.requested_mm);
   reply["position_mm"] = published(status_.position_mm);
   reply["estimate_mm"] = published(status_.estimate_mm);
   reply["command_kpa"] = published(status_.command_kpa);
   reply["pressure_kpa"] = published(status_.pressure_kpa);
+  reply["saturated_s"] = published(status_.saturated_s);
+  reply["saturated_for_s"] = published(status_.saturated_for_s);
   reply["protocol"] = protocols_->status();
   if (status_extra_) reply.update(status_extra_());
   return reply;
@@ -230,7 +233,7 @@ service::CommandResult DaemonCommands::load_program(const nlohmann::json& reques
   return later([this, spec = std::move(spec)](uint64_t stops_seen) -> nlohmann::json {
     // While actuating the new program starts from the current reference; otherwise from the ring.
     const bool actuating = is_actuating(status_.state.get());
-    const auto start = actuating ? published(status_.reference_mm) : published(status_.position_mm);
+    const auto start = actuating ? published(status_.requested_mm) : published(status_.position_mm);
     auto program = builder_.build(spec, start);
     const std::lock_guard lock(mutex_);
     if (overtaken(stops_seen)) return overtaken_reply();
@@ -265,7 +268,7 @@ service::CommandResult DaemonCommands::stream(const nlohmann::json& request) {
   const double time_s = time != request.end() ? time->get<double>() : 0.5;
   if (!(time_s >= 0.05 && time_s <= 60.0)) return service::error_reply("time_s lies in [0.05, 60]");
   return later([this, target = std::move(target), time_s](uint64_t stops_seen) -> nlohmann::json {
-    const auto from = is_actuating(status_.state.get()) ? published(status_.reference_mm)
+    const auto from = is_actuating(status_.state.get()) ? published(status_.requested_mm)
                                                         : published(status_.position_mm);
     auto program = builder_.transition(from, target, time_s, ProgramKind::stream);
     const std::lock_guard lock(mutex_);
@@ -285,7 +288,7 @@ nlohmann::json DaemonCommands::stop() {
     return reply;
   }
   // Hold where the reference is now: a short transition to itself, then held.
-  const auto here = published(status_.reference_mm);
+  const auto here = published(status_.requested_mm);
   auto program = builder_.transition(here, here, 0.2, status_.program_kind.get());
   program->enter_hold = true;
   mailbox_.post_program(std::move(program));

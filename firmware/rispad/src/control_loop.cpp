@@ -19,6 +19,13 @@ EnvelopeLimits envelope_limits(const LimitsConfig& limits) {
   return EnvelopeLimits{limits.p_trip_kpa, limits.stroke_min_mm, limits.stroke_max_mm, limits.persistence_periods};
 }
 
+// Where the commands saturate: p_max, or the controller's own limit when that is lower.
+std::vector<double> saturation_kpa(const Configuration& configuration) {
+  std::vector<double> limit_kpa = configuration.daemon.limits.p_max_kpa;
+  for (double& p : limit_kpa) p = std::min(p, configuration.controller.pressure_max_pa * 1e-3);
+  return limit_kpa;
+}
+
 // A healthy sensor reads ok; recovering means it failed a moment ago and is not trusted yet.
 FaultMask sensor_fault(SensorStatus status) noexcept {
   switch (status) {
@@ -84,6 +91,9 @@ ControlLoop::ControlLoop(const Configuration& configuration, Hardware& hardware,
       controller_(configuration.hcs_count()),
       guard_(envelope_limits(configuration.daemon.limits), configuration.hcs_count()),
       shaper_(configuration.daemon.limits.p_max_kpa, configuration.daemon.limits.rate_limit_kpa_per_s),
+      saturation_(saturation_kpa(configuration),
+                  {configuration.daemon.limits.saturation_warn_s, configuration.daemon.limits.saturation_fault_s},
+                  static_cast<double>(configuration.daemon.loop.period_ns) * 1e-9),
       program_(loaded.release()) {
   messages::prepare();
   measurement_.hcs_count = hcs_count_;
@@ -321,6 +331,12 @@ void ControlLoop::run_controller(double period_s) noexcept {
   }
   if (options_.virtual_time) wait_for_plan(plan, t_s);
   sample_reference(t_s);
+  // The plan's reference differs from the program's for a regulation in T (planned straight to its targets).
+  const std::int64_t sample = plan.sample_at(t_s);
+  for (std::size_t i = 0; i < hcs_count_; ++i) {
+    const double z_mm = plan.reference_r_mm(i, sample);
+    tracked_mm_[i] = std::isfinite(z_mm) ? z_mm : reference_[i].z_m * 1e3;
+  }
   const control::ControlStatus result = controller_.update(
       plan, t_s, std::span<const double>(measured_r_m_.data(), hcs_count_),
       std::span<const double>(applied_pa_.data(), hcs_count_), std::span<double>(command_pa_.data(), hcs_count_));
@@ -329,6 +345,16 @@ void ControlLoop::run_controller(double period_s) noexcept {
   } else if (result != control::ControlStatus::ok) {
     trip(Fault::estimator, 0, static_cast<double>(result));
   }
+}
+
+void ControlLoop::watch_saturation(bool actuating) noexcept {
+  const SaturationEvents events = saturation_.update(std::span<const double>(command_kpa_.data(), hcs_count_), actuating);
+  if (events.warn_hcs != 0 && services_.log != nullptr) {
+    services_.log->post(messages::kSaturated, {static_cast<double>(events.warn_hcs),
+                                               saturation_.limit_kpa(events.warn_hcs - 1), events.stretch_s, time_s_});
+  }
+  // Vented through the fault path from the next period on (this period's set-points are already written).
+  if (events.fault_hcs != 0) trip(Fault::pressure_saturated, static_cast<uint32_t>(events.fault_hcs), events.stretch_s);
 }
 
 void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
@@ -425,10 +451,14 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
     (void)hardware_.write(command, false, now);
   }
   for (std::size_t i = 0; i < hcs_count_; ++i) applied_pa_[i] = command_kpa_[i] * 1e3;
+  watch_saturation(actuating);
 
   // 8. Telemetry and status.
   if (hardware_.has_truth()) hardware_.truth(std::span<double>(truth_mm_.data(), hcs_count_));
-  if (!actuating) sample_reference(program_t_s_);
+  if (!actuating) {
+    sample_reference(program_t_s_);
+    for (std::size_t i = 0; i < hcs_count_; ++i) tracked_mm_[i] = reference_[i].z_m * 1e3;
+  }
   const int64_t exec_ns = service::monotonic_now_ns() - cycle_start_ns;
   push_telemetry(tick, exec_ns);
   publish();
@@ -458,12 +488,14 @@ void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns)
   record_.marker = mailbox_.marker();
   status_.phase.set(record_.phase);
   for (std::size_t i = 0; i < hcs_count_; ++i) {
-    record_.reference_mm[i] = reference_[i].z_m * 1e3;
+    record_.reference_mm[i] = tracked_mm_[i];
+    record_.requested_mm[i] = reference_[i].z_m * 1e3;
     record_.measured_mm[i] = measurement_.position_mm[i];
     record_.estimate_mm[i] = actuating() ? controller_.estimate(i)[0] * 1e3 : measurement_.position_mm[i];
     record_.true_mm[i] = truth_mm_[i];
     record_.command_kpa[i] = command_kpa_[i];
     record_.pressure_kpa[i] = measurement_.pressure_kpa[i];
+    record_.saturated_s[i] = saturation_.saturated_s(i);
   }
   record_.latency_ns = tick.latency_ns;
   record_.exec_ns = exec_ns;
@@ -499,10 +531,13 @@ void ControlLoop::publish() noexcept {
   status_.telemetry_pushed.set(telemetry_pushed_);
   for (std::size_t i = 0; i < hcs_count_; ++i) {
     status_.reference_mm[i].set(record_.reference_mm[i]);
+    status_.requested_mm[i].set(record_.requested_mm[i]);
     status_.position_mm[i].set(record_.measured_mm[i]);
     status_.estimate_mm[i].set(record_.estimate_mm[i]);
     status_.command_kpa[i].set(record_.command_kpa[i]);
     status_.pressure_kpa[i].set(record_.pressure_kpa[i]);
+    status_.saturated_s[i].set(record_.saturated_s[i]);
+    status_.saturated_for_s[i].set(saturation_.stretch_s(i));
   }
   status_.finished.set(finished_);
 }

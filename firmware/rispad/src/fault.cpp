@@ -24,6 +24,7 @@ const char* fault_name(Fault fault) noexcept {
     case Fault::pressure_feedback: return "pressure_feedback";
     case Fault::plan_behind: return "plan_behind";
     case Fault::reference_file: return "reference_file";
+    case Fault::pressure_saturated: return "pressure_saturated";
   }
   return "unknown";
 }

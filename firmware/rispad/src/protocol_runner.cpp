@@ -107,7 +107,7 @@ int64_t ProtocolRunner::period_now() const { return std::llround(status_.time_s.
 
 std::vector<double> ProtocolRunner::here_mm() const {
   const bool actuating = is_actuating(status_.state.get()) && status_.valve_enable.get();
-  const auto& values = actuating ? status_.reference_mm : status_.position_mm;
+  const auto& values = actuating ? status_.requested_mm : status_.position_mm;
   std::vector<double> out;
   for (std::size_t i = 0; i < configuration_.hcs_count(); ++i) out.push_back(values[i].get());
   return out;

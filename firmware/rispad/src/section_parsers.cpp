@@ -159,6 +159,8 @@ LimitsConfig parse_limits(SectionReader& section) {
   limits.stroke_max_mm = section.number("stroke_max_mm", 0.0, 100.0);
   limits.persistence_periods = to_int(section.integer_or("persistence_periods", 3, 1, 1000));
   limits.self_test_timeout_s = section.number_or("self_test_timeout_s", 2.0, 0.1, kMaxSelfTestTimeoutS);
+  limits.saturation_warn_s = section.number_or("saturation_warn_s", 5.0, 0.0, 86400.0);
+  limits.saturation_fault_s = section.number_or("saturation_fault_s", 0.0, 0.0, 86400.0);
   for (const double p_max : limits.p_max_kpa) {
     if (limits.p_trip_kpa <= p_max) {
       section.fail("p_trip_kpa", "must be above every p_max_kpa (the guard would trip on a saturated command)");

@@ -28,11 +28,13 @@ service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, 
   service::CsvFormat<TelemetryRecord> format;
   format.header = "t,state";
   append_columns(format.header, "ref", hcs_count);
+  append_columns(format.header, "ref_requested", hcs_count);
   append_columns(format.header, "meas", hcs_count);
   append_columns(format.header, "est", hcs_count);
   if (with_truth) append_columns(format.header, "true", hcs_count);
   append_columns(format.header, "cmd", hcs_count);
   append_columns(format.header, "p", hcs_count);
+  append_columns(format.header, "sat", hcs_count);
   format.header += ",faults,valve_enable,latency_us,exec_us,missed,program_t,phase,marker";
   // The writer thread's own: the last marker printed.
   auto marker_printed = std::make_shared<uint64_t>(0);
@@ -47,11 +49,13 @@ service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, 
       for (std::size_t i = 0; i < hcs_count; ++i) append_number(line, values[i], format_spec);
     };
     columns(r.reference_mm, "%.5f");
+    columns(r.requested_mm, "%.5f");
     columns(r.measured_mm, "%.5f");
     columns(r.estimate_mm, "%.5f");
     if (with_truth) columns(r.true_mm, "%.5f");
     columns(r.command_kpa, "%.4f");
     columns(r.pressure_kpa, "%.4f");
+    columns(r.saturated_s, "%.2f");
     char tail[160];
     std::snprintf(tail, sizeof(tail), ",%s,%d,%.3f,%.3f,%" PRIu64 ",%.4f", describe_faults(r.faults).c_str(),
                   r.valve_enable ? 1 : 0, static_cast<double>(r.latency_ns) * 1e-3,

@@ -3,12 +3,12 @@
 rispa_add_test(NAME daemon_unit_tests LABEL firmware
   SOURCES test_state_machine.cpp test_envelope_guard.cpp test_output_shaper.cpp test_program_request.cpp
           test_program_bounds.cpp test_mailbox.cpp test_inject_command.cpp test_metrics_fixture.cpp
-          test_protocol_file.cpp
+          test_protocol_file.cpp test_saturation_monitor.cpp
   LIBS rispa_daemon)
 
 rispa_add_test(NAME daemon_e2e_tests LABEL firmware
   SOURCES test_check_config.cpp test_end_to_end.cpp test_long_trajectory.cpp test_socket_directory.cpp
-          test_stroke_rule.cpp
+          test_stroke_rule.cpp test_stroke_end.cpp
   LIBS rispa_daemon)
 add_dependencies(daemon_e2e_tests rispad)
 target_compile_definitions(daemon_e2e_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")
@@ -25,7 +25,7 @@ rispa_add_test(NAME daemon_alloc_tests LABEL firmware
 
 rispa_add_test(NAME daemon_process_tests LABEL firmware
   SOURCES test_systemd.cpp test_command_socket.cpp test_rispad_signals.cpp test_telemetry_loss.cpp test_inject.cpp
-          test_churn.cpp test_protocols.cpp
+          test_churn.cpp test_protocols.cpp test_documented_commands.cpp
   LIBS rispa_daemon rispa_notify_listener)
 add_dependencies(daemon_process_tests rispad rispactl)
 target_compile_definitions(daemon_process_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>"

@@ -45,8 +45,10 @@ class TelemetryCsv {
   std::vector<std::vector<std::string>> rows_;
 };
 
-// Per-HCS RMSE of true - ref over the running rows with program_t >= from_s.
-inline std::vector<double> tracking_rmse(const TelemetryCsv& csv, std::size_t hcs_count, double from_s) {
+// Per-HCS RMSE of true - reference over the running rows with program_t >= from_s; `reference` is "ref" (what the
+// controller tracks) or "ref_requested" (the program's reference).
+inline std::vector<double> tracking_rmse(const TelemetryCsv& csv, std::size_t hcs_count, double from_s,
+                                         const std::string& reference = "ref") {
   std::vector<double> sum(hcs_count, 0.0);
   std::size_t n = 0;
   for (std::size_t row = 0; row < csv.size(); ++row) {
@@ -54,7 +56,7 @@ inline std::vector<double> tracking_rmse(const TelemetryCsv& csv, std::size_t hc
     ++n;
     for (std::size_t i = 0; i < hcs_count; ++i) {
       const std::string k = std::to_string(i + 1);
-      const double e = csv.number(row, "true" + k) - csv.number(row, "ref" + k);
+      const double e = csv.number(row, "true" + k) - csv.number(row, reference + k);
       sum[i] += e * e;
     }
   }

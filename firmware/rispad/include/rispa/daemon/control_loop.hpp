@@ -21,6 +21,7 @@
 #include "rispa/daemon/mailbox.hpp"
 #include "rispa/daemon/output_shaper.hpp"
 #include "rispa/daemon/published_status.hpp"
+#include "rispa/daemon/saturation_monitor.hpp"
 #include "rispa/daemon/state_machine.hpp"
 #include "rispa/daemon/telemetry_record.hpp"
 #include "rispa/model/reference.hpp"
@@ -90,6 +91,8 @@ class ControlLoop {
   [[nodiscard]] FaultMask device_faults(uint32_t& channel) const noexcept;
   void self_test_step(FaultMask detected) noexcept;
   void run_controller(double period_s) noexcept;
+  // Time at the pressure limit: the warning log line and the pressure_saturated fault.
+  void watch_saturation(bool actuating) noexcept;
   void sample_reference(double t_s) noexcept;
   void wait_for_plan(const control::ProgramPlan& plan, double t_s) const noexcept;
   void publish() noexcept;
@@ -108,6 +111,7 @@ class ControlLoop {
   control::Controller controller_;
   EnvelopeGuard guard_;
   OutputShaper shaper_;
+  SaturationMonitor saturation_;
 
   State state_ = State::boot;
   FaultMask faults_ = 0;
@@ -133,7 +137,8 @@ class ControlLoop {
   std::array<double, kMaxHcs> command_pa_{};
   std::array<double, kMaxHcs> command_kpa_{};
   std::array<double, kMaxHcs> truth_mm_{};
-  std::array<model::ReferenceSample, kMaxHcs> reference_{};
+  std::array<model::ReferenceSample, kMaxHcs> reference_{};  // the program's (requested) reference
+  std::array<double, kMaxHcs> tracked_mm_{};  // the plan's reference, what the controller tracks
   TelemetryRecord record_;
   uint64_t ticks_ = 0;
   uint64_t telemetry_pushed_ = 0;

@@ -121,6 +121,8 @@ struct LimitsConfig {
   double stroke_max_mm = 23.0;
   int persistence_periods = 3;      // ... for this many consecutive periods trips the guard
   double self_test_timeout_s = 2.0; // sensors and valve node must be healthy within this after start
+  double saturation_warn_s = 5.0;   // a channel at its pressure limit this long is logged once (0: never)
+  double saturation_fault_s = 0.0;  // ... this long is the pressure_saturated fault (0: never)
 };
 
 struct TelemetryConfig {

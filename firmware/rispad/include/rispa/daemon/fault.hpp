@@ -29,11 +29,12 @@ enum class Fault : uint32_t {
   pressure_feedback = 1U << 18,  // no pressure feedback (TPDO) from the valve node
   plan_behind = 1U << 19,        // the plan's builder had not built the gains of the current sample (real time)
   reference_file = 1U << 20,     // the program's trajectory file changed or failed to read while it ran
+  pressure_saturated = 1U << 21, // a channel at its pressure limit for [limits] saturation_fault_s
 };
 
 using FaultMask = uint32_t;
 // How many bits Fault has (its names and log texts are tables of this size).
-inline constexpr int kFaultCount = 21;
+inline constexpr int kFaultCount = 22;
 
 [[nodiscard]] constexpr FaultMask bit(Fault fault) noexcept { return static_cast<FaultMask>(fault); }
 

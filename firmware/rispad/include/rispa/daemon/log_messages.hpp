@@ -27,6 +27,10 @@ inline constexpr service::LogMessage kProgramEnded{service::Severity::info, "pro
 inline constexpr service::LogMessage kSelfTestWaiting{service::Severity::warning, "self-test failed: devices not healthy",
                                                       {"unhealthy_mask", nullptr, nullptr, nullptr}, false};
 
+inline constexpr service::LogMessage kSaturated{
+    service::Severity::warning, "HCS at its pressure limit for [limits] saturation_warn_s: its reference may be out of reach",
+    {"hcs", "p_max_kpa", "saturated_for_s", "t_s"}, false};
+
 // Builds the tables (call once before the control thread starts, so that no static
 // initialisation happens on it).
 void prepare() noexcept;

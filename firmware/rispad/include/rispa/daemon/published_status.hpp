@@ -55,11 +55,14 @@ struct PublishedStatus {
   Relaxed<bool> finished;            // the loop has ended (duration reached or shutdown)
   Relaxed<uint64_t> telemetry_pushed;
   Relaxed<uint64_t> log_dropped;
-  std::array<Relaxed<double>, kMaxHcs> reference_mm;
+  std::array<Relaxed<double>, kMaxHcs> reference_mm;  // what the controller tracks
+  std::array<Relaxed<double>, kMaxHcs> requested_mm;  // the program's reference
   std::array<Relaxed<double>, kMaxHcs> position_mm;
   std::array<Relaxed<double>, kMaxHcs> estimate_mm;
   std::array<Relaxed<double>, kMaxHcs> command_kpa;
   std::array<Relaxed<double>, kMaxHcs> pressure_kpa;
+  std::array<Relaxed<double>, kMaxHcs> saturated_s;      // at the pressure limit since start
+  std::array<Relaxed<double>, kMaxHcs> saturated_for_s;  // the current stretch at it
 };
 
 }  // namespace rispa::daemon

@@ -20,12 +20,14 @@ struct TelemetryRecord {
   State state = State::boot;
   bool valve_enable = false;
   FaultMask faults = 0;
-  std::array<double, kMaxHcs> reference_mm{};
+  std::array<double, kMaxHcs> reference_mm{};  // what the controller tracks (the plan's reference)
+  std::array<double, kMaxHcs> requested_mm{};  // the program's reference (a regulation in T: its smooth path)
   std::array<double, kMaxHcs> measured_mm{};
   std::array<double, kMaxHcs> estimate_mm{};
   std::array<double, kMaxHcs> true_mm{};       // simulated plant only
   std::array<double, kMaxHcs> command_kpa{};   // written to the valve node (after guard and limits)
   std::array<double, kMaxHcs> pressure_kpa{};  // valve node feedback
+  std::array<double, kMaxHcs> saturated_s{};   // at the pressure limit since start
   int64_t latency_ns = 0;
   int64_t exec_ns = 0;
   uint64_t missed_periods = 0;
@@ -47,7 +49,7 @@ struct TelemetryExtras {
   TelemetrySummary* summary = nullptr;
 };
 
-// Columns: t,state,ref1..N,meas1..N,est1..N,[true1..N,]cmd1..N,p1..N,faults,valve_enable,
+// Columns: t,state,ref1..N,ref_requested1..N,meas1..N,est1..N,[true1..N,]cmd1..N,p1..N,sat1..N,faults,valve_enable,
 // latency_us,exec_us,missed,program_t,phase,marker.
 service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, bool with_truth,
                                                          TelemetryExtras extras = {});

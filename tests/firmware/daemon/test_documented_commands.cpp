@@ -1,0 +1,325 @@
+// Every command README.md and firmware/rispad/README.md show is run, so the documentation cannot drift (issue 14):
+// the commands are taken from the Markdown itself (code spans and lines of fenced blocks that start with
+// `rispactl ` or `rispad `), expanded (`a | b | c` and `start|check` are alternatives, `[...]` optional parts:
+// each alternative, with and without the optional parts), their placeholders given values (FILE after each option,
+// S, JSON, PATH, `z_mm=...`, FAULT, N, /path/wave.csv), and run as the operator would type them (through sh):
+// rispactl against one rispad on the simulated rig in virtual time, each rispad invocation on its own (virtual
+// time, 1 s, unless it says otherwise). Each must exit 0. A code span that is the beginning of another documented
+// command (`rispactl mark` beside `rispactl mark "text"`) is a mention, not a command of its own.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+
+#include "process.hpp"
+#include "rispad_instance.hpp"
+
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kSource = RISPA_SOURCE_DIR;
+const std::string kSimConfig = kSource + "/config/sim.toml";
+const std::string kProtocol = kSource + "/config/protocols/healthy_then_pathological.toml";
+
+std::string collapse_spaces(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const bool space = c == ' ' || c == '\n' || c == '\t';
+    if (space && (out.empty() || out.back() == ' ')) continue;
+    out.push_back(space ? ' ' : c);
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
+bool is_command(const std::string& text) { return text.starts_with("rispactl ") || text.starts_with("rispad "); }
+
+// The commands a Markdown file shows: code spans (which may wrap a line) and fenced lines.
+std::vector<std::string> commands_in(const std::string& markdown) {
+  std::vector<std::string> found;
+  bool fenced = false;
+  std::string prose;
+  std::istringstream lines(markdown);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.starts_with("```")) {
+      fenced = !fenced;
+      continue;
+    }
+    if (fenced) {
+      const std::string text = collapse_spaces(line);
+      if (is_command(text)) found.push_back(text);
+    } else {
+      prose += line + '\n';
+    }
+  }
+  for (std::size_t open = prose.find('`'); open != std::string::npos; open = prose.find('`', open + 1)) {
+    const std::size_t close = prose.find('`', open + 1);
+    if (close == std::string::npos) break;
+    const std::string text = collapse_spaces(prose.substr(open + 1, close - open - 1));
+    if (is_command(text)) found.push_back(text);
+    open = close;
+  }
+  return found;
+}
+
+std::vector<std::string> split(const std::string& text, const std::string& separator) {
+  std::vector<std::string> parts;
+  std::size_t from = 0;
+  for (std::size_t at = text.find(separator); at != std::string::npos; at = text.find(separator, from)) {
+    parts.push_back(text.substr(from, at - from));
+    from = at + separator.size();
+  }
+  parts.push_back(text.substr(from));
+  return parts;
+}
+
+// `rispactl status | stats | arm`: the later alternatives replace the first one's last word.
+std::vector<std::string> expand_word_alternatives(const std::string& command) {
+  const std::vector<std::string> parts = split(command, " | ");
+  if (parts.size() == 1 || command.find('[') != std::string::npos) return {command};
+  const std::string stem = parts.front().substr(0, parts.front().rfind(' ') + 1);
+  std::vector<std::string> out{parts.front()};
+  for (std::size_t i = 1; i < parts.size(); ++i) out.push_back(stem + parts[i]);
+  return out;
+}
+
+// `start|check FILE`: one command per alternative of the (first) word holding a '|'.
+std::vector<std::string> expand_inline_alternatives(const std::string& command) {
+  const std::regex word(R"((^|\s)([A-Za-z_]+(\|[A-Za-z_]+)+)(\s|$))");
+  std::smatch m;
+  if (!std::regex_search(command, m, word)) return {command};
+  std::vector<std::string> out;
+  for (const std::string& alternative : split(m[2].str(), "|")) {
+    const std::string one = command.substr(0, static_cast<std::size_t>(m.position(2))) + alternative +
+                            command.substr(static_cast<std::size_t>(m.position(2) + m.length(2)));
+    for (const std::string& more : expand_inline_alternatives(one)) out.push_back(more);
+  }
+  return out;
+}
+
+// `[--program JSON | --protocol FILE]` and the like: without any optional part, and with all of them (one
+// alternative of each at a time).
+std::vector<std::string> expand_optional(const std::string& command) {
+  const std::regex group(R"(\s*\[([^\]]*)\])");
+  const std::string bare = std::regex_replace(command, group, "");
+  std::vector<std::string> full{command};
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::vector<std::string> next;
+    for (const std::string& c : full) {
+      std::smatch m;
+      if (!std::regex_search(c, m, group)) {
+        next.push_back(c);
+        continue;
+      }
+      changed = true;
+      for (const std::string& alternative : split(m[1].str(), " | ")) {
+        next.push_back(m.prefix().str() + " " + alternative + m.suffix().str());
+      }
+    }
+    full = next;
+  }
+  std::vector<std::string> out{bare};
+  for (const std::string& c : full) {
+    if (c != bare) out.push_back(c);
+  }
+  return out;
+}
+
+struct Values {
+  std::string socket, telemetry, trajectory;
+};
+
+// The placeholders' values: FILE by the option or word before it.
+std::string substitute(std::string command, const Values& v) {
+  const std::pair<const char*, std::string> replacements[] = {
+      {"--config FILE", "--config " + kSimConfig},
+      {"--check-config FILE", "--check-config " + kSimConfig},
+      {"--protocol FILE", "--protocol " + kProtocol},
+      {"--telemetry FILE", "--telemetry " + v.telemetry},
+      {"protocol start FILE", "protocol start " + kProtocol},
+      {"protocol check FILE", "protocol check " + kProtocol},
+      {"--duration S", "--duration 1"},
+      {"--program JSON", R"(--program '{"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":15}')"},
+      {"--socket PATH", "--socket " + v.socket},
+      {"file=/path/wave.csv", "file=" + v.trajectory},
+      {"z_mm=...", "z_mm=15"},
+      {"inject FAULT", "inject estop"},
+      {"hcs=N", "hcs=1"},
+  };
+  for (const auto& [from, to] : replacements) {
+    for (std::size_t at = command.find(from); at != std::string::npos; at = command.find(from, at + to.size())) {
+      command.replace(at, std::string(from).size(), to);
+    }
+  }
+  return command;
+}
+
+// Documented commands, expanded, placeholders filled in (rispactl's own socket option not yet).
+std::vector<std::string> documented_commands(const Values& values) {
+  std::vector<std::string> raw;
+  for (const char* file : {"/README.md", "/firmware/rispad/README.md"}) {
+    for (const std::string& c : commands_in(rispa::testing::read_text(kSource + file))) raw.push_back(c);
+  }
+  std::vector<std::string> expanded;
+  for (const std::string& c : raw) {
+    for (const std::string& a : expand_word_alternatives(c)) {
+      for (const std::string& b : expand_inline_alternatives(a)) {
+        for (const std::string& d : expand_optional(b)) expanded.push_back(d);
+      }
+    }
+  }
+  std::vector<std::string> out;
+  for (const std::string& c : expanded) {
+    const bool mention = std::any_of(expanded.begin(), expanded.end(), [&](const std::string& other) {
+      return other.size() > c.size() && other.starts_with(c + " ");
+    });
+    const std::string command = substitute(c, values);
+    if (!mention && std::find(out.begin(), out.end(), command) == out.end()) out.push_back(command);
+  }
+  return out;
+}
+
+// The words after `rispactl` (its own options skipped): what state the command needs.
+std::string subcommand(const std::string& command) {
+  std::istringstream words(command.substr(std::string("rispactl ").size()));
+  std::string word, out;
+  while (words >> word) {
+    if (word == "--socket" || word == "--timeout-ms") {
+      words >> word;
+      continue;
+    }
+    out = word;
+    if (word == "protocol" && words >> word) out += " " + word;
+    break;
+  }
+  return out;
+}
+
+struct Shell {
+  int code = -1;
+  std::string output;
+};
+
+Shell shell(const std::string& command, const std::string& output_path) {
+  const int status = std::system((command + " > " + output_path + " 2>&1").c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, rispa::testing::read_text(output_path)};
+}
+
+// rispactl with the test daemon's socket; rispad in virtual time for 1 s on its own socket unless it says otherwise.
+std::string with_binaries(const std::string& command, const std::string& socket, const Values& values) {
+  if (command.starts_with("rispad ")) {
+    std::string line = RISPAD_PATH + command.substr(6);
+    if (command.find("--check-config") != std::string::npos) return line;
+    if (command.find("--virtual-time") == std::string::npos) line += " --virtual-time";
+    if (command.find("--duration") == std::string::npos) line += " --duration 1";
+    if (command.find("--socket") == std::string::npos) line += " --socket " + values.socket;
+    return line;
+  }
+  std::string rest = command.substr(8);
+  const std::regex socket_option(R"(--socket\s+("[^"]*"|\S+))");
+  if (std::regex_search(rest, socket_option)) {
+    rest = std::regex_replace(rest, socket_option, "--socket " + socket);
+  } else {
+    rest = " --socket " + socket + rest;
+  }
+  return RISPACTL_PATH + rest;
+}
+
+}  // namespace
+
+TEST_CASE("documentation: the commands are found and expanded", "[daemon][docs]") {
+  const Values values{"S", "T", "W"};
+  const std::vector<std::string> commands = documented_commands(values);
+  const std::set<std::string> subcommands = [&] {
+    std::set<std::string> s;
+    for (const std::string& c : commands) {
+      if (c.starts_with("rispactl ")) s.insert(subcommand(c));
+    }
+    return s;
+  }();
+  for (const char* expected : {"status", "stats", "arm", "disarm", "stop", "reset", "program", "stream",
+                               "protocol start", "protocol check", "protocol pause", "protocol resume",
+                               "protocol skip", "protocol abort", "mark", "inject"}) {
+    INFO(expected);
+    CHECK(subcommands.count(expected) == 1);
+  }
+  CHECK(std::count(commands.begin(), commands.end(),
+                   "rispactl program regulation target_mm=15 time_s=3") == 1);
+  CHECK(std::count_if(commands.begin(), commands.end(), [](const std::string& c) { return c.starts_with("rispad "); }) >= 4);
+  for (const std::string& c : commands) {
+    INFO(c);
+    CHECK(c.find("FILE") == std::string::npos);
+    CHECK(c.find("...") == std::string::npos);
+    CHECK(c.find('[') == std::string::npos);
+    CHECK(c.find(" | ") == std::string::npos);
+  }
+}
+
+TEST_CASE("documentation: every command README.md and firmware/rispad/README.md show runs against rispad",
+          "[daemon][docs][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  const std::string trajectory = scratch.file("wave.csv");
+  {
+    std::ofstream csv(trajectory);
+    csv << "t,z1,z2,z3,z4,z5\n";
+    for (int k = 0; k <= 100; ++k) csv << k * 0.02 << ",5,5,5,5,5\n";
+  }
+  rispa::testing::RispadInstance rispad(scratch, "docs", {"--virtual-time"});
+  const std::string socket = rispad.socket();
+  REQUIRE(rispad.wait_state("running")["state"] == "running");
+  const Values values{scratch.file("own.sock"), scratch.file("own.csv"), trajectory};
+
+  // What each rispactl subcommand needs first (its results are not checked; a command is run from that state).
+  const std::vector<std::string> to_running = {"protocol abort", "reset", "arm"};
+  const std::map<std::string, std::vector<std::string>> before = {
+      {"status", {}},
+      {"stats", {}},
+      {"mark", {}},
+      {"program", to_running},
+      {"stream", to_running},
+      {"arm", {"protocol abort", "reset", "disarm"}},
+      {"disarm", to_running},
+      {"stop", to_running},
+      {"reset", {"protocol abort", "inject estop", "inject clear"}},
+      {"inject", {"inject clear", "reset"}},
+      {"protocol check", {}},
+      {"protocol start", to_running},
+      {"protocol pause", {"protocol abort", "reset", "arm", "protocol start " + kProtocol}},
+      {"protocol resume", {"protocol abort", "reset", "arm", "protocol start " + kProtocol, "protocol pause"}},
+      {"protocol skip", {"protocol abort", "reset", "arm", "protocol start " + kProtocol}},
+      {"protocol abort", {"protocol abort", "reset", "arm", "protocol start " + kProtocol}},
+  };
+  int number = 0;
+  for (const std::string& command : documented_commands(values)) {
+    const std::string out = scratch.file("command" + std::to_string(++number));
+    if (command.starts_with("rispactl ")) {
+      const auto setup = before.find(subcommand(command));
+      INFO(command << ": no state set up for '" << subcommand(command) << "' in this test");
+      REQUIRE(setup != before.end());
+      for (const std::string& step : setup->second) {
+        (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " " + step, out);
+        std::this_thread::sleep_for(50ms);  // a fault injected trips at the next period
+      }
+    }
+    const Shell result = shell(with_binaries(command, socket, values), out);
+    INFO(command << " -> exit " << result.code << ": " << result.output.substr(0, 400));
+    CHECK(result.code == 0);
+  }
+  rispad.process().signal(SIGTERM);
+  CHECK(rispad.process().wait_for(10000ms) == 0);
+}
