@@ -3,8 +3,8 @@
 // `rispactl ` or `rispad `), expanded (`a | b | c` and `start|check` are alternatives, `[...]` optional parts:
 // each alternative, with and without the optional parts), their placeholders given values (FILE after each option,
 // S, JSON, PATH, `z_mm=...`, FAULT, N, /path/wave.csv), and run as the operator would type them (through sh):
-// rispactl against one rispad on the simulated rig in virtual time, each rispad invocation on its own (virtual
-// time, 1 s, unless it says otherwise). Each must exit 0. A code span that is the beginning of another documented
+// rispactl against one rispad on the simulated rig, each rispad invocation on its own (virtual time, 1 s, unless
+// it says otherwise). Each must exit 0. A code span that is the beginning of another documented
 // command (`rispactl mark` beside `rispactl mark "text"`) is a mention, not a command of its own.
 
 #include <algorithm>
@@ -158,7 +158,7 @@ std::string substitute(std::string command, const Values& v) {
       {"--socket PATH", "--socket " + v.socket},
       {"file=/path/wave.csv", "file=" + v.trajectory},
       {"z_mm=...", "z_mm=15"},
-      {"inject FAULT", "inject estop"},
+      {"inject FAULT", "inject sensor_saturated"},  // a per-HCS fault (hcs=N applies), tripping at once
       {"hcs=N", "hcs=1"},
   };
   for (const auto& [from, to] : replacements) {
@@ -279,30 +279,36 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
     csv << "t,z1,z2,z3,z4,z5\n";
     for (int k = 0; k <= 100; ++k) csv << k * 0.02 << ",5,5,5,5,5\n";
   }
-  rispa::testing::RispadInstance rispad(scratch, "docs", {"--virtual-time"});
+  // Real time for the daemon the rispactl commands talk to: in virtual time the example protocol's 160 s pass
+  // between two commands, so there would be no protocol left to pause.
+  rispa::testing::RispadInstance rispad(scratch, "docs");
   const std::string socket = rispad.socket();
   REQUIRE(rispad.wait_state("running")["state"] == "running");
   const Values values{scratch.file("own.sock"), scratch.file("own.csv"), trajectory};
 
   // What each rispactl subcommand needs first (its results are not checked; a command is run from that state).
-  const std::vector<std::string> to_running = {"protocol abort", "reset", "arm"};
+  const std::vector<std::string> to_running = {"protocol abort", "inject clear", "reset", "arm"};
+  const auto with = [&](std::vector<std::string> steps, const std::vector<std::string>& more) {
+    steps.insert(steps.end(), more.begin(), more.end());
+    return steps;
+  };
   const std::map<std::string, std::vector<std::string>> before = {
       {"status", {}},
       {"stats", {}},
       {"mark", {}},
       {"program", to_running},
       {"stream", to_running},
-      {"arm", {"protocol abort", "reset", "disarm"}},
+      {"arm", {"protocol abort", "inject clear", "reset", "disarm"}},
       {"disarm", to_running},
       {"stop", to_running},
       {"reset", {"protocol abort", "inject estop", "inject clear"}},
       {"inject", {"inject clear", "reset"}},
       {"protocol check", {}},
       {"protocol start", to_running},
-      {"protocol pause", {"protocol abort", "reset", "arm", "protocol start " + kProtocol}},
-      {"protocol resume", {"protocol abort", "reset", "arm", "protocol start " + kProtocol, "protocol pause"}},
-      {"protocol skip", {"protocol abort", "reset", "arm", "protocol start " + kProtocol}},
-      {"protocol abort", {"protocol abort", "reset", "arm", "protocol start " + kProtocol}},
+      {"protocol pause", with(to_running, {"protocol start " + kProtocol})},
+      {"protocol resume", with(to_running, {"protocol start " + kProtocol, "protocol pause"})},
+      {"protocol skip", with(to_running, {"protocol start " + kProtocol})},
+      {"protocol abort", with(to_running, {"protocol start " + kProtocol})},
   };
   int number = 0;
   for (const std::string& command : documented_commands(values)) {
@@ -319,6 +325,10 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
     const Shell result = shell(with_binaries(command, socket, values), out);
     INFO(command << " -> exit " << result.code << ": " << result.output.substr(0, 400));
     CHECK(result.code == 0);
+  }
+  for (const char* step : {"protocol abort", "inject clear", "reset"}) {
+    (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " " + step, scratch.file("cleanup"));
+    std::this_thread::sleep_for(50ms);
   }
   rispad.process().signal(SIGTERM);
   CHECK(rispad.process().wait_for(10000ms) == 0);
