@@ -6,18 +6,23 @@ input sequence could reach on that rig.
 rispad runs in virtual time against the simulated plant of the base configuration, its [plant] scales replaced by
 the rig's. Its RMSE is the mean over the HCS of true - ref (rispa_metrics) after the first period.
 
-The optimum, per rig, frequency and HCS: the r-subsystem of the rig, m r'' + c r' + k r = A_b p (its parameters
-from the configuration's [model] times the rig's scales; the lateral angle does not act on r but through
-I'(r) theta'^2 / 2, below 1e-6 of k r here), behind the regulator's first-order lag (`[plant]
-regulator_time_constant_s`), sampled with the loop's zero-order hold (`[loop] period_ms`: a command written at row
-k acts from row k to row k + 1, as rispad writes it), from rest. Exact discretisation (matrix exponential), so the
-rows' positions are r = G u with G the sampled impulse response (lower-triangular Toeplitz). The optimum is
-    min over u in [0, p_max]^N of the sum over the scored rows of (G u - ref)^2,
-a convex bounded linear least-squares problem over the whole input sequence of the run, for the telemetry's own
-ref samples and scored rows. It is solved by L-BFGS-B (scipy) on that quadratic, then certified: for a convex f
-over a box, f* >= f(u) + min over the box of grad f(u) . (v - u) (the Frank-Wolfe bound), so the reported optimum
-lies between that bound and f(u); the table shows f(u) and the script fails when the two differ by more than 1 %
-of the RMSE. The optimum knows the rig exactly and sees no sensor noise or DAC steps: no controller can beat it.
+The optimum, per rig and frequency: the r-subsystem of the rig, m r'' + c r' + k r = A_b p (its parameters from
+the configuration's [model] times the rig's scales; the lateral angle acts on r only through I'(r) theta'^2 / 2,
+below 1e-6 of k r here), behind the regulator's first-order lag (`[plant] regulator_time_constant_s`), sampled
+with the loop's zero-order hold (`[loop] period_ms`: a command written at row k acts from row k to row k + 1, as
+rispad writes it), limited to [0, p_max] (`[limits] p_max_kpa`). Exact discretisation (matrix exponential). In
+the periodic steady state the positions of one period are r = G u with G circulant (the sampled impulse response
+folded onto the period), and the optimum is
+    min over u in [0, p_max]^P of sum over the period of (G u - ref)^2,
+a convex bounded linear least-squares problem over the whole (periodic) input sequence, for the last period of
+the telemetry's own `ref` samples. Every HCS of a rig has the same problem (the wave's phase shifts are whole
+samples at these frequencies, and G is shift-invariant), so it is solved once. Solved exactly (see
+bounded_optimum) and certified: for a convex f over a box, f* >= f(u) + min over the box of grad f(u) . (v - u)
+(the Frank-Wolfe bound); the script fails when that bound and f(u) differ by more than 1 % of the RMSE. The
+optimum is the infimum of the time-averaged error of any input sequence on that rig (a finite run's optimum
+differs from it by the start-up, O(1/periods)); it knows the rig exactly and sees no sensor noise or DAC steps:
+no controller can beat it. rispad's RMSE is taken after the first period, over 1 (0.05 Hz), 4 (0.5 Hz) and 9
+(1 Hz) periods.
 
 Usage (through run_sim.py): scripts/run-sim robustness [--config FILE] [--results DIR]
 """
@@ -120,31 +125,16 @@ def circulant_response(p, lag_s, period_s, samples):
 def bounded_optimum(g, z, p_max_kpa):
     """min |G u - z|^2 over 0 <= u <= p_max: (f(u), the certified lower bound of f*), f = 0.5 |G u - z|^2.
 
-    Active set: solve the least-squares problem on the free inputs with the others at their bounds; fix the free
-    ones that leave the box at the bound they cross, free the fixed ones whose gradient points into the box; stop
-    when neither happens (the KKT conditions: the optimum of this convex problem). Without convergence in 100
-    rounds, the bounded-variable least-squares method of scipy (lsq_linear 'bvls'), slower but exact."""
-    from scipy.optimize import lsq_linear
+    Exact methods, the fastest that applies: the unconstrained least-squares solution when it is within the limits;
+    else the non-negative least-squares solution (Lawson-Hanson, scipy's nnls) when it stays below p_max (only
+    the lower limit acts: a slow wave's troughs); else the bounded-variable least squares of scipy's lsq_linear
+    ('bvls', an active-set method that ends at the optimum)."""
+    from scipy.optimize import lsq_linear, nnls
 
-    n = g.shape[1]
-    u = np.zeros(n)
-    free = np.ones(n, dtype=bool)
-    hessian, linear = g.T @ g, g.T @ z  # the normal equations (G is well conditioned: a stable, damped rig)
-    for _ in range(100):
-        fixed = ~free
-        rhs = linear[free] - hessian[np.ix_(free, fixed)] @ u[fixed]
-        u[free] = np.linalg.solve(hessian[np.ix_(free, free)], rhs)
-        outside = free & ((u < 0.0) | (u > p_max_kpa))
-        if np.any(outside):
-            u[outside] = np.clip(u[outside], 0.0, p_max_kpa)
-            free &= ~outside
-            continue
-        grad = g.T @ (g @ u - z)
-        into_box = ~free & (((u <= 0.0) & (grad < 0.0)) | ((u >= p_max_kpa) & (grad > 0.0)))
-        if not np.any(into_box):
-            break
-        free |= into_box
-    else:
+    u = np.linalg.solve(g.T @ g, g.T @ z)
+    if np.min(u) < 0.0 or np.max(u) > p_max_kpa:
+        u = nnls(g, z, maxiter=50 * g.shape[1])[0]
+    if np.max(u) > p_max_kpa:
         u = lsq_linear(g, z, bounds=(0.0, p_max_kpa), method="bvls", tol=1e-12).x
     residual = g @ u - z
     value, grad = 0.5 * residual @ residual, g.T @ residual
