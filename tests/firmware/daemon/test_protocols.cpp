@@ -167,11 +167,14 @@ TEST_CASE("protocol: four phases switch at their set times, without a jump, summ
     const rispa::daemon::ProgramSpec& spec = protocol.phases[static_cast<std::size_t>(phase - 1)].spec;
     std::vector<rispa::model::ReferenceSample> planned(kHcs);
     planned_reference(phase, previous_end_mm)->sample(csv.number(row, "program_t"), planned);
-    for (std::size_t i = 0; i < kHcs; ++i) CHECK(csv.number(row, hcs("ref", i)) == Approx(planned[i].z_m * 1e3).margin(1e-4));
+    // (ref_requested: the program's reference; ref is what the controller tracks, a regulation's target.)
+    for (std::size_t i = 0; i < kHcs; ++i) {
+      CHECK(csv.number(row, hcs("ref_requested", i)) == Approx(planned[i].z_m * 1e3).margin(1e-4));
+    }
     CHECK(step_at(csv, "true", row) <= largest_step(csv, "true", first.at(phase - 1), row) + 1e-4);
     CHECK(step_at(csv, "est", row) <= largest_step(csv, "est", first.at(phase - 1), row) + 1e-4);
     if (spec.kind == rispa::daemon::ProgramKind::regulation) {  // starts where the previous phase ended
-      CHECK(step_at(csv, "ref", row) <= largest_step(csv, "ref", row, end) + 1e-4);
+      CHECK(step_at(csv, "ref_requested", row) <= largest_step(csv, "ref_requested", row, end) + 1e-4);
     }
   }
   // Phase 4 ends at its set time too: the protocol's end (a rest at the end ends in idle).
