@@ -48,11 +48,14 @@ struct PublishedStatus {
   Published<bool> finished;            // the loop has ended (duration reached or shutdown)
   Published<uint64_t> telemetry_pushed;
   Published<uint64_t> log_dropped;
-  std::array<Published<double>, kMaxHcs> reference_mm;
+  std::array<Published<double>, kMaxHcs> reference_mm;  // what the controller tracks
+  std::array<Published<double>, kMaxHcs> requested_mm;  // the program's reference
   std::array<Published<double>, kMaxHcs> position_mm;
   std::array<Published<double>, kMaxHcs> estimate_mm;
   std::array<Published<double>, kMaxHcs> command_kpa;
   std::array<Published<double>, kMaxHcs> pressure_kpa;
+  std::array<Published<double>, kMaxHcs> saturated_s;      // at the pressure limit since start
+  std::array<Published<double>, kMaxHcs> saturated_for_s;  // the current stretch at it
 };
 
 }  // namespace rispa::daemon
