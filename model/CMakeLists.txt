@@ -3,6 +3,7 @@ add_library(rispa_model
   src/hcs_dynamics.cpp
   src/hcs_parameters.cpp
   src/irregular_peristalsis_reference.cpp
+  src/overrides.cpp
   src/params_config.cpp
   src/peristalsis_reference.cpp
   src/presets.cpp

@@ -23,7 +23,8 @@ SCENARIOS = [
     ("regulation", "Regulation in a prescribed time T: there by T, or paced over T",
      ["regulation_T1p5_s_commands_error.png", "paced_T6_s_position.png"]),
     ("fh-vs-sdre", "FH-SDRE against conventional SDRE (the paper's Fig. 10: rise 1 s vs about 2 s; "
-     "control norm 669.96 vs 519.69)", ["fh_sdre_T3_s_position.png", "sdre_T3_s_position.png"]),
+     "control norm 669.96 vs 519.69), config/fh_vs_sdre.toml", ["fh_vs_sdre_T1s.png"]),
+    ("rate-weight", "The command-rate weight at 0.5 Hz: RMSE against the command's variation", []),
     ("dumping", "Dumping syndrome preset", []),
     ("gastroparesis", "Gastroparesis preset", []),
     ("dyspepsia", "Functional dyspepsia preset", ["dyspepsia_position.png"]),

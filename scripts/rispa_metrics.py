@@ -9,6 +9,8 @@ Definitions, over a window [start, end] of telemetry time t, for each HCS i:
                        sequence, as the paper reports it for one bellows (Fig. 10B)
   control_norm         the mean of control_norm_kpa over the HCS (for one HCS, the paper's figure); the C++
                        closed-loop harness (control/src/closed_loop.cpp, ClosedLoopMetrics) uses the same two
+  command_variation_kpa[i]  sum |cmd_i[k] - cmd_i[k-1]| over the scored rows (total variation of the command, kPa;
+                       ClosedLoopMetrics::command_variation_kpa is the same)
   rise_s[i]            10-90 % rise time of the position from its first value towards target_mm
   within_0p3_s[i]      time from the window's start after which the position stays within 0.3 mm of target_mm
   overruns             rows whose latency_us + exec_us exceeds the period (the median step of t)
@@ -119,6 +121,7 @@ def summarise(columns, label, start=0.0, end=None, skip_s=0.0, target_mm=None, t
         "max_error_mm": [float(np.max(np.abs(e[scored]))) if np.any(scored) else float("nan") for e in error],
         "terminal_mm": [float(abs(e[-1])) for e in error],
         "control_norm_kpa": norms,
+        "command_variation_kpa": [float(np.sum(np.abs(np.diff(c[scored])))) for c in command],
         "control_norm": float(np.mean(norms)),
     }
     summary["rmse_mean_mm"] = float(np.mean(summary["rmse_mm"]))

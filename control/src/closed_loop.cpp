@@ -64,7 +64,8 @@ ClosedLoopResult run_closed_loop(const ProgramPlan& plan, const model::RingParam
   ClosedLoopLog& log = result.log;
   log.hcs_count = n;
   ClosedLoopMetrics& m = result.metrics;
-  std::vector<double> sq(n, 0.0), norm2(n, 0.0);
+  std::vector<double> sq(n, 0.0), norm2(n, 0.0), variation(n, 0.0), previous_kpa(n, 0.0);
+  bool variation_started = false;
   std::size_t rmse_count = 0;
   const double t_term = std::isnan(options.terminal_time_s) ? static_cast<double>(steps) * dt : options.terminal_time_s;
   m.terminal_error_m.assign(n, std::numeric_limits<double>::quiet_NaN());
@@ -100,10 +101,14 @@ ClosedLoopResult run_closed_loop(const ProgramPlan& plan, const model::RingParam
     measure();
     if (controller.update(plan, t, measured, applied, command) != ControlStatus::ok) ++m.failed_ticks;
     plant.set_pressure_setpoints_pa(command);
+    const bool scored = t >= options.metrics_from_s - 1e-9;
     for (std::size_t i = 0; i < n; ++i) {
       applied[i] = command[i];
       norm2[i] += (command[i] * 1e-3) * (command[i] * 1e-3);
+      if (scored && variation_started) variation[i] += std::abs(command[i] * 1e-3 - previous_kpa[i]);
+      previous_kpa[i] = command[i] * 1e-3;
     }
+    variation_started = variation_started || scored;
     if (options.keep_log) {
       log.t_s.push_back(t);
       for (std::size_t i = 0; i < n; ++i) {
@@ -123,6 +128,7 @@ ClosedLoopResult run_closed_loop(const ProgramPlan& plan, const model::RingParam
   m.rmse_m.resize(n);
   m.time_to_band_s.resize(n);
   m.control_norm_kpa.resize(n);
+  m.command_variation_kpa = variation;
   for (std::size_t i = 0; i < n; ++i) {
     m.rmse_m[i] = rmse_count > 0 ? std::sqrt(sq[i] / static_cast<double>(rmse_count)) : 0.0;
     const double end = static_cast<double>(steps) * dt;

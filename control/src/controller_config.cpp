@@ -13,6 +13,7 @@ std::optional<std::string> validate(const ControllerConfig& c) {
   if (!non_negative(c.q_v) || !non_negative(c.q_theta) || !non_negative(c.q_omega))
     return "q_v, q_theta, q_omega: must be >= 0";
   if (!positive(c.r)) return "r: must be > 0 (R positive definite)";
+  if (!non_negative(c.r_rate)) return "r_rate: must be >= 0";
   if (!non_negative(c.f) || !non_negative(c.f_v)) return "f, f_v: must be >= 0";
   if (!positive(c.sample_period_s) || c.sample_period_s > 1.0) return "sample_period_s: must be in (0, 1] s";
   if (!positive(c.horizon_s) || c.horizon_s < c.sample_period_s || c.horizon_s > 3600.0)
@@ -39,6 +40,7 @@ ControllerConfig load_controller_config(config::SectionReader& s) {
   c.q_theta = s.number_or("q_theta", c.q_theta, 0.0, 1e12);
   c.q_omega = s.number_or("q_omega", c.q_omega, 0.0, 1e12);
   c.r = s.number_or("r", c.r, 1e-12, 1e12);
+  c.r_rate = s.number_or("r_rate", c.r_rate, 0.0, 1e12);
   c.f = s.number_or("f", c.f, 0.0, 1e12);
   c.f_v = s.number_or("f_v", c.f_v, 0.0, 1e12);
   c.horizon_s = s.number_or("horizon_s", c.horizon_s, 1e-3, 3600.0);

@@ -37,7 +37,8 @@ DesignVector sweep(const CellModel& m, const ControllerConfig& c, const DesignMa
                    const std::vector<RefPoint>& refs, std::int64_t refs_first, const SweepStart& start,
                    std::int64_t from, std::int64_t to, const CellEntries& out) {
   const Discrete& d = m.d;
-  const double rw = c.r;
+  const RateForm form = rate_form(c);
+  const double rw = form.input_weight;
   const double s_ss = rw + d.b.dot(m.p_ss * d.b);
   const DesignMatrix a_cl_ss = d.a - d.b * m.k_ss;
   DesignMatrix pk = start.p;
@@ -52,7 +53,7 @@ DesignVector sweep(const CellModel& m, const ControllerConfig& c, const DesignMa
     const RefPoint& rp = refs[static_cast<std::size_t>(k - refs_first)];
     if (k >= out.first && k < out.first + out.count) {
       const auto at = static_cast<std::size_t>(k - out.first);
-      out.fh_k[at] = kg;
+      out.fh_k[at] = law_gain(kg, form);
       out.fh_uff[at] = c.preview ? (rw * rp.b + d.b.dot(g)) / s : rp.b + kg.dot(rp.a);
     }
     if (start.stationary) {
@@ -127,12 +128,13 @@ PlanBuilder::PlanBuilder(std::vector<model::HcsParameters> hcs, const Controller
 }
 
 std::optional<std::string> PlanBuilder::prepare() {
-  const Eigen::Matrix<double, 1, 1> r_mat = Eigen::Matrix<double, 1, 1>::Constant(config_.r);
+  const double input_weight = rate_form(config_).input_weight;
+  const Eigen::Matrix<double, 1, 1> r_mat = Eigen::Matrix<double, 1, 1>::Constant(input_weight);
   cells_.clear();
   for (std::size_t i = 0; i < hcs_.size(); ++i) {
     for (int j = 0; j < config_.grid_points; ++j) {
       CellModel m;
-      m.d = discretise(hcs_[i], grid_r_mm(config_, j) * 1e-3, 0.0, config_);
+      m.d = design_discrete(hcs_[i], grid_r_mm(config_, j) * 1e-3, 0.0, config_);
       const auto dare = solve_dare<kDesignStates, 1>(m.d.a, m.d.b, q_, r_mat);
       if (!dare.ok()) {
         std::ostringstream msg;
@@ -140,7 +142,7 @@ std::optional<std::string> PlanBuilder::prepare() {
         return msg.str();
       }
       m.p_ss = dare.value;
-      m.k_ss = (m.d.b.transpose() * m.p_ss * m.d.a) / (config_.r + m.d.b.dot(m.p_ss * m.d.b));
+      m.k_ss = (m.d.b.transpose() * m.p_ss * m.d.a) / (input_weight + m.d.b.dot(m.p_ss * m.d.b));
       cells_.push_back(m);
     }
   }
@@ -196,6 +198,11 @@ void PlanBuilder::points(std::size_t i, std::int64_t first, std::int64_t last) {
   for (std::int64_t k = first; k <= last; ++k) refs_.push_back(ref_point(i, k));
 }
 
+void PlanBuilder::rate_form_points() {
+  const RateForm form = rate_form(config_);
+  for (RefPoint& point : refs_) to_rate_form(form, point);
+}
+
 void PlanBuilder::store_references(std::size_t i, std::int64_t first, std::int64_t count, std::int64_t refs_first,
                                    ProgramPlan::Chunk& out) const {
   const auto row = i * static_cast<std::size_t>(out.capacity);
@@ -238,6 +245,7 @@ void PlanBuilder::fill_periodic(ProgramPlan::Chunk& out, std::vector<double>& ho
   for (std::size_t i = 0; i < hcs; ++i) {
     points(i, 0, n);
     feasible_.apply(i, hcs_, config_, refs_, static_cast<std::size_t>(w));
+    rate_form_points();
     store_references(i, 0, n, 0, out);
     store_hold(i, refs_.back(), hold_uff, hold_ref_mm);
     for (std::size_t j = 0; j < grid; ++j) {
@@ -274,6 +282,7 @@ void PlanBuilder::fill_chunk(std::int64_t first, std::int64_t count, std::int64_
   const auto grid = static_cast<std::size_t>(config_.grid_points);
   for (std::size_t i = 0; i < hcs_.size(); ++i) {
     points(i, first, end);
+    rate_form_points();
     store_references(i, first, out.count, first, out);
     if (end == n) store_hold(i, refs_.back(), hold_uff, hold_ref_mm);
     for (std::size_t j = 0; j < grid; ++j) {

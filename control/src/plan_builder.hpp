@@ -16,10 +16,25 @@
 
 namespace rispa::control {
 
-DesignMatrix weight_q(const ControllerConfig& c);
-DesignMatrix weight_f(const ControllerConfig& c);
 // e^{-dt/lag}: the lag state's decay over one period.
 double lag_factor(const ControllerConfig& c);
+
+// The command-rate weight folded into a standard tracker. With rho = r_rate (1 - alpha)^2 the running cost
+// r (u - b)^2 + rho (u - p)^2 equals, for u = u' + sigma p with sigma = rho / R and R = r + rho,
+//   R (u' - (r / R) b)^2 + (r rho / R) (p - b)^2:
+// a tracker on A + sigma B e_p^T with Q + (r rho / R) e_p e_p^T, input weight R, reference p -> b and b -> (r / R) b,
+// whose law u = u_ff - K' x + sigma p has the gain K' - sigma e_p. r_rate = 0 leaves everything as it was.
+struct RateForm {
+  double input_weight = 0.0;  // R
+  double sigma = 0.0;         // rho / R
+  double p_weight = 0.0;      // r rho / R
+};
+RateForm rate_form(const ControllerConfig& c);
+// The law's gain (on the physical state) from the tracker's.
+GainRow law_gain(const GainRow& design_gain, const RateForm& form);
+
+DesignMatrix weight_q(const ControllerConfig& c);  // with the rate form's p weight
+DesignMatrix weight_f(const ControllerConfig& c);
 
 // The design model sampled at the loop period (ZOH).
 struct Discrete {
@@ -27,6 +42,8 @@ struct Discrete {
   DesignVector b;
 };
 Discrete discretise(const model::HcsParameters& hcs, double r_m, double theta_dot, const ControllerConfig& c);
+// The same in the rate form (A + sigma B e_p^T): what the tracker's recursions run on.
+Discrete design_discrete(const model::HcsParameters& hcs, double r_m, double theta_dot, const ControllerConfig& c);
 
 // Reference state a = [z, z', theta_ss(p_ref), 0, p_ref] and input b (controller units) from model inversion.
 struct RefPoint {
@@ -35,8 +52,10 @@ struct RefPoint {
   double z_mm = 0.0;
   double clip_kpa = 0.0;  // how far the inversion's input was outside the limits
 };
+// (a, b) in the rate form (no change when r_rate = 0).
+void to_rate_form(const RateForm& form, RefPoint& point);
 
-// One cell (HCS x grid point): its sampled model and stationary solution.
+// One cell (HCS x grid point): its sampled model (rate form) and stationary solution (k_ss: the tracker's gain).
 struct CellModel {
   Discrete d;
   DesignMatrix p_ss;
@@ -105,6 +124,7 @@ struct PlanBuilder {
   [[nodiscard]] const model::ReferenceSample& planned(std::int64_t k, std::size_t i) const noexcept;
   [[nodiscard]] RefPoint ref_point(std::size_t i, std::int64_t k) const noexcept;
   void points(std::size_t i, std::int64_t first, std::int64_t last);  // refs_[k - first] for k in [first, last]
+  void rate_form_points();  // refs_ in the rate form (after any feasible-reference fit, which is physical)
   void store_references(std::size_t i, std::int64_t first, std::int64_t count, std::int64_t refs_first,
                         ProgramPlan::Chunk& out) const;
   void store_hold(std::size_t i, const RefPoint& final_point, std::vector<double>& hold_uff,

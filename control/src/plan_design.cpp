@@ -14,9 +14,31 @@ double effective_lag(double lag_s) { return std::max(lag_s, kMinLagS); }
 
 }  // namespace
 
+RateForm rate_form(const ControllerConfig& c) {
+  const double one_minus_alpha = 1.0 - lag_factor(c);
+  const double rho = c.r_rate * one_minus_alpha * one_minus_alpha;
+  RateForm f;
+  f.input_weight = c.r + rho;
+  f.sigma = rho / f.input_weight;
+  f.p_weight = c.r * rho / f.input_weight;
+  return f;
+}
+
+GainRow law_gain(const GainRow& design_gain, const RateForm& form) {
+  GainRow k = design_gain;
+  k(4) -= form.sigma;
+  return k;
+}
+
+void to_rate_form(const RateForm& form, RefPoint& point) {
+  if (form.sigma == 0.0) return;
+  point.a(4) = point.b;
+  point.b *= 1.0 - form.sigma;  // r / R
+}
+
 DesignMatrix weight_q(const ControllerConfig& c) {
   DesignVector d;
-  d << c.q_r, c.q_v, c.q_theta, c.q_omega, 0.0;
+  d << c.q_r, c.q_v, c.q_theta, c.q_omega, rate_form(c).p_weight;
   return d.asDiagonal();
 }
 
@@ -55,6 +77,12 @@ Discrete discretise(const model::HcsParameters& hcs, double r_m, double theta_do
   return d;
 }
 
+Discrete design_discrete(const model::HcsParameters& hcs, double r_m, double theta_dot, const ControllerConfig& c) {
+  Discrete d = discretise(hcs, r_m, theta_dot, c);
+  d.a.col(4) += rate_form(c).sigma * d.b;
+  return d;
+}
+
 double lag_factor(const ControllerConfig& c) { return std::exp(-c.sample_period_s / effective_lag(c.regulator_lag_s)); }
 
 GridPosition grid_position(const ControllerConfig& c, double r_mm) noexcept {
@@ -72,13 +100,14 @@ double grid_r_mm(const ControllerConfig& c, int j) noexcept {
 
 bool online_gain(const model::HcsParameters& hcs, const ControllerConfig& config, double r_m, double theta_dot_rad_s,
                  int steps_to_go, GainRow& gain) noexcept {
-  const Discrete d = discretise(hcs, r_m, theta_dot_rad_s, config);
-  const Eigen::Matrix<double, 1, 1> r_w = Eigen::Matrix<double, 1, 1>::Constant(config.r);
+  const Discrete d = design_discrete(hcs, r_m, theta_dot_rad_s, config);
+  const RateForm form = rate_form(config);
+  const Eigen::Matrix<double, 1, 1> r_w = Eigen::Matrix<double, 1, 1>::Constant(form.input_weight);
   const auto dre = DiscreteDre<kDesignStates, 1>::create(d.a, d.b, weight_q(config), r_w, weight_f(config));
   if (!dre.ok()) return false;
   const DesignMatrix p = steps_to_go <= 0 ? dre.value.p_ss() : dre.value.p(steps_to_go - 1);
-  const double s = config.r + d.b.dot(p * d.b);
-  gain = (d.b.transpose() * p * d.a) / s;
+  const double s = form.input_weight + d.b.dot(p * d.b);
+  gain = law_gain((d.b.transpose() * p * d.a) / s, form);
   return gain.allFinite();
 }
 

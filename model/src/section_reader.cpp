@@ -35,7 +35,8 @@ ConfigError::ConfigError(std::string file, int64_t line, std::string key, const 
     : std::runtime_error(format_location(file, line, key, message)),
       file_(std::move(file)),
       line_(line),
-      key_(std::move(key)) {}
+      key_(std::move(key)),
+      message_(message) {}
 
 toml::table parse_string(std::string_view text, const std::string& source_name) {
   check_toml_text(text, source_name);

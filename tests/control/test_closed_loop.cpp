@@ -6,11 +6,14 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
+#include "rispa/config/section_reader.hpp"
 #include "rispa/control/closed_loop.hpp"
+#include "rispa/model/params_config.hpp"
 #include "rispa/model/reference.hpp"
 
 using namespace rispa;
@@ -44,6 +47,28 @@ ClosedLoopResult peristalsis(const ControllerConfig& c, double f_hz, double peri
   REQUIRE(r.error.empty());
   REQUIRE(r.metrics.failed_ticks == 0);
   return r;
+}
+
+// The simulated rig of config/sim.toml (its [plant]: every HCS 10 % stiffer, 10 % less damped, 10 % heavier).
+model::PlantConfiguration sim_rig() {
+  const std::string path = std::string(RISPA_SOURCE_DIR) + "/config/sim.toml";
+  const toml::table root = config::parse_file(path);
+  config::SectionReader plant(*root["plant"].as_table(), path, "plant");
+  return model::load_plant(plant, kModel);
+}
+
+// [controller] of a shipped configuration.
+ControllerConfig shipped_controller(const std::string& file) {
+  const std::string path = std::string(RISPA_SOURCE_DIR) + "/config/" + file;
+  const toml::table root = config::parse_file(path);
+  config::SectionReader section(*root["controller"].as_table(), path, "controller");
+  return load_controller_config(section);
+}
+
+double mean(const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  return sum / static_cast<double>(v.size());
 }
 
 double max_abs(const std::vector<double>& v) {
@@ -202,4 +227,114 @@ TEST_CASE("Peristalsis that rests, then ramps in: only the period after the star
     CHECK(worst_mm < 1e-6);
     CHECK(r.metrics.mean_rmse_m < k.limit_mm * 1e-3);
   }
+}
+
+TEST_CASE("The finite-time effect: same Q and R, the FH law within 0.3 mm in at most 0.6 x the conventional time") {
+  // config/fh_vs_sdre.toml's weights on sim.toml's rig, regulation 0 -> 15 mm with T = 1 s (control/README.md,
+  // "The finite-time effect"); the conventional law on the same weights needs about 2.1 s.
+  ControllerConfig fh = shipped_controller("fh_vs_sdre.toml");
+  REQUIRE(fh.mode == ControlMode::fh_sdre);
+  ControllerConfig sd = fh;
+  sd.mode = ControlMode::sdre;
+  const model::PlantConfiguration rig = sim_rig();
+  const model::RegulationReference ref(std::vector<double>(5, 0.0), std::vector<double>(5, 0.015), 1.0);
+  ClosedLoopOptions o;
+  o.duration_s = 4.0;
+  o.terminal_time_s = 1.0;
+  const auto r = run_closed_loop(kModel, rig.parameters, rig.realism, fh, ref, o);
+  const auto s = run_closed_loop(kModel, rig.parameters, rig.realism, sd, ref, o);
+  REQUIRE(r.error.empty());
+  REQUIRE(s.error.empty());
+  // Saturated samples (at 50 kPa) during the FH law's rise.
+  const std::size_t n = r.log.hcs_count;
+  std::size_t saturated = 0, rise = 0;
+  for (std::size_t k = 0; k < r.log.t_s.size() && r.log.t_s[k] < r.metrics.max_time_to_band_s; ++k, ++rise) {
+    for (std::size_t i = 0; i < n; ++i) saturated += r.log.command_pa[k * n + i] >= fh.pressure_max_pa - 1.0 ? 1 : 0;
+  }
+  const double ratio = r.metrics.max_time_to_band_s / s.metrics.max_time_to_band_s;
+  std::printf("[finite-time effect, T = 1 s] within 0.3 mm: FH-SDRE %.2f s, SDRE %.2f s, ratio %.2f; at T: %.3f / %.3f "
+              "mm off; control norm %.1f / %.1f kPa; FH saturated %.1f %% of its rise; final offset %.4f / %.4f mm\n",
+              r.metrics.max_time_to_band_s, s.metrics.max_time_to_band_s, ratio, r.metrics.max_terminal_error_m * 1e3,
+              s.metrics.max_terminal_error_m * 1e3, r.metrics.mean_control_norm_kpa, s.metrics.mean_control_norm_kpa,
+              100.0 * static_cast<double>(saturated) / static_cast<double>(rise * n), max_abs(r.metrics.final_offset_m) * 1e3,
+              max_abs(s.metrics.final_offset_m) * 1e3);
+  CHECK(ratio <= 0.6);
+  CHECK(r.metrics.max_time_to_band_s <= 1.0 + 1e-9);      // there by T
+  CHECK(s.metrics.max_terminal_error_m > 1e-3);           // the conventional law is not, at T
+  CHECK(saturated * 2 < rise * n);                        // not saturated for most of the rise
+  CHECK(max_abs(r.metrics.final_offset_m) < 0.05e-3);     // both offset-free
+  CHECK(max_abs(s.metrics.final_offset_m) < 0.05e-3);
+  CHECK(r.metrics.mean_control_norm_kpa > s.metrics.mean_control_norm_kpa);  // faster at a higher control norm
+}
+
+TEST_CASE("Command-rate weight: at 0.5 Hz on the simulated rig the command's variation halves for <= 5 % more RMSE") {
+  // sim.toml's [controller] (r_rate chosen from control/README.md's trade-off table) against the same without it.
+  const ControllerConfig shipped = shipped_controller("sim.toml");
+  REQUIRE(shipped.r_rate > 0.0);
+  ControllerConfig without = shipped;
+  without.r_rate = 0.0;
+  model::PeristalsisSettings settings;
+  settings.frequency_hz = 0.5;
+  settings.amplitude_m = 0.015;
+  const model::PeristalsisReference ref(5, settings);
+  ClosedLoopOptions o;
+  o.duration_s = 12.0;
+  o.metrics_from_s = 2.0;  // after the first period: 5 periods scored
+  const model::PlantConfiguration rig = sim_rig();
+  const auto with_rate = run_closed_loop(kModel, rig.parameters, rig.realism, shipped, ref, o);
+  const auto plain = run_closed_loop(kModel, rig.parameters, rig.realism, without, ref, o);
+  REQUIRE(with_rate.error.empty());
+  REQUIRE(plain.error.empty());
+  const double periods = 5.0;
+  const double tv_with = mean(with_rate.metrics.command_variation_kpa) / periods;
+  const double tv_plain = mean(plain.metrics.command_variation_kpa) / periods;
+  std::printf("[command rate, 0.5 Hz] r_rate %.2g: RMSE %.3f mm, command variation %.1f kPa per period; r_rate 0: "
+              "RMSE %.3f mm, %.1f kPa per period\n",
+              shipped.r_rate, with_rate.metrics.mean_rmse_m * 1e3, tv_with, plain.metrics.mean_rmse_m * 1e3, tv_plain);
+  CHECK(tv_with <= 0.5 * tv_plain);
+  CHECK(with_rate.metrics.mean_rmse_m <= 1.05 * plain.metrics.mean_rmse_m);
+}
+
+TEST_CASE("The shipped rate limit can act (below the full swing per period) and does not in normal operation") {
+  // sim.toml's [limits] rate_limit_kpa_per_s against the largest step between two commands of the controller on
+  // sim.toml's rig: waves at 0.05, 0.5 and 1 Hz and a regulation to 15 mm in 3 s. (The first command after arming,
+  // from rest, may be larger: the limit spreads it over two periods, a soft start.)
+  const std::string path = std::string(RISPA_SOURCE_DIR) + "/config/sim.toml";
+  const toml::table root = config::parse_file(path);
+  const double limit_kpa_per_s = root["limits"]["rate_limit_kpa_per_s"].value_or(0.0);
+  const ControllerConfig c = shipped_controller("sim.toml");
+  const double limit_kpa = limit_kpa_per_s * c.sample_period_s;
+  const model::PlantConfiguration rig = sim_rig();
+  const auto largest_step_kpa = [](const ClosedLoopResult& r) {
+    const std::size_t n = r.log.hcs_count;
+    double step = 0.0;
+    for (std::size_t k = 1; k < r.log.t_s.size(); ++k) {
+      for (std::size_t i = 0; i < n; ++i) {
+        step = std::max(step, std::abs(r.log.command_pa[k * n + i] - r.log.command_pa[(k - 1) * n + i]) * 1e-3);
+      }
+    }
+    return step;
+  };
+  double worst_kpa = 0.0;
+  for (double f_hz : {0.05, 0.5, 1.0}) {
+    model::PeristalsisSettings settings;
+    settings.frequency_hz = f_hz;
+    settings.amplitude_m = 0.015;
+    ClosedLoopOptions o;
+    o.duration_s = std::min(3.0 / f_hz, 20.0);
+    const auto r = run_closed_loop(kModel, rig.parameters, rig.realism, c, model::PeristalsisReference(5, settings), o);
+    REQUIRE(r.error.empty());
+    worst_kpa = std::max(worst_kpa, largest_step_kpa(r));
+    std::printf("[rate limit] %.2f Hz: largest command step %.2f kPa per period\n", f_hz, largest_step_kpa(r));
+  }
+  ClosedLoopOptions o;
+  o.duration_s = 5.0;
+  const model::RegulationReference regulation(std::vector<double>(5, 0.0), std::vector<double>(5, 0.015), 3.0);
+  const auto r = run_closed_loop(kModel, rig.parameters, rig.realism, c, regulation, o);
+  REQUIRE(r.error.empty());
+  std::printf("[rate limit] regulation 0 -> 15 mm in 3 s: largest command step %.2f kPa per period; limit %.1f kPa "
+              "per period\n", largest_step_kpa(r), limit_kpa);
+  worst_kpa = std::max(worst_kpa, largest_step_kpa(r));
+  CHECK(limit_kpa < 0.5 * c.pressure_max_pa * 1e-3);  // can act: well below the full swing
+  CHECK(limit_kpa > worst_kpa);                       // does not, while the controller works as designed
 }

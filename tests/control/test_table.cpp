@@ -1,10 +1,12 @@
 // The Riccati table: gains against the online closed form, behaviour after t_f, allocation-free ticks.
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
+#include "plan_builder.hpp"
 #include "rispa/control/controller.hpp"
 #include "rispa/control/program_plan.hpp"
 #include "rispa/model/reference.hpp"
@@ -159,4 +161,46 @@ TEST_CASE("Controller ticks are allocation-free, vent on bad input, and a plan s
   const HcsEstimate e = ctl.estimate(0);
   CHECK(std::isfinite(e[0]));
   CHECK(std::abs(e[0] - r[0]) < 1e-3);
+}
+
+TEST_CASE("Command-rate weight: the rate form's gains equal the Riccati recursion with the cross term") {
+  // Independent of plan_design.cpp's completion of the square: the running cost x'Qx + r u^2 + rho (u - p)^2 is
+  // x'(Q + rho e_p e_p')x + (r + rho) u^2 + 2 x'N u with N = -rho e_p, swept with the cross-term recursion
+  //   K = (R + B'PB)^-1 (B'PA + N'),  P <- Q + A'PA - (A'PB + N) K,  from P = F.
+  ControllerConfig c;
+  c.r_rate = 0.5;
+  const model::HcsParameters hcs{};
+  const double r_m = 7e-3;
+  const Discrete d = discretise(hcs, r_m, 0.0, c);
+  const double alpha = lag_factor(c);
+  const double rho = c.r_rate * (1.0 - alpha) * (1.0 - alpha);
+  DesignMatrix q = DesignMatrix::Zero();
+  q.diagonal() << c.q_r, c.q_v, c.q_theta, c.q_omega, rho;
+  DesignVector n = DesignVector::Zero();
+  n(4) = -rho;
+  DesignMatrix p = DesignMatrix::Zero();
+  p.diagonal() << c.f, c.f_v, c.q_theta, c.q_omega, 0.0;
+  double worst = 0.0;
+  for (int steps_to_go = 1; steps_to_go <= 400; ++steps_to_go) {
+    const double s = c.r + rho + d.b.dot(p * d.b);
+    const GainRow k = (d.b.transpose() * p * d.a + n.transpose()) / s;
+    if (steps_to_go == 1 || steps_to_go == 10 || steps_to_go == 150) {
+      GainRow rate_form_gain;
+      REQUIRE(online_gain(hcs, c, r_m, 0.0, steps_to_go, rate_form_gain));
+      worst = std::max(worst, gain_rel(rate_form_gain, k));
+    }
+    p = (q + d.a.transpose() * p * d.a - (d.a.transpose() * p * d.b + n) * k).eval();
+    p = (0.5 * (p + p.transpose())).eval();
+  }
+  GainRow stationary;
+  REQUIRE(online_gain(hcs, c, r_m, 0.0, 0, stationary));
+  const double s = c.r + rho + d.b.dot(p * d.b);
+  worst = std::max(worst, gain_rel(stationary, (d.b.transpose() * p * d.a + n.transpose()) / s));
+  std::cout << "[rate form] gains against the cross-term recursion: worst relative difference " << worst << "\n";
+  CHECK(worst < 1e-9);
+  // r_rate = 0 is the plain tracker: no change to the model or the weights.
+  ControllerConfig plain = c;
+  plain.r_rate = 0.0;
+  CHECK(rate_form(plain).sigma == 0.0);
+  CHECK(design_discrete(hcs, r_m, 0.0, plain).a == discretise(hcs, r_m, 0.0, plain).a);
 }

@@ -86,3 +86,12 @@ def test_an_empty_window_is_an_error(tmp_path):
     columns = rispa_metrics.load(write(tmp_path, "t,ref1,true1,cmd1\n0.02,1,1,1\n"))
     with pytest.raises(rispa_metrics.TelemetryError, match="holds no telemetry rows"):
         rispa_metrics.summarise(columns, "late", start=5.0)
+
+
+def test_command_variation(tmp_path):
+    # Commands 0, 2, 1, 4 kPa: total variation 2 + 1 + 3; skip_s leaves the first row (and its step) out.
+    text = "t,ref1,true1,cmd1\n" + "".join(f"{0.02 * k:.2f},5,5,{u}\n" for k, u in enumerate((0, 2, 1, 4)))
+    summary, *_ = rispa_metrics.summarise(rispa_metrics.load(write(tmp_path, text)), "tv")
+    assert summary["command_variation_kpa"] == [pytest.approx(6.0)]
+    summary, *_ = rispa_metrics.summarise(rispa_metrics.load(write(tmp_path, text)), "tv", skip_s=0.01)
+    assert summary["command_variation_kpa"] == [pytest.approx(4.0)]

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <vector>
 
+#include "rispa/config/overrides.hpp"
 #include "rispa/config/section_reader.hpp"
 #include "rispa/daemon/daemon_sections_loader.hpp"
 #include "rispa/daemon/program.hpp"
@@ -131,7 +132,16 @@ Configuration read_root(const toml::table& root_table, const std::string& file) 
 
 }  // namespace
 
-Configuration load_configuration(const std::string& path) { return read_root(config::parse_file(path), path); }
+Configuration load_configuration(const std::string& path, std::span<const std::string> overrides) {
+  toml::table root = config::parse_file(path);
+  const std::vector<config::Override> parsed = config::parse_overrides(overrides);
+  config::apply_overrides(root, parsed);
+  try {
+    return read_root(root, path);
+  } catch (const ConfigError& error) {
+    config::rethrow_for_overrides(error, parsed);
+  }
+}
 
 Configuration load_configuration_text(std::string_view text, const std::string& source_name) {
   return read_root(config::parse_string(text, source_name), source_name);

@@ -1,7 +1,7 @@
 // rispad: the RiSPA controller daemon. See firmware/rispad/README.md.
 //   rispad --config FILE [--virtual-time] [--duration S] [--telemetry FILE] [--program JSON | --protocol FILE]
-//          [--socket PATH]
-//   rispad --check-config FILE [--protocol FILE]
+//          [--socket PATH] [--set SECTION.KEY=VALUE ...]
+//   rispad --check-config FILE [--protocol FILE] [--set SECTION.KEY=VALUE ...]
 // Exit codes: 0 normal end, 1 fault or refused start, 2 usage or configuration error, 3 telemetry records lost.
 
 #include <pthread.h>
@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -34,8 +35,8 @@ std::optional<rispa::daemon::Protocol> protocol_of(const rispa::daemon::Configur
   return rispa::daemon::load_protocol(path, configuration);
 }
 
-int check_config(const std::string& path, const std::string& protocol_path) {
-  const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(path);
+int check_config(const std::string& path, const std::string& protocol_path, const std::vector<std::string>& overrides) {
+  const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(path, overrides);
   const auto& spec = configuration.daemon.program.spec;
   if (spec.kind != rispa::daemon::ProgramKind::none) {
     // The program's reference must load too (a trajectory file that is missing or out of the stroke).
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
   std::string check_path;
   std::string program_json;
   std::string protocol_path;
+  std::vector<std::string> overrides;
   rispa::daemon::DaemonOptions options;
   bool virtual_time = false;
   auto* config_option = app.add_option("--config", config_path, "configuration file (TOML)");
@@ -91,6 +93,8 @@ int main(int argc, char** argv) {
   app.add_option("--protocol", protocol_path, "protocol file (TOML [[phase]] entries) replacing [protocol] file")
       ->excludes(program_option);
   app.add_option("--socket", options.socket_path, "command socket path replacing [socket] path");
+  app.add_option("--set", overrides, "override one configuration value, e.g. controller.mode=sdre (repeatable)")
+      ->allow_extra_args(false);  // one assignment per --set
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -98,12 +102,12 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (!check_path.empty()) return check_config(check_path, protocol_path);
+    if (!check_path.empty()) return check_config(check_path, protocol_path, overrides);
     if (config_path.empty()) {
       std::cerr << "rispad: --config FILE or --check-config FILE is required\n";
       return kExitUsage;
     }
-    const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(config_path);
+    const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(config_path, overrides);
     options.virtual_time = virtual_time || configuration.daemon.loop.virtual_time;
     if (options.duration_s == 0.0) options.duration_s = configuration.daemon.loop.duration_s;
     if (!program_json.empty()) {

@@ -8,7 +8,7 @@ rispa_add_test(NAME daemon_unit_tests LABEL firmware
 
 rispa_add_test(NAME daemon_e2e_tests LABEL firmware
   SOURCES test_check_config.cpp test_end_to_end.cpp test_long_trajectory.cpp test_socket_directory.cpp
-          test_stroke_rule.cpp
+          test_stroke_rule.cpp test_config_override.cpp
   LIBS rispa_daemon)
 add_dependencies(daemon_e2e_tests rispad)
 target_compile_definitions(daemon_e2e_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>")

@@ -38,7 +38,7 @@ struct Broken {
 
 TEST_CASE("check-config accepts the shipped configurations", "[daemon][config][e2e]") {
   rispa::testing::ScratchDir scratch;
-  for (const char* name : {"config/sim.toml", "config/rispa.toml"}) {
+  for (const char* name : {"config/sim.toml", "config/rispa.toml", "config/fh_vs_sdre.toml"}) {
     std::string out;
     std::string err;
     const std::string path = std::string(RISPA_SOURCE_DIR) + "/" + name;

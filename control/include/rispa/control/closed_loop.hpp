@@ -43,6 +43,9 @@ struct ClosedLoopMetrics {
   std::vector<double> time_to_band_s;      // first time from which |r - z_final| stays within band (inf: never)
   std::vector<double> final_offset_m;      // r - z at the end
   std::vector<double> control_norm_kpa;    // Euclidean norm of the command sequence, kPa
+  // Total variation of the command, sum |u_k - u_{k-1}| over the samples after metrics_from_s, kPa (both as
+  // scripts/rispa_metrics.py defines them).
+  std::vector<double> command_variation_kpa;
   double max_terminal_error_m = 0.0, max_terminal_velocity_m_s = 0.0, max_time_to_band_s = 0.0;
   double mean_control_norm_kpa = 0.0;
   std::size_t failed_ticks = 0;            // update() returned an error

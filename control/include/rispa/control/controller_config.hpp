@@ -31,8 +31,12 @@ struct ControllerConfig {
   double q_theta = 1e-3;   // 1/rad^2
   double q_omega = 1e-3;   // 1/(rad/s)^2
   double r = 0.02;         // 1/kPa^2
+  // Command-rate weight: + r_rate (p_{k+1} - p_k)^2, the regulator pressure's change over one period (kPa), i.e.
+  // a weight on the valve's flow. Through the lag p_{k+1} - p_k = (1 - e^{-dt/lag}) (u_k - p_k): a cost on how far
+  // each command jumps from the pressure already there (lag 0: on u_k - u_{k-1}). 0: none.
+  double r_rate = 0.5;     // 1/kPa^2 (control/README.md: the trade-off table)
   // Terminal cost at t_f: F = diag(f, f_v, q_theta, q_omega, 0).
-  double f = 100.0;        // 1/mm^2
+  double f = 100.0;        // 1/mm^2 (control/README.md, "Terminal weight": measured)
   double f_v = 1e-3;       // 1/(mm/s)^2
 
   // Horizon t_f for programs that do not define one (a regulation program uses its prescribed time T,

@@ -25,11 +25,14 @@ class ConfigError : public std::runtime_error {
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
   [[nodiscard]] int64_t line() const noexcept { return line_; }
   [[nodiscard]] const std::string& key() const noexcept { return key_; }
+  // What is wrong, without the location.
+  [[nodiscard]] const std::string& message() const noexcept { return message_; }
 
  private:
   std::string file_;
   int64_t line_;
   std::string key_;
+  std::string message_;
 };
 
 // Parses a whole file; a syntax error becomes a ConfigError with the parser's line.
