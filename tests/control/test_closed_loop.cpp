@@ -249,7 +249,9 @@ TEST_CASE("The finite-time effect: same Q and R, the FH law within 0.3 mm in at 
   const std::size_t n = r.log.hcs_count;
   std::size_t saturated = 0, rise = 0;
   for (std::size_t k = 0; k < r.log.t_s.size() && r.log.t_s[k] < r.metrics.max_time_to_band_s; ++k, ++rise) {
-    for (std::size_t i = 0; i < n; ++i) saturated += r.log.command_pa[k * n + i] >= fh.pressure_max_pa - 1.0 ? 1 : 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (r.log.command_pa[k * n + i] >= fh.pressure_max_pa - 1.0) ++saturated;
+    }
   }
   const double ratio = r.metrics.max_time_to_band_s / s.metrics.max_time_to_band_s;
   std::printf("[finite-time effect, T = 1 s] within 0.3 mm: FH-SDRE %.2f s, SDRE %.2f s, ratio %.2f; at T: %.3f / %.3f "

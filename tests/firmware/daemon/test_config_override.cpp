@@ -36,7 +36,7 @@ double time_within(const rispa::testing::TelemetryCsv& csv, double target_mm, do
 
 }  // namespace
 
-TEST_CASE("--set overrides a configuration value; a bad one names the --set and the key", "[daemon][config][e2e]") {
+TEST_CASE("rispad --set overrides a configuration value; a bad one names the --set and the key", "[daemon][config][e2e]") {
   rispa::testing::ScratchDir scratch;
   std::string out, err;
   CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", kSim, "--set", "controller.mode=sdre", "--set",
