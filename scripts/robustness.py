@@ -40,7 +40,7 @@ import rispa_metrics  # noqa: E402
 FREQUENCIES_HZ = (0.05, 0.5, 1.0)
 PERIODS = {0.05: 2, 0.5: 5, 1.0: 10}  # periods run; the first is not scored
 SCALES = (0.8, 1.2)
-# The model's r-subsystem defaults (shared/design/model.md, model/include/rispa/model/hcs_parameters.hpp).
+# The model's r-subsystem defaults (model/README.md, model/include/rispa/model/hcs_parameters.hpp).
 MODEL_DEFAULTS = {"mass_kg": 0.025, "stiffness_n_per_m": 300.0, "damping_n_s_per_m": 150.0,
                   "bellows_area_m2": 1.2e-4}
 PLANT_KEYS = ("stiffness_n_per_m_scale", "damping_n_s_per_m_scale", "mass_kg_scale")
