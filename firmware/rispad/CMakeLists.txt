@@ -1,5 +1,6 @@
 # rispa_daemon: everything of rispad but main() (tests link it in-process); rispad: the executable.
 add_library(rispa_daemon
+  src/check_rt.cpp
   src/command_handler.cpp
   src/configuration.cpp
   src/control_loop.cpp

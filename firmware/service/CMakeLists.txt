@@ -4,9 +4,11 @@ add_library(rispa_service
   src/command_client.cpp
   src/command_server.cpp
   src/csv_file.cpp
+  src/latency_probe.cpp
   src/log_channel.cpp
   src/notifier.cpp
   src/periodic_clock.cpp
+  src/rt_readiness.cpp
   src/rt_setup.cpp
   src/runtime_dir.cpp
   src/timing_stats.cpp

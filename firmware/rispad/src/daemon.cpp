@@ -6,6 +6,7 @@
 #include <system_error>
 #include <thread>
 
+#include "rispa/daemon/check_rt.hpp"
 #include "rispa/daemon/command_handler.hpp"
 #include "rispa/daemon/control_loop.hpp"
 #include "rispa/daemon/hardware_factory.hpp"
@@ -39,16 +40,6 @@ extern "C" void on_signal(int signal) {
 // One write per line: the main, runner and socket threads all log.
 void log_line(const std::string& line) { std::cerr << ("rispad: " + line + '\n') << std::flush; }
 
-service::RtRequest rt_request(const RtConfig& rt) {
-  service::RtRequest request;
-  request.fifo_priority = rt.priority;
-  if (rt.cpu >= 0) request.cpus = {rt.cpu};
-  request.lock_memory = rt.lock_memory;
-  request.prefault_stack_bytes = static_cast<std::size_t>(rt.prefault_stack_bytes);
-  request.thread_name = "rispad-rt";
-  return request;
-}
-
 std::unique_ptr<service::PeriodicClock> make_clock(bool virtual_time, int64_t period_ns) {
   if (virtual_time) return std::make_unique<service::VirtualClock>(period_ns, service::monotonic_now_ns());
   return std::make_unique<service::RealClock>(period_ns);
@@ -72,6 +63,9 @@ struct Runtime {
   std::unique_ptr<ControlLoop> loop;
   service::RtReport rt_report;
   std::atomic<bool> rt_done{false};
+  // The machine's real-time readiness (rispad --check-rt without the measurement), read once at start.
+  nlohmann::json rt_readiness = service::to_json(
+      service::check_rt_readiness(service::live_system(), rt_target(configuration.daemon.rt)));
 
   Runtime(const Configuration& c, DaemonOptions o) : configuration(c), options(std::move(o)) {}
 };
@@ -125,6 +119,7 @@ nlohmann::json status_extra(Runtime& rt) {
   nlohmann::json extra;
   extra["rt"] = rt.rt_report.to_json();
   extra["rt"]["policy"] = rt.configuration.daemon.rt.on_failure == RtFailurePolicy::refuse ? "refuse" : "degrade";
+  extra["rt"]["readiness"] = rt.rt_readiness;
   extra["virtual_time"] = rt.options.virtual_time;
   extra["telemetry"] = telemetry_json(rt.telemetry.get());
   extra["watchdog"] = {{"enabled", rt.notifier.watchdog_enabled()}, {"kicks", rt.notifier.watchdog_kicks()}};

@@ -2,6 +2,7 @@
 //   rispad --config FILE [--virtual-time] [--duration S] [--telemetry FILE] [--program JSON | --protocol FILE]
 //          [--socket PATH]
 //   rispad --check-config FILE [--protocol FILE]
+//   rispad --check-rt[=SECONDS] [--config FILE]
 // Exit codes: 0 normal end, 1 fault or refused start, 2 usage or configuration error, 3 telemetry records lost.
 
 #include <pthread.h>
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rispa/config/section_reader.hpp"
+#include "rispa/daemon/check_rt.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/daemon.hpp"
 #include "rispa/daemon/program.hpp"
@@ -25,6 +27,8 @@ namespace {
 using rispa::daemon::kExitFault;
 using rispa::daemon::kExitOk;
 using rispa::daemon::kExitUsage;
+constexpr double kDefaultCheckRtSeconds = 30.0;
+constexpr double kMaxCheckRtSeconds = 3600.0;
 
 // --protocol FILE, else [protocol] file, else none.
 std::optional<rispa::daemon::Protocol> protocol_of(const rispa::daemon::Configuration& configuration,
@@ -49,6 +53,31 @@ int check_config(const std::string& path, const std::string& protocol_path) {
                           << protocol->total_s() << " s";
   std::cout << ")\n";
   return kExitOk;
+}
+
+// --check-rt: the configuration's [rt] and loop period when --config is given, the defaults otherwise.
+int check_rt(const std::string& config_path, const std::string& seconds_text) {
+  double seconds = kDefaultCheckRtSeconds;
+  if (!seconds_text.empty()) {
+    std::size_t used = 0;
+    try {
+      seconds = std::stod(seconds_text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != seconds_text.size() || !(seconds >= 0.0 && seconds <= kMaxCheckRtSeconds)) {
+      std::cerr << "rispad: --check-rt: the measurement's duration must be 0 ... 3600 s\n";
+      return kExitUsage;
+    }
+  }
+  rispa::daemon::RtConfig rt;
+  rispa::daemon::LoopConfig loop;
+  if (!config_path.empty()) {
+    const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(config_path);
+    rt = configuration.daemon.rt;
+    loop = configuration.daemon.loop;
+  }
+  return rispa::daemon::check_rt(rispa::service::live_system(), rt, loop.period_ns, seconds, std::cout);
 }
 
 }  // namespace
@@ -91,6 +120,12 @@ int main(int argc, char** argv) {
   app.add_option("--protocol", protocol_path, "protocol file (TOML [[phase]] entries) replacing [protocol] file")
       ->excludes(program_option);
   app.add_option("--socket", options.socket_path, "command socket path replacing [socket] path");
+  std::string check_rt_seconds;
+  auto* check_rt_option =
+      app.add_option("--check-rt", check_rt_seconds,
+                     "report the machine's real-time readiness and measure wake-up latency for SECONDS (default 30)")
+          ->expected(0, 1)
+          ->excludes(app.get_option("--check-config"));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -99,6 +134,7 @@ int main(int argc, char** argv) {
 
   try {
     if (!check_path.empty()) return check_config(check_path, protocol_path);
+    if (check_rt_option->count() > 0) return check_rt(config_path, check_rt_seconds);
     if (config_path.empty()) {
       std::cerr << "rispad: --config FILE or --check-config FILE is required\n";
       return kExitUsage;

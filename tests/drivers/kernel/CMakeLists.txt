@@ -10,8 +10,15 @@ target_link_libraries(valve_node_peer PRIVATE rispa_warnings)
 # Label kernel, one ctest entry for the whole boot (10-20 s under software emulation).
 # Skipped (exit 4) with the reason where qemu, busybox-static or the kernel package are missing
 # and the package registry cannot be reached.
-add_test(NAME "kernel:linux backends under qemu (vcan0, i2c-stub)"
-  COMMAND ${PROJECT_SOURCE_DIR}/scripts/kernel-test --checks $<TARGET_FILE:kernel_checks>
-          --peer $<TARGET_FILE:valve_node_peer>)
+if(CMAKE_CROSSCOMPILING)
+  # The guest is Debian's amd64 kernel under qemu-system-x86_64: the cross-built programs cannot run there.
+  # The entry stays, reporting itself skipped with the reason, so that the suites count the same entries.
+  set(rispa_kernel_test_command sh -c "echo 'SKIPPED: the kernel-in-the-loop guest is amd64 and these \
+programs are ${CMAKE_SYSTEM_PROCESSOR} (cross build): run it from the native build'; exit 4")
+else()
+  set(rispa_kernel_test_command ${PROJECT_SOURCE_DIR}/scripts/kernel-test --checks $<TARGET_FILE:kernel_checks>
+      --peer $<TARGET_FILE:valve_node_peer>)
+endif()
+add_test(NAME "kernel:linux backends under qemu (vcan0, i2c-stub)" COMMAND ${rispa_kernel_test_command})
 set_tests_properties("kernel:linux backends under qemu (vcan0, i2c-stub)" PROPERTIES
   LABELS kernel SKIP_RETURN_CODE 4 TIMEOUT 180)

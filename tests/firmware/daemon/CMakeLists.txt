@@ -7,7 +7,7 @@ rispa_add_test(NAME daemon_unit_tests LABEL firmware
   LIBS rispa_daemon)
 
 rispa_add_test(NAME daemon_e2e_tests LABEL firmware
-  SOURCES test_check_config.cpp test_end_to_end.cpp test_long_trajectory.cpp test_socket_directory.cpp
+  SOURCES test_check_config.cpp test_check_rt.cpp test_end_to_end.cpp test_long_trajectory.cpp test_socket_directory.cpp
           test_stroke_rule.cpp
   LIBS rispa_daemon)
 add_dependencies(daemon_e2e_tests rispad)

@@ -16,6 +16,7 @@ rispa_add_test(NAME service_tests LABEL firmware
     test_notifier.cpp
     test_periodic_clock.cpp
     test_rispactl.cpp
+    test_rt_readiness.cpp
     test_rt_setup.cpp
     test_runtime_dir.cpp
     test_spsc_ring.cpp
