@@ -121,6 +121,14 @@ TEST_CASE("command socket: status, programs, stream, stop, arm, disarm, reset, b
   CHECK(status["program"]["type"] == "peristalsis");
   CHECK(status["backend"] == "sim");
   CHECK(status.contains("rt"));
+  // The machine's readiness lines (rispad --check-rt without the measurement), each with its verdict.
+  const json& readiness = status["rt"]["readiness"];
+  REQUIRE(readiness["checks"].size() == 7);
+  CHECK(readiness["checks"][0]["check"] == "preemption");
+  for (const auto& line : readiness["checks"]) {
+    const std::string verdict = line["verdict"];
+    CHECK((verdict == "pass" || verdict == "warn" || verdict == "fail"));
+  }
   const uint64_t ticks = status["ticks"].get<uint64_t>();
 
   // Malformed and unknown requests get an error reply and leave the loop running.
