@@ -14,7 +14,7 @@ if(CMAKE_CROSSCOMPILING)
   # The guest is Debian's amd64 kernel under qemu-system-x86_64: the cross-built programs cannot run there.
   # The entry stays, reporting itself skipped with the reason, so that the suites count the same entries.
   set(rispa_kernel_test_command sh -c "echo 'SKIPPED: the kernel-in-the-loop guest is amd64 and these \
-programs are ${CMAKE_SYSTEM_PROCESSOR} (cross build): run it from the native build'; exit 4")
+programs are ${CMAKE_SYSTEM_PROCESSOR} (cross build): run it from the native build' && exit 4")
 else()
   set(rispa_kernel_test_command ${PROJECT_SOURCE_DIR}/scripts/kernel-test --checks $<TARGET_FILE:kernel_checks>
       --peer $<TARGET_FILE:valve_node_peer>)
