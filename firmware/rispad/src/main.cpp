@@ -2,6 +2,7 @@
 //   rispad --config FILE [--virtual-time] [--duration S] [--telemetry FILE] [--program JSON | --protocol FILE]
 //          [--socket PATH] [--set SECTION.KEY=VALUE ...]
 //   rispad --check-config FILE [--protocol FILE] [--set SECTION.KEY=VALUE ...]
+//   rispad --check-rt[=SECONDS] [--config FILE]
 // Exit codes: 0 normal end, 1 fault or refused start, 2 usage or configuration error, 3 telemetry records lost.
 
 #include <pthread.h>
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rispa/config/section_reader.hpp"
+#include "rispa/daemon/check_rt.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/daemon.hpp"
 #include "rispa/daemon/program.hpp"
@@ -26,6 +28,8 @@ namespace {
 using rispa::daemon::kExitFault;
 using rispa::daemon::kExitOk;
 using rispa::daemon::kExitUsage;
+constexpr double kDefaultCheckRtSeconds = 30.0;
+constexpr double kMaxCheckRtSeconds = 3600.0;
 
 // --protocol FILE, else [protocol] file, else none.
 std::optional<rispa::daemon::Protocol> protocol_of(const rispa::daemon::Configuration& configuration,
@@ -50,6 +54,31 @@ int check_config(const std::string& path, const std::string& protocol_path, cons
                           << protocol->total_s() << " s";
   std::cout << ")\n";
   return kExitOk;
+}
+
+// --check-rt: the configuration's [rt] and loop period when --config is given, the defaults otherwise.
+int check_rt(const std::string& config_path, const std::string& seconds_text) {
+  double seconds = kDefaultCheckRtSeconds;
+  if (!seconds_text.empty()) {
+    std::size_t used = 0;
+    try {
+      seconds = std::stod(seconds_text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != seconds_text.size() || !(seconds >= 0.0 && seconds <= kMaxCheckRtSeconds)) {
+      std::cerr << "rispad: --check-rt: the measurement's duration must be 0 ... 3600 s\n";
+      return kExitUsage;
+    }
+  }
+  rispa::daemon::RtConfig rt;
+  rispa::daemon::LoopConfig loop;
+  if (!config_path.empty()) {
+    const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(config_path);
+    rt = configuration.daemon.rt;
+    loop = configuration.daemon.loop;
+  }
+  return rispa::daemon::check_rt(rispa::service::live_system(), rt, loop.period_ns, seconds, std::cout);
 }
 
 }  // namespace
@@ -95,6 +124,7 @@ int main(int argc, char** argv) {
   app.add_option("--socket", options.socket_path, "command socket path replacing [socket] path");
   app.add_option("--set", overrides, "override one configuration value, e.g. controller.mode=sdre (repeatable)")
       ->allow_extra_args(false);  // one assignment per --set
+//   rispad --check-rt[=SECONDS] [--config FILE]
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -103,6 +133,7 @@ int main(int argc, char** argv) {
 
   try {
     if (!check_path.empty()) return check_config(check_path, protocol_path, overrides);
+    if (check_rt_option->count() > 0) return check_rt(config_path, check_rt_seconds);
     if (config_path.empty()) {
       std::cerr << "rispad: --config FILE or --check-config FILE is required\n";
       return kExitUsage;
