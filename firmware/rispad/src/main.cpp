@@ -124,7 +124,12 @@ int main(int argc, char** argv) {
   app.add_option("--socket", options.socket_path, "command socket path replacing [socket] path");
   app.add_option("--set", overrides, "override one configuration value, e.g. controller.mode=sdre (repeatable)")
       ->allow_extra_args(false);  // one assignment per --set
-//   rispad --check-rt[=SECONDS] [--config FILE]
+  std::string check_rt_seconds;
+  auto* check_rt_option =
+      app.add_option("--check-rt", check_rt_seconds,
+                     "report the machine's real-time readiness and measure wake-up latency for SECONDS (default 30)")
+          ->expected(0, 1)
+          ->excludes(app.get_option("--check-config"));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

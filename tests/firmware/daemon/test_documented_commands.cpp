@@ -2,9 +2,10 @@
 // the commands are taken from the Markdown itself (code spans and lines of fenced blocks that start with
 // `rispactl ` or `rispad `), expanded (`a | b | c` and `start|check` are alternatives, `[...]` optional parts:
 // each alternative, with and without the optional parts), their placeholders given values (FILE after each option,
-// S, JSON, PATH, `z_mm=...`, FAULT, N, /path/wave.csv), and run as the operator would type them (through sh):
-// rispactl against one rispad on the simulated rig, each rispad invocation on its own (virtual time, 1 s, unless
-// it says otherwise). Each must exit 0. A code span that is the beginning of another documented
+// S, JSON, PATH, `z_mm=...`, FAULT, N, /path/wave.csv, SECTION.KEY=VALUE, SECONDS, the installed
+// /etc/rispa/rispa.toml), and run as the operator would type them (through sh): rispactl against one rispad on the
+// simulated rig, each rispad invocation on its own (virtual time, 1 s, unless it says otherwise; --check-rt
+// measures 1 s). Each must exit 0 (--check-rt: 0 or 1, its verdict on this machine, with the report printed). A code span that is the beginning of another documented
 // command (`rispactl mark` beside `rispactl mark "text"`) is a mention, not a command of its own.
 
 #include <algorithm>
@@ -147,6 +148,9 @@ struct Values {
 // The placeholders' values: FILE by the option or word before it.
 std::string substitute(std::string command, const Values& v) {
   const std::pair<const char*, std::string> replacements[] = {
+      {"--set SECTION.KEY=VALUE ...", "--set controller.mode=sdre"},
+      {"--check-rt =SECONDS", "--check-rt=1"},  // `--check-rt[=SECONDS]` with its optional part
+      {"/etc/rispa/rispa.toml", kSource + "/config/rispa.toml"},  // the bring-up guide's installed configuration
       {"--config FILE", "--config " + kSimConfig},
       {"--check-config FILE", "--check-config " + kSimConfig},
       {"--protocol FILE", "--protocol " + kProtocol},
@@ -225,6 +229,11 @@ std::string with_binaries(const std::string& command, const std::string& socket,
   if (command.starts_with("rispad ")) {
     std::string line = RISPAD_PATH + command.substr(6);
     if (command.find("--check-config") != std::string::npos) return line;
+    // The readiness report measures 1 s instead of its default 30 (as a run lasts 1 s instead of forever).
+    if (const auto at = line.find("--check-rt"); at != std::string::npos) {
+      if (line.compare(at, 11, "--check-rt=") != 0) line.insert(at + 10, "=1");
+      return line;
+    }
     if (command.find("--virtual-time") == std::string::npos) line += " --virtual-time";
     if (command.find("--duration") == std::string::npos) line += " --duration 1";
     if (command.find("--socket") == std::string::npos) line += " --socket " + values.socket;
@@ -324,12 +333,27 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
     }
     const Shell result = shell(with_binaries(command, socket, values), out);
     INFO(command << " -> exit " << result.code << ": " << result.output.substr(0, 400));
-    CHECK(result.code == 0);
+    if (command.find("--check-rt") != std::string::npos) {
+      // Its exit status reports this machine (1: a line fails here, e.g. the board's [rt] cpu 3 on a 2-core
+      // machine), not whether the command works: that is the verdict line after the report.
+      CHECK((result.code == 0 || result.code == 1));
+      CHECK(result.output.find("\nrispad --check-rt: ") != std::string::npos);
+    } else {
+      CHECK(result.code == 0);
+    }
   }
-  for (const char* step : {"protocol abort", "inject clear", "reset"}) {
+  for (const char* step : {"protocol abort", "inject clear"}) {
     (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " " + step, scratch.file("cleanup"));
     std::this_thread::sleep_for(50ms);
   }
+  // A sensor cleared of an injected fault recovers for [[sensor]] recovery_periods first (a sensor_bus fault
+  // meanwhile, and reset is refused while it persists): reset until the daemon leaves the safe state.
+  for (int attempt = 0; attempt < 50 && rispad.request({{"cmd", "status"}}).value("state", "") == "safe"; ++attempt) {
+    (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " reset", scratch.file("cleanup"));
+    std::this_thread::sleep_for(100ms);
+  }
   rispad.process().signal(SIGTERM);
-  CHECK(rispad.process().wait_for(10000ms) == 0);
+  const int code = rispad.process().wait_for(10000ms);
+  INFO("the daemon's log: " << rispa::testing::read_text(scratch.file("docs.err")).substr(0, 3000));
+  CHECK(code == 0);
 }
