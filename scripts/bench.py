@@ -23,6 +23,7 @@ import platform
 import re  # cyclictest prints text, not JSON
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -79,7 +80,7 @@ def rispad_real_time(build, duration_s, out_dir):
     with open(config, "w", encoding="utf-8") as handle:
         handle.write(text)
     command = [f"{build}/firmware/rispad/rispad", "--config", config, "--duration", str(duration_s),
-               "--telemetry", telemetry, "--socket", os.path.join(out_dir, "bench.sock")]
+               "--telemetry", telemetry, "--socket", private_socket_path("bench")]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     peak_kib = 0
     while process.poll() is None:  # VmHWM: the process's own peak resident set, read while it runs
@@ -121,6 +122,11 @@ def soak_hourly_rmse(summary):
     return [float(np.sqrt(total / count)) for _, (total, count) in sorted(hours.items())]
 
 
+def private_socket_path(name):
+    """A socket path in a fresh 0700 directory: rispad refuses a socket directory others can write (like /tmp)."""
+    return os.path.join(tempfile.mkdtemp(prefix=f"rispa-{name}-"), f"{name}.sock")
+
+
 def soak(build, hours, out_dir):
     """rispad in virtual time over `hours` simulated hours; RSS sampled against the simulated time."""
     with open(os.path.join(ROOT, "config", "protocols", "soak_hour.toml"), encoding="utf-8") as source:
@@ -138,7 +144,7 @@ def soak(build, hours, out_dir):
     telemetry = os.path.join(out_dir, "soak.csv")
     duration_s = hours * 3600.0 + 1.0
     command = [f"{build}/firmware/rispad/rispad", "--config", config, "--virtual-time", "--duration", str(duration_s),
-               "--telemetry", telemetry, "--protocol", protocol, "--socket", os.path.join(out_dir, "soak.sock")]
+               "--telemetry", telemetry, "--protocol", protocol, "--socket", private_socket_path("soak")]
     start = time.monotonic()
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     samples = []  # (simulated s, VmRSS KiB)
