@@ -122,6 +122,18 @@ def soak_hourly_rmse(summary):
     return [float(np.sqrt(total / count)) for _, (total, count) in sorted(hours.items())]
 
 
+def build_type(build):
+    """CMAKE_BUILD_TYPE of the build measured (scripts/bench builds Release; bench.py --build may name another)."""
+    try:
+        with open(os.path.join(build, "CMakeCache.txt"), encoding="utf-8") as handle:
+            for line in handle:
+                if line.startswith("CMAKE_BUILD_TYPE:"):
+                    return line.split("=", 1)[1].strip() or "unspecified"
+    except OSError:
+        pass
+    return "unknown"
+
+
 def private_socket_path(name):
     """A socket path in a fresh 0700 directory: rispad refuses a socket directory others can write (like /tmp)."""
     return os.path.join(tempfile.mkdtemp(prefix=f"rispa-{name}-"), f"{name}.sock")
@@ -228,7 +240,8 @@ def main():
         return
 
     report = {"machine": {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count(),
-                          "kernel": platform.release(), "load_average_1_5_15": list(os.getloadavg())}}
+                          "kernel": platform.release(), "load_average_1_5_15": list(os.getloadavg()),
+                          "build_type": build_type(args.build)}}
     # Side by side, not one after the other: a shared machine's noise changes from minute to minute, and both
     # sleep more than 99.9 % of each 20 ms period, so neither disturbs the other measurably.
     print(f"bench: (d, f) rispad real-time loop and cyclictest side by side, {args.latency_s:g} s ...", flush=True)

@@ -59,7 +59,7 @@ def bench_section(path):
          f"{r['loop']['loop_median_us']:.2f} / {r['loop']['loop_p99_us']:.2f} µs", ""),
         ("(f) rispad peak resident memory", f"{r['memory']['peak_rss_mib']:.1f} MiB", "< 20 MB"),
     ]
-    lines = [f"Benchmarks (`scripts/bench`, Release, on {m['cpu']}, {m['cores']} cores, Linux {m['kernel']}; "
+    lines = [f"Benchmarks (`scripts/bench`, {m.get('build_type', 'Release')} build, on {m['cpu']}, {m['cores']} cores, Linux {m['kernel']}; "
              f"{lat.get('rispad_rt_setup', '').strip().removeprefix('rispad: ') or 'real-time set-up n/a'}):", "",
              "| figure | measured | target |", "|---|---|---|"]
     lines += [f"| {name} | {value} | {target} |" for name, value, target in rows]
