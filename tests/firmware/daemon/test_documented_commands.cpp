@@ -8,6 +8,10 @@
 // measures 1 s). Each must exit 0 (--check-rt: 0 or 1, its verdict on this machine, with the report printed). A code span that is the beginning of another documented
 // command (`rispactl mark` beside `rispactl mark "text"`) is a mention, not a command of its own.
 
+// GCC 12 warns of a maybe-uninitialized std::function inside std::regex's compiler under -O2 with the
+// sanitizers (GCC bug 105562, a false positive in libstdc++'s own code): not this file's to fix.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
