@@ -352,7 +352,10 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
   }
   // A sensor cleared of an injected fault recovers for [[sensor]] recovery_periods first (a sensor_bus fault
   // meanwhile, and reset is refused while it persists): reset until the daemon leaves the safe state.
-  for (int attempt = 0; attempt < 50 && rispad.request({{"cmd", "status"}}).value("state", "") == "safe"; ++attempt) {
+  // A fresh connection each time: the instance's own one has been idle longer than [socket] idle_timeout_s
+  // when the commands above run slowly (sanitizers), and rispad has closed it.
+  const auto state = [&] { return rispa::service::CommandClient(socket).request({{"cmd", "status"}}).value("state", ""); };
+  for (int attempt = 0; attempt < 50 && state() == "safe"; ++attempt) {
     (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " reset", scratch.file("cleanup"));
     std::this_thread::sleep_for(100ms);
   }
