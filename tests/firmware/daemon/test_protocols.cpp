@@ -16,10 +16,14 @@
 #include <nlohmann/json.hpp>
 
 #include "process.hpp"
+#include "rispactl_run.hpp"
 #include "rispa/daemon/program.hpp"
 #include "rispa/daemon/protocol.hpp"
 #include "rispad_instance.hpp"
 #include "telemetry_csv.hpp"
+
+using rispa::testing::Ctl;
+using rispa::testing::rispactl;
 
 using namespace std::chrono_literals;
 using nlohmann::json;
@@ -97,17 +101,6 @@ std::map<int, Recomputed> recompute(const TelemetryCsv& csv) {
     if (csv.number(row, "latency_us") + csv.number(row, "exec_us") > kPeriodS * 1e6) ++r.overruns;
   }
   return phases;
-}
-
-struct Ctl {
-  int code = -1;
-  std::string out;
-};
-
-Ctl rispactl(const std::string& socket, const std::string& args, const std::string& out_path) {
-  const int status = std::system((std::string(RISPACTL_PATH) + " --socket " + socket + " " + args + " > " + out_path +
-                                  " 2>&1").c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, rispa::testing::read_text(out_path)};
 }
 
 }  // namespace

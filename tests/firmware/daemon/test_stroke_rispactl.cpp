@@ -13,22 +13,11 @@
 #include <catch2/catch.hpp>
 
 #include "process.hpp"
+#include "rispactl_run.hpp"
 #include "rispad_instance.hpp"
 
-namespace {
-
-struct Ctl {
-  int code = -1;
-  std::string out;
-};
-
-Ctl rispactl(const std::string& socket, const std::string& args, const std::string& out_path) {
-  const int status = std::system((std::string(RISPACTL_PATH) + " --socket " + socket + " " + args + " > " + out_path +
-                                  " 2>&1").c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, rispa::testing::read_text(out_path)};
-}
-
-}  // namespace
+using rispa::testing::Ctl;
+using rispa::testing::rispactl;
 
 TEST_CASE("stroke rule: rispactl's program, stream and protocol refuse a reference beyond the stroke",
           "[daemon][stroke][e2e]") {
