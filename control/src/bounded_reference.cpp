@@ -1,20 +1,20 @@
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/LU>
 
 #include "plan_builder.hpp"
 
 namespace rispa::control {
 namespace {
 
-constexpr std::size_t kMaxBoundedSamples = 500;  // the bounded fit is O(N^2) per iteration: long periods skip it
+constexpr std::size_t kMaxBoundedSamples =
+    500;  // the bounded fit is O(N^2) per iteration: long periods skip it
 
 // Saturation-aware reference for a periodic program: the input sequence u in [u_min, u_max]^N that minimises
 // sum (r_k - z_k)^2 over one period of the periodic steady state of the sampled design model (bounded least
 // squares, accelerated projected gradient on the circulant response), and the periodic state it produces.
-// The tracker then follows this feasible (x*, u*) pair instead of the model inversion, which asks for negative
-// pressures (or more than u_max) at 0.5-1 Hz.
+// The tracker then follows this feasible (x*, u*) pair instead of the model inversion, which asks for
+// negative pressures (or more than u_max) at 0.5-1 Hz.
 bool bounded_reference(const Discrete& d, const std::vector<double>& z_mm, double u_min, double u_max,
                        std::vector<double>& u, std::vector<DesignVector>& x) {
   const std::size_t n = z_mm.size();
@@ -33,7 +33,8 @@ bool bounded_reference(const Discrete& d, const std::vector<double>& z_mm, doubl
   // hh[m] = h[(m - (n - 1)) mod n] for m in [0, 2n - 1): circular products without a modulo.
   std::vector<double> hh(2 * n - 1);
   for (std::size_t m = 0; m < 2 * n - 1; ++m) hh[m] = h[(m + 1) % n];
-  auto response = [&](const std::vector<double>& in, std::vector<double>& out) {  // r_k = sum_j h[(k-j) mod n] u_j
+  auto response = [&](const std::vector<double>& in,
+                      std::vector<double>& out) {  // r_k = sum_j h[(k-j) mod n] u_j
     for (std::size_t k = 0; k < n; ++k) {
       const double* row = hh.data() + (k + n - 1);  // row[-j] = h[(k - j) mod n]
       double acc = 0.0;
@@ -41,7 +42,8 @@ bool bounded_reference(const Discrete& d, const std::vector<double>& z_mm, doubl
       out[k] = acc;
     }
   };
-  auto adjoint = [&](const std::vector<double>& in, std::vector<double>& out) {  // out_j = sum_k h[(k-j) mod n] in_k
+  auto adjoint = [&](const std::vector<double>& in,
+                     std::vector<double>& out) {  // out_j = sum_k h[(k-j) mod n] in_k
     for (std::size_t j = 0; j < n; ++j) {
       const double* row = hh.data() + (n - 1 - j);  // row[k] = h[(k - j) mod n]
       double acc = 0.0;

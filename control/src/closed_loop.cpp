@@ -23,9 +23,10 @@ model::RingParameters mismatched_ring(const model::RingParameters& nominal, doub
   return out;
 }
 
-ClosedLoopResult run_closed_loop(const model::RingParameters& controller_model, const model::RingParameters& plant,
-                                 const model::PlantRealism& realism, const ControllerConfig& config,
-                                 const model::Reference& reference, const ClosedLoopOptions& options) {
+ClosedLoopResult run_closed_loop(const model::RingParameters& controller_model,
+                                 const model::RingParameters& plant, const model::PlantRealism& realism,
+                                 const ControllerConfig& config, const model::Reference& reference,
+                                 const ClosedLoopOptions& options) {
   PlanResult built = ProgramPlan::build(controller_model, config, reference);
   if (!built.plan) {
     ClosedLoopResult r;
@@ -67,7 +68,8 @@ ClosedLoopResult run_closed_loop(const ProgramPlan& plan, const model::RingParam
   std::vector<double> sq(n, 0.0), norm2(n, 0.0), variation(n, 0.0), previous_kpa(n, 0.0);
   bool variation_started = false;
   std::size_t rmse_count = 0;
-  const double t_term = std::isnan(options.terminal_time_s) ? static_cast<double>(steps) * dt : options.terminal_time_s;
+  const double t_term =
+      std::isnan(options.terminal_time_s) ? static_cast<double>(steps) * dt : options.terminal_time_s;
   m.terminal_error_m.assign(n, std::numeric_limits<double>::quiet_NaN());
   m.terminal_velocity_m_s.assign(n, std::numeric_limits<double>::quiet_NaN());
   std::vector<double> final_ref(n);
@@ -132,8 +134,9 @@ ClosedLoopResult run_closed_loop(const ProgramPlan& plan, const model::RingParam
   for (std::size_t i = 0; i < n; ++i) {
     m.rmse_m[i] = rmse_count > 0 ? std::sqrt(sq[i] / static_cast<double>(rmse_count)) : 0.0;
     const double end = static_cast<double>(steps) * dt;
-    m.time_to_band_s[i] = last_outside[i] >= end - 0.5 * dt ? std::numeric_limits<double>::infinity()
-                                                            : (last_outside[i] < 0.0 ? 0.0 : last_outside[i] + dt);
+    m.time_to_band_s[i] = last_outside[i] >= end - 0.5 * dt
+                              ? std::numeric_limits<double>::infinity()
+                              : (last_outside[i] < 0.0 ? 0.0 : last_outside[i] + dt);
     m.control_norm_kpa[i] = std::sqrt(norm2[i]);
     m.mean_rmse_m += m.rmse_m[i] / static_cast<double>(n);
     m.mean_control_norm_kpa += m.control_norm_kpa[i] / static_cast<double>(n);

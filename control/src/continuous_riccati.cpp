@@ -1,13 +1,12 @@
 // The continuous-time solvers of continuous_riccati.hpp.
 #include "rispa/control/continuous_riccati.hpp"
 
-#include <algorithm>
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
 
 #include "riccati_impl.hpp"
 
@@ -65,8 +64,10 @@ Solved<CareSolution> solve_care(const Mat& a, const Mat& b, const Mat& q, const 
     bool singular = false;
     for (Eigen::Index i = 0; i < 2 * n; ++i) {
       const double d = std::abs(lu_m(i, i));
-      if (!(d > 0.0) || !std::isfinite(d)) singular = true;
-      else log_det += std::log(d);
+      if (!(d > 0.0) || !std::isfinite(d))
+        singular = true;
+      else
+        log_det += std::log(d);
     }
     if (singular) break;
     const double c = std::exp(log_det / static_cast<double>(2 * n));
@@ -109,12 +110,15 @@ Solved<CareSolution> solve_care(const Mat& a, const Mat& b, const Mat& q, const 
   out.residual = care_residual(a, e, qs, p);
   Eigen::EigenSolver<Mat> es(out.value.a_cl, false);
   const double max_re = es.eigenvalues().real().maxCoeff();
-  if (!(max_re < 0.0)) out.status = RiccatiStatus::no_stabilising_solution;
-  else if (!(out.residual <= 1e-9)) out.status = RiccatiStatus::residual_too_large;
+  if (!(max_re < 0.0))
+    out.status = RiccatiStatus::no_stabilising_solution;
+  else if (!(out.residual <= 1e-9))
+    out.status = RiccatiStatus::residual_too_large;
   return out;
 }
 
-Solved<ContinuousDre> ContinuousDre::create(const Mat& a, const Mat& b, const Mat& q, const Mat& r, const Mat& f) {
+Solved<ContinuousDre> ContinuousDre::create(const Mat& a, const Mat& b, const Mat& q, const Mat& r,
+                                            const Mat& f) {
   Solved<ContinuousDre> out;
   const auto care = solve_care(a, b, q, r);
   if (!detail::terminal_problem_ok(a, f, care, out)) return out;

@@ -19,7 +19,8 @@ ControlStatus Controller::arm(const ProgramPlan& plan, std::span<const double> m
   if (plan.hcs_count() != n || measured_r_m.size() != n || applied_pressure_pa.size() != n)
     return ControlStatus::size_mismatch;
   if (!finite(measured_r_m) || !finite(applied_pressure_pa)) return ControlStatus::non_finite_input;
-  for (std::size_t i = 0; i < n; ++i) state_[i].start(plan.hcs(i), plan.estimator(), measured_r_m[i], applied_pressure_pa[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    state_[i].start(plan.hcs(i), plan.estimator(), measured_r_m[i], applied_pressure_pa[i]);
   armed_ = true;
   return ControlStatus::ok;
 }
@@ -27,13 +28,15 @@ ControlStatus Controller::arm(const ProgramPlan& plan, std::span<const double> m
 void Controller::disarm() noexcept { armed_ = false; }
 
 ControlStatus Controller::update(const ProgramPlan& plan, double t_s, std::span<const double> measured_r_m,
-                                 std::span<const double> applied_pressure_pa, std::span<double> command_pa) noexcept {
+                                 std::span<const double> applied_pressure_pa,
+                                 std::span<double> command_pa) noexcept {
   const std::size_t n = state_.size();
   const auto vent = [&](ControlStatus status) {
     std::fill(command_pa.begin(), command_pa.end(), 0.0);
     return status;
   };
-  if (command_pa.size() != n || plan.hcs_count() != n || measured_r_m.size() != n || applied_pressure_pa.size() != n) {
+  if (command_pa.size() != n || plan.hcs_count() != n || measured_r_m.size() != n ||
+      applied_pressure_pa.size() != n) {
     return vent(ControlStatus::size_mismatch);
   }
   if (!armed_) return vent(ControlStatus::not_armed);
@@ -49,8 +52,8 @@ ControlStatus Controller::update(const ProgramPlan& plan, double t_s, std::span<
     estimator.update(plan.estimator(), i, applied_pressure_pa[i] * 1e-3, measured_r_m[i] * 1e3);
     const EstimatorVector& x = estimator.state();
     plan.gains(i, sample, x(0), c.mode, g);
-    // The design model's pressure state is the effective pressure p + d (the set-point v = u + d passes the same
-    // lag), so the law is v = u_ff - K [r, r', theta, theta', p + d] and the command u = v - d.
+    // The design model's pressure state is the effective pressure p + d (the set-point v = u + d passes the
+    // same lag), so the law is v = u_ff - K [r, r', theta, theta', p + d] and the command u = v - d.
     DesignVector xd = x.head<kDesignStates>();
     xd(4) += x(5);
     const double u_kpa = g.u_ff_kpa - g.k.dot(xd) - x(5);
@@ -65,6 +68,8 @@ HcsEstimate Controller::estimate(std::size_t i) const noexcept {
   return {x(0) * 1e-3, x(1) * 1e-3, x(2), x(3)};
 }
 
-double Controller::disturbance_estimate_pa(std::size_t i) const noexcept { return state_[i].state()(5) * 1e3; }
+double Controller::disturbance_estimate_pa(std::size_t i) const noexcept {
+  return state_[i].state()(5) * 1e3;
+}
 
 }  // namespace rispa::control

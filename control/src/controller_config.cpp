@@ -18,7 +18,8 @@ std::optional<std::string> validate(const ControllerConfig& c) {
   if (!positive(c.sample_period_s) || c.sample_period_s > 1.0) return "sample_period_s: must be in (0, 1] s";
   if (!positive(c.horizon_s) || c.horizon_s < c.sample_period_s || c.horizon_s > 3600.0)
     return "horizon_s: must be in [sample_period_s, 3600] s";
-  if (!non_negative(c.regulator_lag_s) || c.regulator_lag_s > 1.0) return "regulator_lag_s: must be in [0, 1] s";
+  if (!non_negative(c.regulator_lag_s) || c.regulator_lag_s > 1.0)
+    return "regulator_lag_s: must be in [0, 1] s";
   if (c.grid_points < 2 || c.grid_points > 101) return "grid_points: must be in [2, 101]";
   if (!std::isfinite(c.grid_r_min_m) || !std::isfinite(c.grid_r_max_m) || !(c.grid_r_max_m > c.grid_r_min_m))
     return "grid_r_max_m: must be > grid_r_min_m";
@@ -26,7 +27,8 @@ std::optional<std::string> validate(const ControllerConfig& c) {
   if (!non_negative(c.kf_position_noise_m) || !non_negative(c.kf_velocity_noise_m_s) ||
       !non_negative(c.kf_pressure_noise_pa) || !non_negative(c.kf_disturbance_walk_pa))
     return "kf_*_noise: must be >= 0";
-  if (!std::isfinite(c.pressure_min_pa) || !std::isfinite(c.pressure_max_pa) || !(c.pressure_max_pa > c.pressure_min_pa))
+  if (!std::isfinite(c.pressure_min_pa) || !std::isfinite(c.pressure_max_pa) ||
+      !(c.pressure_max_pa > c.pressure_min_pa))
     return "pressure_max_pa: must be > pressure_min_pa";
   return std::nullopt;
 }
@@ -62,7 +64,8 @@ ControllerConfig load_controller_config(config::SectionReader& s) {
   c.pressure_max_pa = s.number_or("pressure_max_pa", c.pressure_max_pa, 0.0, 1e6);
   if (c.sample_period_s > c.horizon_s) s.fail("horizon_s", "must be at least sample_period_s");
   if (!(c.grid_r_max_m > c.grid_r_min_m)) s.fail("grid_r_max_m", "must be greater than grid_r_min_m");
-  if (!(c.pressure_max_pa > c.pressure_min_pa)) s.fail("pressure_max_pa", "must be greater than pressure_min_pa");
+  if (!(c.pressure_max_pa > c.pressure_min_pa))
+    s.fail("pressure_max_pa", "must be greater than pressure_min_pa");
   s.reject_unknown_keys();
   if (auto error = validate(c)) s.fail("", *error);
   return c;

@@ -32,7 +32,8 @@ EstimatorModel::EstimatorModel(const std::vector<model::HcsParameters>& hcs, con
   r_mm2_ = std::pow(c.kf_sensor_noise_m * 1e3, 2);
 }
 
-void EstimatorModel::at(std::size_t hcs, double r_mm, EstimatorMatrix& phi, EstimatorVector& gamma) const noexcept {
+void EstimatorModel::at(std::size_t hcs, double r_mm, EstimatorMatrix& phi,
+                        EstimatorVector& gamma) const noexcept {
   const GridPosition g = grid_position(config_, r_mm);
   const std::size_t c = hcs * static_cast<std::size_t>(config_.grid_points) + static_cast<std::size_t>(g.j);
   phi.noalias() = (1.0 - g.w) * phi_[c] + g.w * phi_[c + 1];

@@ -1,11 +1,12 @@
 // The plan's builder: samples the reference into a window, inverts it into reference points, and sweeps the
 // tracker's backward recursion per cell, either over a periodic program's whole table or over one chunk of a
 // non-periodic program (program_plan.hpp says how a chunk's sweep starts).
+#include "plan_builder.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "plan_builder.hpp"
 #include "rispa/control/riccati.hpp"
 
 namespace rispa::control {
@@ -31,8 +32,8 @@ struct SweepStart {
   bool stationary;
 };
 
-// The tracker's backward recursion over samples [from, to) of one cell, from `start` at `to`; refs[k - refs_first]
-// is the reference point of sample k. Writes the entries that fall in `out`; returns g at `from`.
+// The tracker's backward recursion over samples [from, to) of one cell, from `start` at `to`; refs[k -
+// refs_first] is the reference point of sample k. Writes the entries that fall in `out`; returns g at `from`.
 DesignVector sweep(const CellModel& m, const ControllerConfig& c, const DesignMatrix& q,
                    const std::vector<RefPoint>& refs, std::int64_t refs_first, const SweepStart& start,
                    std::int64_t from, std::int64_t to, const CellEntries& out) {
@@ -91,7 +92,8 @@ void PlanInput::sample(double t_s, std::span<model::ReferenceSample> out) {
   }
 }
 
-Horizon horizon_of(const ControllerConfig& c, double duration_s, double period_s, double periodic_from_s) noexcept {
+Horizon horizon_of(const ControllerConfig& c, double duration_s, double period_s,
+                   double periodic_from_s) noexcept {
   const double dt = c.sample_period_s;
   Horizon h;
   if (period_s > 0.0 && std::isfinite(period_s)) {
@@ -121,7 +123,8 @@ PlanBuilder::PlanBuilder(std::vector<model::HcsParameters> hcs, const Controller
       f_(weight_f(c)),
       buffer_(hcs_.size()) {
   const std::int64_t span =
-      horizon.periodic ? horizon.samples : std::min(options.chunk_samples + options.lookahead_samples, horizon.samples);
+      horizon.periodic ? horizon.samples
+                       : std::min(options.chunk_samples + options.lookahead_samples, horizon.samples);
   window_.reserve(static_cast<std::size_t>(span + 2) * hcs_.size());
   window_sampled_mm_.reserve(window_.capacity());
   refs_.reserve(static_cast<std::size_t>(span + 1));
@@ -158,16 +161,19 @@ void PlanBuilder::sample_through(std::int64_t last) {
     for (std::size_t i = 0; i < n; ++i) {
       window_sampled_mm_.push_back(buffer_[i].z_m * 1e3);
       // FH-SDRE regulation: regulate straight to the targets, with t_f = start + T. (Paced: track the path.)
-      const bool straight = regulation_ != nullptr && regulation_->shape() == model::RegulationShape::finite_time &&
+      const bool straight = regulation_ != nullptr &&
+                            regulation_->shape() == model::RegulationShape::finite_time &&
                             t >= regulation_->start_time_s();
-      window_.push_back(straight ? model::ReferenceSample{regulation_->targets_m()[i], 0.0, 0.0} : buffer_[i]);
+      window_.push_back(straight ? model::ReferenceSample{regulation_->targets_m()[i], 0.0, 0.0}
+                                 : buffer_[i]);
     }
   }
 }
 
 void PlanBuilder::forget_before(std::int64_t first) {
   if (first <= window_first_) return;
-  const auto drop = static_cast<std::ptrdiff_t>(static_cast<std::size_t>(first - window_first_) * hcs_.size());
+  const auto drop =
+      static_cast<std::ptrdiff_t>(static_cast<std::size_t>(first - window_first_) * hcs_.size());
   window_.erase(window_.begin(), window_.begin() + drop);
   window_sampled_mm_.erase(window_sampled_mm_.begin(), window_sampled_mm_.begin() + drop);
   window_first_ = first;
@@ -184,15 +190,16 @@ RefPoint PlanBuilder::ref_point(std::size_t i, std::int64_t k) const noexcept {
   const double p_next = pressure_for(h, planned(std::min(k + 1, horizon_.samples + 1), i)) * 1e-3;
   RefPoint rp;
   rp.z_mm = now.z_m * 1e3;
-  rp.a << rp.z_mm, now.z_dot_m_s * 1e3, h.lever_arm_m * h.bellows_area_m2 * p_now * 1e3 / h.torsional_stiffness_n_m_per_rad,
-      0.0, p_now;
+  rp.a << rp.z_mm, now.z_dot_m_s * 1e3,
+      h.lever_arm_m * h.bellows_area_m2 * p_now * 1e3 / h.torsional_stiffness_n_m_per_rad, 0.0, p_now;
   // Discrete inversion of the lag: p_{k+1} = alpha p_k + (1 - alpha) u_k.
   const double u = (p_next - alpha_ * p_now) / (1.0 - alpha_);
-  // Not clipped to the pressure limits: the limits bound the command u = v - d, not the design model's effective
-  // pressure v, and d (the rig against the model) is unknown here. A clipped b next to the unclipped pressure state
-  // of rp.a is no equilibrium of the model: the hold then settles short of a target the rig can reach (a softer rig
-  // at the stroke end). The command is saturated at the end instead; clip_kpa measures what the model inversion
-  // asks beyond the limits (a periodic program then tracks the bounded optimum, bounded_reference.cpp).
+  // Not clipped to the pressure limits: the limits bound the command u = v - d, not the design model's
+  // effective pressure v, and d (the rig against the model) is unknown here. A clipped b next to the
+  // unclipped pressure state of rp.a is no equilibrium of the model: the hold then settles short of a target
+  // the rig can reach (a softer rig at the stroke end). The command is saturated at the end instead; clip_kpa
+  // measures what the model inversion asks beyond the limits (a periodic program then tracks the bounded
+  // optimum, bounded_reference.cpp).
   rp.b = u;
   rp.clip_kpa = std::abs(u - std::clamp(u, config_.pressure_min_pa * 1e-3, config_.pressure_max_pa * 1e-3));
   return rp;
@@ -208,15 +215,16 @@ void PlanBuilder::rate_form_points() {
   for (RefPoint& point : refs_) to_rate_form(form, point);
 }
 
-void PlanBuilder::store_references(std::size_t i, std::int64_t first, std::int64_t count, std::int64_t refs_first,
-                                   ProgramPlan::Chunk& out) const {
+void PlanBuilder::store_references(std::size_t i, std::int64_t first, std::int64_t count,
+                                   std::int64_t refs_first, ProgramPlan::Chunk& out) const {
   const auto row = i * static_cast<std::size_t>(out.capacity);
   const auto grid = static_cast<std::size_t>(config_.grid_points);
   for (std::int64_t k = first; k < first + count; ++k) {
     const auto at = static_cast<std::size_t>(k - first);
     const RefPoint& rp = refs_[static_cast<std::size_t>(k - refs_first)];
     out.ref_r_mm[row + at] = rp.z_mm;
-    out.ref_sampled_mm[row + at] = window_sampled_mm_[static_cast<std::size_t>(k - window_first_) * hcs_.size() + i];
+    out.ref_sampled_mm[row + at] =
+        window_sampled_mm_[static_cast<std::size_t>(k - window_first_) * hcs_.size() + i];
     for (std::size_t j = 0; j < grid; ++j) {
       const std::size_t cell = i * grid + j;
       out.sdre_uff[cell * static_cast<std::size_t>(out.capacity) + at] = rp.b + cells_[cell].k_ss.dot(rp.a);
@@ -261,8 +269,8 @@ void PlanBuilder::fill_periodic(ProgramPlan::Chunk& out, std::vector<double>& ho
         sweep(m, config_, q_, refs_, 0, {f_, f_ * refs_.back().a, false}, 0, n, entries);
         continue;
       }
-      // Periodic solution: P = P_ss, g(t_f) = g(W) of the next period; iterate sweeps over [W, N) to the fixed
-      // point, then go on backwards through the start-up [0, W).
+      // Periodic solution: P = P_ss, g(t_f) = g(W) of the next period; iterate sweeps over [W, N) to the
+      // fixed point, then go on backwards through the start-up [0, W).
       DesignVector g_end = m.p_ss * refs_[static_cast<std::size_t>(w)].a;
       for (int it = 0; it < 200; ++it) {
         const DesignVector g_w = sweep(m, config_, q_, refs_, 0, {m.p_ss, g_end, true}, w, n, {});
@@ -276,8 +284,9 @@ void PlanBuilder::fill_periodic(ProgramPlan::Chunk& out, std::vector<double>& ho
   }
 }
 
-void PlanBuilder::fill_chunk(std::int64_t first, std::int64_t count, std::int64_t lookahead, ProgramPlan::Chunk& out,
-                             std::vector<double>& hold_uff, std::vector<double>& hold_ref_mm) {
+void PlanBuilder::fill_chunk(std::int64_t first, std::int64_t count, std::int64_t lookahead,
+                             ProgramPlan::Chunk& out, std::vector<double>& hold_uff,
+                             std::vector<double>& hold_ref_mm) {
   const std::int64_t n = horizon_.samples;
   const std::int64_t end = std::min(first + count + lookahead, n);  // k1: where the sweep starts
   forget_before(first);
@@ -295,7 +304,8 @@ void PlanBuilder::fill_chunk(std::int64_t first, std::int64_t count, std::int64_
       const CellModel& m = cells_[cell];
       const DesignVector& a_end = refs_.back().a;
       // At the program's true end the terminal weight F; before it, the stationary solution.
-      const SweepStart start = end == n ? SweepStart{f_, f_ * a_end, false} : SweepStart{m.p_ss, m.p_ss * a_end, true};
+      const SweepStart start =
+          end == n ? SweepStart{f_, f_ * a_end, false} : SweepStart{m.p_ss, m.p_ss * a_end, true};
       sweep(m, config_, q_, refs_, first, start, first, end, entries_of(out, cell));
     }
   }

@@ -22,8 +22,9 @@ double lag_factor(const ControllerConfig& c);
 // The command-rate weight folded into a standard tracker. With rho = r_rate (1 - alpha)^2 the running cost
 // r (u - b)^2 + rho (u - p)^2 equals, for u = u' + sigma p with sigma = rho / R and R = r + rho,
 //   R (u' - (r / R) b)^2 + (r rho / R) (p - b)^2:
-// a tracker on A + sigma B e_p^T with Q + (r rho / R) e_p e_p^T, input weight R, reference p -> b and b -> (r / R) b,
-// whose law u = u_ff - K' x + sigma p has the gain K' - sigma e_p. r_rate = 0 leaves everything as it was.
+// a tracker on A + sigma B e_p^T with Q + (r rho / R) e_p e_p^T, input weight R, reference p -> b and b -> (r
+// / R) b, whose law u = u_ff - K' x + sigma p has the gain K' - sigma e_p. r_rate = 0 leaves everything as it
+// was.
 struct RateForm {
   double input_weight = 0.0;  // R
   double sigma = 0.0;         // rho / R
@@ -43,7 +44,8 @@ struct Discrete {
 };
 Discrete discretise(const model::HcsParameters& hcs, double r_m, double theta_dot, const ControllerConfig& c);
 // The same in the rate form (A + sigma B e_p^T): what the tracker's recursions run on.
-Discrete design_discrete(const model::HcsParameters& hcs, double r_m, double theta_dot, const ControllerConfig& c);
+Discrete design_discrete(const model::HcsParameters& hcs, double r_m, double theta_dot,
+                         const ControllerConfig& c);
 
 // Reference state a = [z, z', theta_ss(p_ref), 0, p_ref] and input b (controller units) from model inversion.
 struct RefPoint {
@@ -55,16 +57,17 @@ struct RefPoint {
 // (a, b) in the rate form (no change when r_rate = 0).
 void to_rate_form(const RateForm& form, RefPoint& point);
 
-// One cell (HCS x grid point): its sampled model (rate form) and stationary solution (k_ss: the tracker's gain).
+// One cell (HCS x grid point): its sampled model (rate form) and stationary solution (k_ss: the tracker's
+// gain).
 struct CellModel {
   Discrete d;
   DesignMatrix p_ss;
   GainRow k_ss;
 };
 
-// Periodic programs whose inversion asks for pressures outside the limits: replaces refs[W..N] of HCS `i` by the
-// best feasible periodic motion (bounded least squares on the design model), reusing a solution already found for
-// an identical HCS whose wave is the same one shifted in time (a travelling wave).
+// Periodic programs whose inversion asks for pressures outside the limits: replaces refs[W..N] of HCS `i` by
+// the best feasible periodic motion (bounded least squares on the design model), reusing a solution already
+// found for an identical HCS whose wave is the same one shifted in time (a travelling wave).
 class FeasibleReferences {
  public:
   void apply(std::size_t i, const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c,
@@ -76,20 +79,23 @@ class FeasibleReferences {
     std::vector<double> z, u;
     std::vector<DesignVector> x;
   };
-  [[nodiscard]] bool reuse(std::size_t i, const std::vector<model::HcsParameters>& hcs, const std::vector<double>& z,
-                           std::vector<double>& u, std::vector<DesignVector>& x) const;
+  [[nodiscard]] bool reuse(std::size_t i, const std::vector<model::HcsParameters>& hcs,
+                           const std::vector<double>& z, std::vector<double>& u,
+                           std::vector<DesignVector>& x) const;
   std::vector<Solved> solved_;
 };
 
-// What the plan is built from: a Reference (random access; kept alive by `owner` when the builder thread samples
-// it) or a stream read forward.
+// What the plan is built from: a Reference (random access; kept alive by `owner` when the builder thread
+// samples it) or a stream read forward.
 struct PlanInput {
   std::shared_ptr<const model::Reference> owner;
   const model::Reference* reference = nullptr;
   std::unique_ptr<model::ReferenceStream> stream;
   [[nodiscard]] std::size_t hcs_count() const noexcept;
   [[nodiscard]] double duration_s() const noexcept;
-  [[nodiscard]] double period_s() const noexcept { return reference != nullptr ? reference->period_s() : 0.0; }
+  [[nodiscard]] double period_s() const noexcept {
+    return reference != nullptr ? reference->period_s() : 0.0;
+  }
   [[nodiscard]] double periodic_from_s() const noexcept {
     return reference != nullptr ? reference->periodic_from_s() : 0.0;
   }
@@ -102,19 +108,21 @@ struct Horizon {
   std::int64_t wrap_start = 0;  // W
   std::int64_t samples = 0;     // N
 };
-Horizon horizon_of(const ControllerConfig& c, double duration_s, double period_s, double periodic_from_s) noexcept;
+Horizon horizon_of(const ControllerConfig& c, double duration_s, double period_s,
+                   double periodic_from_s) noexcept;
 
 struct PlanBuilder {
-  PlanBuilder(std::vector<model::HcsParameters> hcs, const ControllerConfig& c, PlanInput input, Horizon horizon,
-              const PlanOptions& options);
+  PlanBuilder(std::vector<model::HcsParameters> hcs, const ControllerConfig& c, PlanInput input,
+              Horizon horizon, const PlanOptions& options);
   // The stationary solution of every cell; an error names the HCS and grid point.
   std::optional<std::string> prepare();
   [[nodiscard]] const std::vector<CellModel>& cells() const noexcept { return cells_; }
 
   // A periodic plan's whole table [0, N) into `out`, and the hold entries.
-  void fill_periodic(ProgramPlan::Chunk& out, std::vector<double>& hold_uff, std::vector<double>& hold_ref_mm);
-  // Chunk [first, first + count) of a non-periodic plan; the hold entries when it reaches N. Samples the input
-  // forward (throws what the input throws).
+  void fill_periodic(ProgramPlan::Chunk& out, std::vector<double>& hold_uff,
+                     std::vector<double>& hold_ref_mm);
+  // Chunk [first, first + count) of a non-periodic plan; the hold entries when it reaches N. Samples the
+  // input forward (throws what the input throws).
   void fill_chunk(std::int64_t first, std::int64_t count, std::int64_t lookahead, ProgramPlan::Chunk& out,
                   std::vector<double>& hold_uff, std::vector<double>& hold_ref_mm);
 
@@ -123,7 +131,8 @@ struct PlanBuilder {
   void forget_before(std::int64_t first);
   [[nodiscard]] const model::ReferenceSample& planned(std::int64_t k, std::size_t i) const noexcept;
   [[nodiscard]] RefPoint ref_point(std::size_t i, std::int64_t k) const noexcept;
-  void points(std::size_t i, std::int64_t first, std::int64_t last);  // refs_[k - first] for k in [first, last]
+  void points(std::size_t i, std::int64_t first,
+              std::int64_t last);  // refs_[k - first] for k in [first, last]
   void rate_form_points();  // refs_ in the rate form (after any feasible-reference fit, which is physical)
   void store_references(std::size_t i, std::int64_t first, std::int64_t count, std::int64_t refs_first,
                         ProgramPlan::Chunk& out) const;

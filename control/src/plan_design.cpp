@@ -68,7 +68,8 @@ DesignModel design_model(const model::HcsParameters& hcs, double r_m, double the
   return m;
 }
 
-Discrete discretise(const model::HcsParameters& hcs, double r_m, double theta_dot, const ControllerConfig& c) {
+Discrete discretise(const model::HcsParameters& hcs, double r_m, double theta_dot,
+                    const ControllerConfig& c) {
   const DesignModel m = design_model(hcs, r_m, theta_dot, c.regulator_lag_s);
   Discrete d;
   Eigen::Matrix<double, kDesignStates, 1> bd;
@@ -77,13 +78,16 @@ Discrete discretise(const model::HcsParameters& hcs, double r_m, double theta_do
   return d;
 }
 
-Discrete design_discrete(const model::HcsParameters& hcs, double r_m, double theta_dot, const ControllerConfig& c) {
+Discrete design_discrete(const model::HcsParameters& hcs, double r_m, double theta_dot,
+                         const ControllerConfig& c) {
   Discrete d = discretise(hcs, r_m, theta_dot, c);
   d.a.col(4) += rate_form(c).sigma * d.b;
   return d;
 }
 
-double lag_factor(const ControllerConfig& c) { return std::exp(-c.sample_period_s / effective_lag(c.regulator_lag_s)); }
+double lag_factor(const ControllerConfig& c) {
+  return std::exp(-c.sample_period_s / effective_lag(c.regulator_lag_s));
+}
 
 GridPosition grid_position(const ControllerConfig& c, double r_mm) noexcept {
   const double lo = c.grid_r_min_m * 1e3, hi = c.grid_r_max_m * 1e3;
@@ -98,8 +102,8 @@ double grid_r_mm(const ControllerConfig& c, int j) noexcept {
   return lo + (hi - lo) * static_cast<double>(j) / static_cast<double>(c.grid_points - 1);
 }
 
-bool online_gain(const model::HcsParameters& hcs, const ControllerConfig& config, double r_m, double theta_dot_rad_s,
-                 int steps_to_go, GainRow& gain) noexcept {
+bool online_gain(const model::HcsParameters& hcs, const ControllerConfig& config, double r_m,
+                 double theta_dot_rad_s, int steps_to_go, GainRow& gain) noexcept {
   const Discrete d = design_discrete(hcs, r_m, theta_dot_rad_s, config);
   const RateForm form = rate_form(config);
   const Eigen::Matrix<double, 1, 1> r_w = Eigen::Matrix<double, 1, 1>::Constant(form.input_weight);

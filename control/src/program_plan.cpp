@@ -1,4 +1,5 @@
-// The plan's construction (checks, the first chunk, the builder thread) and its lookups on the control thread.
+// The plan's construction (checks, the first chunk, the builder thread) and its lookups on the control
+// thread.
 #include "rispa/control/program_plan.hpp"
 
 #include <algorithm>
@@ -25,40 +26,46 @@ void ProgramPlan::Chunk::allocate(std::size_t cells, std::size_t hcs, std::int64
 
 // Checks, sizes and fills a plan: the steps of the three build() overloads.
 struct PlanFactory {
-  static PlanResult make(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c, PlanInput input,
-                         const PlanOptions& options, bool whole);
-  static std::optional<std::string> check(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c,
-                                          const PlanInput& input, const PlanOptions& options, const Horizon& horizon);
+  static PlanResult make(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c,
+                         PlanInput input, const PlanOptions& options, bool whole);
+  static std::optional<std::string> check(const std::vector<model::HcsParameters>& hcs,
+                                          const ControllerConfig& c, const PlanInput& input,
+                                          const PlanOptions& options, const Horizon& horizon);
 };
 
-std::optional<std::string> PlanFactory::check(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c,
-                                              const PlanInput& input, const PlanOptions& options,
-                                              const Horizon& horizon) {
+std::optional<std::string> PlanFactory::check(const std::vector<model::HcsParameters>& hcs,
+                                              const ControllerConfig& c, const PlanInput& input,
+                                              const PlanOptions& options, const Horizon& horizon) {
   if (auto error = validate(c)) return "controller configuration: " + *error;
   if (hcs.empty()) return std::string("the model has no HCS");
   if (input.hcs_count() != hcs.size()) {
-    return "the reference has " + std::to_string(input.hcs_count()) + " HCS, the model " + std::to_string(hcs.size());
+    return "the reference has " + std::to_string(input.hcs_count()) + " HCS, the model " +
+           std::to_string(hcs.size());
   }
   for (std::size_t i = 0; i < hcs.size(); ++i) {
-    if (auto e = model::validate(hcs[i])) return "HCS " + std::to_string(i + 1) + ": " + e->field + ": " + e->message;
+    if (auto e = model::validate(hcs[i]))
+      return "HCS " + std::to_string(i + 1) + ": " + e->field + ": " + e->message;
   }
   if (options.chunk_samples < 1 || options.lookahead_samples < 0 || options.ring_slots < 2) {
-    return std::string("plan options: chunk_samples >= 1, lookahead_samples >= 0 and ring_slots >= 2 are needed");
+    return std::string(
+        "plan options: chunk_samples >= 1, lookahead_samples >= 0 and ring_slots >= 2 are needed");
   }
   if (horizon.periodic) {
-    if (horizon.samples == 0) return std::string("the periodic reference's start-up plus one period is not finite");
+    if (horizon.samples == 0)
+      return std::string("the periodic reference's start-up plus one period is not finite");
     const std::int64_t limit = ProgramPlan::max_samples(hcs.size(), c.grid_points);
     if (horizon.samples > limit) {
       return "the plan needs " + std::to_string(horizon.samples) + " samples, above the limit of " +
-             std::to_string(limit) + " for " + std::to_string(hcs.size()) + " HCS x " + std::to_string(c.grid_points) +
-             " grid points (" + std::to_string(ProgramPlan::kMaxTableEntries) + " table entries)";
+             std::to_string(limit) + " for " + std::to_string(hcs.size()) + " HCS x " +
+             std::to_string(c.grid_points) + " grid points (" +
+             std::to_string(ProgramPlan::kMaxTableEntries) + " table entries)";
     }
   }
   return std::nullopt;
 }
 
-PlanResult PlanFactory::make(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c, PlanInput input,
-                             const PlanOptions& options, bool whole) {
+PlanResult PlanFactory::make(const std::vector<model::HcsParameters>& hcs, const ControllerConfig& c,
+                             PlanInput input, const PlanOptions& options, bool whole) {
   const auto started = std::chrono::steady_clock::now();
   PlanResult result;
   const Horizon horizon = horizon_of(c, input.duration_s(), input.period_s(), input.periodic_from_s());
@@ -86,19 +93,23 @@ PlanResult PlanFactory::make(const std::vector<model::HcsParameters>& hcs, const
   p.hold_ref_mm_.assign(hcs.size(), 0.0);
   p.estimator_ = EstimatorModel(hcs, c);
 
-  // A periodic table is one chunk; a non-periodic plan has ceil(N / C) chunks, all in the ring when built whole.
+  // A periodic table is one chunk; a non-periodic plan has ceil(N / C) chunks, all in the ring when built
+  // whole.
   p.chunk_samples_ = horizon.periodic ? horizon.samples : std::min(options.chunk_samples, horizon.samples);
   const std::int64_t chunks = (horizon.samples + p.chunk_samples_ - 1) / p.chunk_samples_;
-  p.slot_count_ = static_cast<std::size_t>(whole || chunks <= options.ring_slots ? chunks : options.ring_slots);
+  p.slot_count_ =
+      static_cast<std::size_t>(whole || chunks <= options.ring_slots ? chunks : options.ring_slots);
   p.slots_ = std::make_unique<ProgramPlan::Slot[]>(p.slot_count_);
-  for (std::size_t s = 0; s < p.slot_count_; ++s) p.slots_[s].chunk.allocate(cells, hcs.size(), p.chunk_samples_);
+  for (std::size_t s = 0; s < p.slot_count_; ++s)
+    p.slots_[s].chunk.allocate(cells, hcs.size(), p.chunk_samples_);
   try {
     if (horizon.periodic) {
       builder->fill_periodic(p.slots_[0].chunk, p.hold_uff_, p.hold_ref_mm_);
       p.slots_[0].index.store(0, std::memory_order_release);
     } else {
       // What the ring holds now; the builder thread (if any) goes on from there.
-      const auto now = static_cast<std::int64_t>(p.slot_count_ == static_cast<std::size_t>(chunks) ? chunks : 1);
+      const auto now =
+          static_cast<std::int64_t>(p.slot_count_ == static_cast<std::size_t>(chunks) ? chunks : 1);
       for (std::int64_t j = 0; j < now; ++j) {
         ProgramPlan::Slot& slot = p.slots_[static_cast<std::size_t>(j)];
         builder->fill_chunk(j * p.chunk_samples_, p.chunk_samples_, options.lookahead_samples, slot.chunk,
@@ -134,18 +145,20 @@ void ProgramPlan::run_builder() noexcept {
         std::this_thread::sleep_for(idle);
         continue;
       }
-      for (auto waited = std::chrono::microseconds{0}; waited < options_.builder_delay && !stop_.load(); waited += idle) {
+      for (auto waited = std::chrono::microseconds{0}; waited < options_.builder_delay && !stop_.load();
+           waited += idle) {
         std::this_thread::sleep_for(idle);
       }
       Slot& slot = slots_[static_cast<std::size_t>(j % slots)];
-      builder_->fill_chunk(j * chunk_samples_, chunk_samples_, options_.lookahead_samples, slot.chunk, hold_uff_,
-                           hold_ref_mm_);
+      builder_->fill_chunk(j * chunk_samples_, chunk_samples_, options_.lookahead_samples, slot.chunk,
+                           hold_uff_, hold_ref_mm_);
       if (j == chunks - 1) final_ready_.store(true, std::memory_order_release);
       slot.index.store(j, std::memory_order_release);
       ++j;
     }
   } catch (const std::exception& error) {
-    // Told first, then published: whoever sees input_failed() also sees the report (the contract of the header).
+    // Told first, then published: whoever sees input_failed() also sees the report (the contract of the
+    // header).
     if (options_.on_input_error) {
       try {
         options_.on_input_error(error.what());
@@ -190,8 +203,10 @@ PlanResult ProgramPlan::build(const model::RingParameters& m, const ControllerCo
   return PlanFactory::make(m.hcs, c, std::move(input), options, false);
 }
 
-std::int64_t ProgramPlan::table_samples_for(const ControllerConfig& config, const model::Reference& reference) noexcept {
-  const Horizon h = horizon_of(config, reference.duration_s(), reference.period_s(), reference.periodic_from_s());
+std::int64_t ProgramPlan::table_samples_for(const ControllerConfig& config,
+                                            const model::Reference& reference) noexcept {
+  const Horizon h =
+      horizon_of(config, reference.duration_s(), reference.period_s(), reference.periodic_from_s());
   return h.periodic ? h.samples : 0;
 }
 
@@ -207,7 +222,8 @@ std::int64_t ProgramPlan::sample_at(double t_s) const noexcept {
 std::int64_t ProgramPlan::table_index(std::int64_t sample, bool& hold) const noexcept {
   hold = false;
   if (sample < 0) return 0;
-  if (periodic_) return sample < samples_ ? sample : wrap_start_ + (sample - wrap_start_) % (samples_ - wrap_start_);
+  if (periodic_)
+    return sample < samples_ ? sample : wrap_start_ + (sample - wrap_start_) % (samples_ - wrap_start_);
   if (sample >= samples_) {
     hold = true;
     return samples_ - 1;
@@ -276,7 +292,8 @@ double ProgramPlan::reference_r_mm(std::size_t hcs, std::int64_t sample) const n
   if (hold) return final_ready_.load(std::memory_order_acquire) ? hold_ref_mm_[hcs] : std::nan("");
   const Chunk* chunk = chunk_of(k);
   if (chunk == nullptr) return std::nan("");
-  return chunk->ref_r_mm[hcs * static_cast<std::size_t>(chunk->capacity) + static_cast<std::size_t>(k - chunk->first)];
+  return chunk->ref_r_mm[hcs * static_cast<std::size_t>(chunk->capacity) +
+                         static_cast<std::size_t>(k - chunk->first)];
 }
 
 double ProgramPlan::sampled_reference_mm(std::size_t hcs, std::int64_t sample) const noexcept {
@@ -284,7 +301,8 @@ double ProgramPlan::sampled_reference_mm(std::size_t hcs, std::int64_t sample) c
   const std::int64_t k = table_index(sample, hold);
   const Chunk* chunk = chunk_of(k);
   if (chunk == nullptr) return std::nan("");
-  const auto at = hcs * static_cast<std::size_t>(chunk->capacity) + static_cast<std::size_t>(k - chunk->first);
+  const auto at =
+      hcs * static_cast<std::size_t>(chunk->capacity) + static_cast<std::size_t>(k - chunk->first);
   return chunk->ref_sampled_mm[at];
 }
 

@@ -9,9 +9,9 @@ template Solved<Eigen::Matrix<double, 5, 5>> solve_dare<5, 1>(const Eigen::Matri
                                                               const Eigen::Matrix<double, 5, 5>&,
                                                               const Eigen::Matrix<double, 1, 1>&);
 template class DiscreteDre<5, 1>;
-template void zoh_discretise<5, 1>(const Eigen::Matrix<double, 5, 5>&, const Eigen::Matrix<double, 5, 1>&, double,
-                                   Eigen::Matrix<double, 5, 5>&, Eigen::Matrix<double, 5, 1>&);
-template void zoh_discretise<6, 1>(const Eigen::Matrix<double, 6, 6>&, const Eigen::Matrix<double, 6, 1>&, double,
-                                   Eigen::Matrix<double, 6, 6>&, Eigen::Matrix<double, 6, 1>&);
+template void zoh_discretise<5, 1>(const Eigen::Matrix<double, 5, 5>&, const Eigen::Matrix<double, 5, 1>&,
+                                   double, Eigen::Matrix<double, 5, 5>&, Eigen::Matrix<double, 5, 1>&);
+template void zoh_discretise<6, 1>(const Eigen::Matrix<double, 6, 6>&, const Eigen::Matrix<double, 6, 1>&,
+                                   double, Eigen::Matrix<double, 6, 6>&, Eigen::Matrix<double, 6, 1>&);
 
 }  // namespace rispa::control

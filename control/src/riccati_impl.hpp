@@ -1,24 +1,27 @@
 #pragma once
-// The definitions of riccati.hpp's templates, and the checks and the one Kronecker-form linear solve they share
-// with continuous_riccati.cpp. Private: the public headers declare the solvers only, so that Eigen's
+// The definitions of riccati.hpp's templates, and the checks and the one Kronecker-form linear solve they
+// share with continuous_riccati.cpp. Private: the public headers declare the solvers only, so that Eigen's
 // decompositions are compiled in the few files that instantiate them (riccati.cpp for the firmware's sizes,
 // continuous_riccati.cpp, and tests/control/riccati_test_sizes.cpp for the tests' own) and not in every user.
-
-#include <algorithm>
-#include <cmath>
-#include <complex>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <complex>
 
 #include "rispa/control/riccati.hpp"
 
 namespace rispa::control::detail {
 
-constexpr int product_size(int a, int b) { return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a * b; }
-constexpr int sum_size(int a, int b) { return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b; }
+constexpr int product_size(int a, int b) {
+  return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a * b;
+}
+constexpr int sum_size(int a, int b) {
+  return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
+}
 
 template <class Derived>
 double norm1(const Eigen::MatrixBase<Derived>& m) {
@@ -53,8 +56,8 @@ RiccatiStatus check_psd(const Mat& m, RiccatiStatus not_symmetric, RiccatiStatus
   return RiccatiStatus::ok;
 }
 
-// What both closed forms check before using the ARE solution: F's size and values, the ARE's outcome, F symmetric
-// and positive semi-definite. True when all hold; otherwise `out` carries the first failure.
+// What both closed forms check before using the ARE solution: F's size and values, the ARE's outcome, F
+// symmetric and positive semi-definite. True when all hold; otherwise `out` carries the first failure.
 template <class Solution, class Are, class MatA, class MatF>
 bool terminal_problem_ok(const MatA& a, const MatF& f, const Are& are, Solved<Solution>& out) {
   if (f.rows() != a.rows() || f.cols() != a.rows()) {
@@ -87,7 +90,8 @@ RiccatiStatus check_problem(const MatA& a, const MatB& b, const MatQ& q, const M
     return RiccatiStatus::bad_dimensions;
   }
   if (!a.allFinite() || !b.allFinite() || !q.allFinite() || !r.allFinite()) return RiccatiStatus::non_finite;
-  if (auto s = check_psd(q, RiccatiStatus::q_not_symmetric, RiccatiStatus::q_not_psd); s != RiccatiStatus::ok) return s;
+  if (auto s = check_psd(q, RiccatiStatus::q_not_symmetric, RiccatiStatus::q_not_psd); s != RiccatiStatus::ok)
+    return s;
   return check_pd(r);
 }
 
@@ -114,15 +118,17 @@ bool stabilisable(const Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<doub
   return true;
 }
 
-// The n^2 x n^2 matrix of a linear matrix equation in X (n x n) written as K vec(X) = vec(C), vec stacking columns.
+// The n^2 x n^2 matrix of a linear matrix equation in X (n x n) written as K vec(X) = vec(C), vec stacking
+// columns.
 template <int N>
 using KroneckerMatrix = Eigen::Matrix<double, product_size(N, N), product_size(N, N)>;
 
 // Solves K vec(X) = vec(C) (small n only: K has n^4 entries) and checks the result with the equation's own
-// relative residual, residual_of(X): the one solve behind the Lyapunov (K = I kron A + A kron I) and the Stein
-// (K = I - A kron A) equations.
+// relative residual, residual_of(X): the one solve behind the Lyapunov (K = I kron A + A kron I) and the
+// Stein (K = I - A kron A) equations.
 template <int N, class Residual>
-Solved<Eigen::Matrix<double, N, N>> solve_kronecker(const KroneckerMatrix<N>& k, const Eigen::Matrix<double, N, N>& c,
+Solved<Eigen::Matrix<double, N, N>> solve_kronecker(const KroneckerMatrix<N>& k,
+                                                    const Eigen::Matrix<double, N, N>& c,
                                                     Residual residual_of) {
   using Mat = Eigen::Matrix<double, N, N>;
   using Vec = Eigen::Matrix<double, product_size(N, N), 1>;
@@ -136,8 +142,10 @@ Solved<Eigen::Matrix<double, N, N>> solve_kronecker(const KroneckerMatrix<N>& k,
   const Vec x = lu.solve(Eigen::Map<const Vec>(c.data(), n * n));
   out.value = Eigen::Map<const Mat>(x.data(), n, n);
   out.residual = residual_of(out.value);
-  if (!out.value.allFinite()) out.status = RiccatiStatus::singular_equation;
-  else if (out.residual > 1e-9) out.status = RiccatiStatus::residual_too_large;
+  if (!out.value.allFinite())
+    out.status = RiccatiStatus::singular_equation;
+  else if (out.residual > 1e-9)
+    out.status = RiccatiStatus::residual_too_large;
   return out;
 }
 
@@ -148,10 +156,20 @@ namespace rispa::control {
 template <int N>
 Eigen::Matrix<double, N, N> expm(const Eigen::Matrix<double, N, N>& a_in) {
   using Mat = Eigen::Matrix<double, N, N>;
-  constexpr double b[] = {64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
-                          129060195264000.0,   10559470521600.0,    670442572800.0,     33522128640.0,
-                          1323241920.0,        40840800.0,          960960.0,           16380.0,
-                          182.0,               1.0};
+  constexpr double b[] = {64764752532480000.0,
+                          32382376266240000.0,
+                          7771770303897600.0,
+                          1187353796428800.0,
+                          129060195264000.0,
+                          10559470521600.0,
+                          670442572800.0,
+                          33522128640.0,
+                          1323241920.0,
+                          40840800.0,
+                          960960.0,
+                          16380.0,
+                          182.0,
+                          1.0};
   constexpr double theta13 = 5.371920351148152;
   const auto n = a_in.rows();
   const double norm = detail::norm1(a_in);
@@ -162,7 +180,8 @@ Eigen::Matrix<double, N, N> expm(const Eigen::Matrix<double, N, N>& a_in) {
   const Mat a2 = a * a;
   const Mat a4 = a2 * a2;
   const Mat a6 = a4 * a2;
-  const Mat u_inner = a6 * (b[13] * a6 + b[11] * a4 + b[9] * a2) + b[7] * a6 + b[5] * a4 + b[3] * a2 + b[1] * ident;
+  const Mat u_inner =
+      a6 * (b[13] * a6 + b[11] * a4 + b[9] * a2) + b[7] * a6 + b[5] * a4 + b[3] * a2 + b[1] * ident;
   const Mat u = a * u_inner;
   const Mat v = a6 * (b[12] * a6 + b[10] * a4 + b[8] * a2) + b[6] * a6 + b[4] * a4 + b[2] * a2 + b[0] * ident;
   Mat result = Eigen::PartialPivLU<Mat>(v - u).solve(v + u);
@@ -248,8 +267,10 @@ Solved<Eigen::Matrix<double, N, N>> solve_dare(const Eigen::Matrix<double, N, N>
   const Mat a_cl = a - b * s.ldlt().solve(Eigen::Matrix<double, M, N>(b.transpose() * hk * a));
   Eigen::EigenSolver<Mat> es(a_cl, false);
   const double rho = es.eigenvalues().cwiseAbs().maxCoeff();
-  if (!(rho < 1.0)) out.status = RiccatiStatus::no_stabilising_solution;
-  else if (!(out.residual <= 1e-9)) out.status = RiccatiStatus::residual_too_large;
+  if (!(rho < 1.0))
+    out.status = RiccatiStatus::no_stabilising_solution;
+  else if (!(out.residual <= 1e-9))
+    out.status = RiccatiStatus::residual_too_large;
   return out;
 }
 

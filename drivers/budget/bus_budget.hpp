@@ -11,14 +11,15 @@ inline constexpr unsigned kI2cByteBits = 9;
 // SMBus send byte / receive byte: S, address+R/W, data, P.
 inline constexpr unsigned kI2cByteTransferBits = kI2cStartBits + 2 * kI2cByteBits + kI2cStopBits;
 // SMBus read word: S, address+W, register, Sr, address+R, low, high (master NACK), P.
-inline constexpr unsigned kI2cReadWordBits = kI2cStartBits + 2 * kI2cByteBits + kI2cStartBits + 3 * kI2cByteBits + kI2cStopBits;
+inline constexpr unsigned kI2cReadWordBits =
+    kI2cStartBits + 2 * kI2cByteBits + kI2cStartBits + 3 * kI2cByteBits + kI2cStopBits;
 // SMBus write word: S, address+W, register, low, high, P.
 inline constexpr unsigned kI2cWriteWordBits = kI2cStartBits + 4 * kI2cByteBits + kI2cStopBits;
 
 struct I2cPeriodTraffic {
   std::size_t sensors = 5;
-  bool muxed = true;                  // one mux select (write + read-back) per sensor
-  unsigned word_reads_per_sensor = 2; // PS_CONF1/2 read-back and PS_DATA
+  bool muxed = true;                   // one mux select (write + read-back) per sensor
+  unsigned word_reads_per_sensor = 2;  // PS_CONF1/2 read-back and PS_DATA
 };
 [[nodiscard]] unsigned i2c_bits_per_period(const I2cPeriodTraffic& traffic) noexcept;
 [[nodiscard]] double i2c_time_us(unsigned bits, double clock_hz) noexcept;
@@ -30,8 +31,8 @@ struct I2cPeriodTraffic {
 
 struct CanPeriodTraffic {
   double period_s = 0.020;
-  unsigned rpdos_per_period = 2;   // RPDO1 + RPDO2, 8 bytes each
-  unsigned tpdos_per_period = 2;   // TPDO1 + TPDO2, 8 bytes each, at the loop rate
+  unsigned rpdos_per_period = 2;      // RPDO1 + RPDO2, 8 bytes each
+  unsigned tpdos_per_period = 2;      // TPDO1 + TPDO2, 8 bytes each, at the loop rate
   double heartbeat_period_s = 0.100;  // 1 byte
 };
 [[nodiscard]] double can_bits_per_second(const CanPeriodTraffic& traffic) noexcept;

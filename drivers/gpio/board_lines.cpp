@@ -38,8 +38,9 @@ EstopState BoardLines::poll_estop() noexcept {
 
 std::string BoardLines::status() const {
   return std::string("gpio: valve_enable ") + (valve_enabled_.get() ? "on" : "off") + ", estop " +
-         (estop_pressed_.get() ? "pressed" : "released") + ", estop edges " + std::to_string(estop_edges_.get()) +
-         ", errors " + std::to_string(errors_.get()) + (status_led_ == nullptr ? ", no status LED" : "");
+         (estop_pressed_.get() ? "pressed" : "released") + ", estop edges " +
+         std::to_string(estop_edges_.get()) + ", errors " + std::to_string(errors_.get()) +
+         (status_led_ == nullptr ? ", no status LED" : "");
 }
 
 }  // namespace rispa::drivers::gpio

@@ -8,8 +8,8 @@
 namespace rispa::drivers {
 
 struct EstopState {
-  bool pressed = true;              // the line's level after the events: fail safe (pressed) on error
-  std::uint32_t edge_events = 0;    // edges since the last poll: a press released within one period still shows
+  bool pressed = true;            // the line's level after the events: fail safe (pressed) on error
+  std::uint32_t edge_events = 0;  // edges since the last poll: a press released within one period still shows
   IoStatus status = IoStatus::ok;
   // Any edge trips: a bounce or a short press while armed must not go unnoticed; edges while the
   // loop is disarmed (releasing the button before arming) are drained by the same poll.

@@ -24,7 +24,9 @@ class I2cDevice {
   I2cDevice(I2cBus& bus, std::uint8_t address) noexcept : bus_(&bus), address_(address) {}
   IoStatus write_byte(std::uint8_t value) noexcept { return bus_->write_byte(address_, value); }
   IoResult<std::uint8_t> read_byte() noexcept { return bus_->read_byte(address_); }
-  IoStatus write_word(std::uint8_t reg, std::uint16_t value) noexcept { return bus_->write_word(address_, reg, value); }
+  IoStatus write_word(std::uint8_t reg, std::uint16_t value) noexcept {
+    return bus_->write_word(address_, reg, value);
+  }
   IoResult<std::uint16_t> read_word(std::uint8_t reg) noexcept { return bus_->read_word(address_, reg); }
   [[nodiscard]] std::uint8_t address() const noexcept { return address_; }
   [[nodiscard]] I2cBus& bus() const noexcept { return *bus_; }

@@ -51,7 +51,8 @@ class PressureOutputArray {
   // frames) and updates health. Returns the link status.
   virtual LinkStatus poll(std::chrono::nanoseconds now) noexcept = 0;
   // Hot path: sends every channel's set-point (kPa, clamped to 0..full scale), size() == channel_count().
-  virtual WriteStatus write_setpoints(std::span<const double> pressure_kpa, std::chrono::nanoseconds now) noexcept = 0;
+  virtual WriteStatus write_setpoints(std::span<const double> pressure_kpa,
+                                      std::chrono::nanoseconds now) noexcept = 0;
   [[nodiscard]] virtual PressureFeedback feedback(std::size_t channel) const noexcept = 0;
   [[nodiscard]] virtual LinkStatus link_status() const noexcept = 0;
   // Non-RT: a human-readable dump of configuration, health and counters.

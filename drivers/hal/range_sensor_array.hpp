@@ -9,16 +9,16 @@
 namespace rispa::drivers {
 
 enum class SensorStatus : std::uint8_t {
-  ok,              // healthy: the reading is valid
-  recovering,      // the reading is valid but the sensor has not yet had recovery_periods good periods
-  not_initialised, // init() has not succeeded yet
-  nack,            // a transfer was not acknowledged (data NACK, lost arbitration, timeout)
-  disconnected,    // the sensor does not acknowledge its address
-  mux_error,       // the TCA9548A did not accept or confirm the channel selection
-  wrong_id,        // the ID register is not 0x0186
-  config_mismatch, // a configuration register read back differs from what was written (reset?)
-  stuck,           // PS_DATA has not changed for stuck_periods periods
-  saturated,       // PS_DATA at full scale (65535 or 4095): the target is too close or too reflective
+  ok,               // healthy: the reading is valid
+  recovering,       // the reading is valid but the sensor has not yet had recovery_periods good periods
+  not_initialised,  // init() has not succeeded yet
+  nack,             // a transfer was not acknowledged (data NACK, lost arbitration, timeout)
+  disconnected,     // the sensor does not acknowledge its address
+  mux_error,        // the TCA9548A did not accept or confirm the channel selection
+  wrong_id,         // the ID register is not 0x0186
+  config_mismatch,  // a configuration register read back differs from what was written (reset?)
+  stuck,            // PS_DATA has not changed for stuck_periods periods
+  saturated,        // PS_DATA at full scale (65535 or 4095): the target is too close or too reflective
 };
 
 [[nodiscard]] std::string_view to_string(SensorStatus status) noexcept;

@@ -8,17 +8,17 @@ namespace rispa::drivers {
 
 enum class IoStatus : std::uint8_t {
   ok,
-  would_block,      // nothing to receive, or (CAN) EAGAIN on a full non-blocking socket
-  no_buffer,        // ENOBUFS: the CAN transmit queue is full
-  address_nack,     // ENXIO: no device acknowledged its address (absent or disconnected)
-  data_nack,        // EREMOTEIO / EIO: the device stopped acknowledging during the transfer
-  arbitration_lost, // I2C EAGAIN: another master won the bus
-  timeout,          // ETIMEDOUT: a stuck bus (SDA held low) or clock stretching too long
-  network_down,     // ENETDOWN / ENXIO on a socket: the CAN interface is down
-  no_device,        // ENODEV / ENOENT: the device file or interface went away
-  unsupported,      // EOPNOTSUPP: the adapter lacks the SMBus transfer
-  invalid,          // EINVAL / EBADF: a programming or configuration error
-  mismatch,         // the transfers succeeded but a read-back differs from what was written
+  would_block,       // nothing to receive, or (CAN) EAGAIN on a full non-blocking socket
+  no_buffer,         // ENOBUFS: the CAN transmit queue is full
+  address_nack,      // ENXIO: no device acknowledged its address (absent or disconnected)
+  data_nack,         // EREMOTEIO / EIO: the device stopped acknowledging during the transfer
+  arbitration_lost,  // I2C EAGAIN: another master won the bus
+  timeout,           // ETIMEDOUT: a stuck bus (SDA held low) or clock stretching too long
+  network_down,      // ENETDOWN / ENXIO on a socket: the CAN interface is down
+  no_device,         // ENODEV / ENOENT: the device file or interface went away
+  unsupported,       // EOPNOTSUPP: the adapter lacks the SMBus transfer
+  invalid,           // EINVAL / EBADF: a programming or configuration error
+  mismatch,          // the transfers succeeded but a read-back differs from what was written
   other,
 };
 

@@ -1,7 +1,7 @@
 #include "drivers/linux/linux_can_socket.hpp"
 
-#include <net/if.h>
 #include <linux/can/raw.h>
+#include <net/if.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -11,9 +11,12 @@
 
 namespace rispa::drivers::linux_backend {
 
-bool can_interface_exists(const std::string& interface) noexcept { return ::if_nametoindex(interface.c_str()) != 0; }
+bool can_interface_exists(const std::string& interface) noexcept {
+  return ::if_nametoindex(interface.c_str()) != 0;
+}
 
-LinuxCanSocket::LinuxCanSocket(const std::string& interface, std::span<const can_filter> filters, can_err_mask_t error_mask) {
+LinuxCanSocket::LinuxCanSocket(const std::string& interface, std::span<const can_filter> filters,
+                               can_err_mask_t error_mask) {
   const unsigned index = ::if_nametoindex(interface.c_str());
   if (index == 0) throw std::system_error(errno, std::generic_category(), "CAN interface " + interface);
   fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
@@ -28,7 +31,8 @@ LinuxCanSocket::LinuxCanSocket(const std::string& interface, std::span<const can
                    static_cast<socklen_t>(filters.size_bytes())) < 0) {
     fail("CAN_RAW_FILTER");
   }
-  if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &error_mask, sizeof error_mask) < 0) fail("CAN_RAW_ERR_FILTER");
+  if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &error_mask, sizeof error_mask) < 0)
+    fail("CAN_RAW_ERR_FILTER");
   sockaddr_can address{};
   address.can_family = AF_CAN;
   address.can_ifindex = static_cast<int>(index);

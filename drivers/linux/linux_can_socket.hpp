@@ -1,9 +1,9 @@
 #pragma once
 // CAN_RAW socket on a SocketCAN interface, non-blocking, with id filters and an error-frame mask.
+#include <linux/can.h>
+
 #include <span>
 #include <string>
-
-#include <linux/can.h>
 
 #include "drivers/hal/can.hpp"
 
@@ -12,7 +12,8 @@ namespace rispa::drivers::linux_backend {
 class LinuxCanSocket final : public CanSocket {
  public:
   // Throws std::system_error naming the interface on failure (non-RT, at start-up).
-  LinuxCanSocket(const std::string& interface, std::span<const can_filter> filters, can_err_mask_t error_mask);
+  LinuxCanSocket(const std::string& interface, std::span<const can_filter> filters,
+                 can_err_mask_t error_mask);
   ~LinuxCanSocket() override;
   LinuxCanSocket(const LinuxCanSocket&) = delete;
   LinuxCanSocket& operator=(const LinuxCanSocket&) = delete;

@@ -12,7 +12,9 @@ namespace {
 // Bounds one drain if the line bounces wildly; the rest is read next period.
 constexpr std::uint32_t kMaxEventsPerDrain = 64;
 
-[[noreturn]] void throw_errno(const std::string& what) { throw std::system_error(errno, std::generic_category(), what); }
+[[noreturn]] void throw_errno(const std::string& what) {
+  throw std::system_error(errno, std::generic_category(), what);
+}
 
 gpiod_line* get_line(LinuxGpioChip& chip, unsigned offset) {
   gpiod_line* line = ::gpiod_chip_get_line(chip.handle(), offset);

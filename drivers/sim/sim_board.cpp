@@ -4,7 +4,8 @@
 
 namespace rispa::drivers::sim {
 
-SimBoard::SimBoard(std::span<const vcnl4040::SensorConfig> sensors, const ValveNodeSimConfig& node, PlantPort& plant)
+SimBoard::SimBoard(std::span<const vcnl4040::SensorConfig> sensors, const ValveNodeSimConfig& node,
+                   PlantPort& plant)
     : plant_(&plant), node_(node), can_(node_) {
   for (std::size_t i = 0; i < sensors.size(); ++i) {
     const vcnl4040::SensorConfig& config = sensors[i];

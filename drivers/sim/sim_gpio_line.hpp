@@ -12,7 +12,9 @@ class SimGpioLine final : public GpioLine {
   explicit SimGpioLine(bool initial_active = false) noexcept : value_(initial_active) {}
 
   IoStatus set_value(bool active) noexcept override;
-  IoResult<bool> get_value() noexcept override { return {fail_ ? IoStatus::no_device : IoStatus::ok, value_}; }
+  IoResult<bool> get_value() noexcept override {
+    return {fail_ ? IoStatus::no_device : IoStatus::ok, value_};
+  }
   IoResult<std::uint32_t> drain_edge_events() noexcept override;
 
   // Input side: drive the (logical) level, e.g. press(true) on the e-stop.

@@ -10,7 +10,8 @@ bool SimI2cBus::add_mux(std::uint8_t address) {
   return true;
 }
 
-SimVcnl4040& SimI2cBus::add_sensor(std::optional<std::pair<std::uint8_t, std::uint8_t>> mux, std::size_t plant_channel) {
+SimVcnl4040& SimI2cBus::add_sensor(std::optional<std::pair<std::uint8_t, std::uint8_t>> mux,
+                                   std::size_t plant_channel) {
   sensors_.push_back({std::make_unique<SimVcnl4040>(plant_channel), mux});
   return *sensors_.back().device;
 }
@@ -91,7 +92,8 @@ IoStatus SimI2cBus::write_byte(std::uint8_t address, std::uint8_t value) noexcep
 IoResult<std::uint8_t> SimI2cBus::read_byte(std::uint8_t address) noexcept {
   ++transfers_;
   if (fault_nack()) return {IoStatus::data_nack, 0};
-  if (const Mux* m = find_mux(address)) return {m->failed ? IoStatus::address_nack : IoStatus::ok, m->failed ? std::uint8_t{0} : m->control};
+  if (const Mux* m = find_mux(address))
+    return {m->failed ? IoStatus::address_nack : IoStatus::ok, m->failed ? std::uint8_t{0} : m->control};
   SimVcnl4040* device = nullptr;
   return {route(address, device) == Route::none ? IoStatus::address_nack : IoStatus::data_nack, 0};
 }
@@ -103,9 +105,12 @@ IoStatus SimI2cBus::write_word(std::uint8_t address, std::uint8_t reg, std::uint
   if (find_mux(address) != nullptr) return IoStatus::data_nack;
   SimVcnl4040* device = nullptr;
   switch (route(address, device)) {
-    case Route::none: return IoStatus::address_nack;
-    case Route::conflict: return IoStatus::data_nack;
-    case Route::found: return device->write_word(reg, value);
+    case Route::none:
+      return IoStatus::address_nack;
+    case Route::conflict:
+      return IoStatus::data_nack;
+    case Route::found:
+      return device->write_word(reg, value);
   }
   return IoStatus::other;
 }
@@ -116,9 +121,12 @@ IoResult<std::uint16_t> SimI2cBus::read_word(std::uint8_t address, std::uint8_t 
   if (find_mux(address) != nullptr) return {IoStatus::data_nack, 0};
   SimVcnl4040* device = nullptr;
   switch (route(address, device)) {
-    case Route::none: return {IoStatus::address_nack, 0};
-    case Route::conflict: return {IoStatus::data_nack, 0};
-    case Route::found: return device->read_word(reg);
+    case Route::none:
+      return {IoStatus::address_nack, 0};
+    case Route::conflict:
+      return {IoStatus::data_nack, 0};
+    case Route::found:
+      return device->read_word(reg);
   }
   return {IoStatus::other, 0};
 }

@@ -23,7 +23,8 @@ class SimI2cBus final : public I2cBus {
   // Adds a TCA9548A at address (power-up: every channel off). Returns false if the address is taken.
   bool add_mux(std::uint8_t address);
   // Adds a VCNL4040 reading plant channel `plant_channel`, behind mux (address, channel) or directly.
-  SimVcnl4040& add_sensor(std::optional<std::pair<std::uint8_t, std::uint8_t>> mux, std::size_t plant_channel);
+  SimVcnl4040& add_sensor(std::optional<std::pair<std::uint8_t, std::uint8_t>> mux,
+                          std::size_t plant_channel);
 
   IoStatus write_byte(std::uint8_t address, std::uint8_t value) noexcept override;
   IoResult<std::uint8_t> read_byte(std::uint8_t address) noexcept override;

@@ -25,13 +25,22 @@ void SimValveNode::reset() noexcept {
 void SimValveNode::receive(const CanFrame& frame, std::chrono::nanoseconds now) noexcept {
   switch (vn::classify(frame, config_.node_id)) {
     case vn::FrameKind::nmt:
-      if (const auto nmt = vn::decode_nmt(frame); nmt && (nmt->node_id == 0 || nmt->node_id == config_.node_id)) {
+      if (const auto nmt = vn::decode_nmt(frame);
+          nmt && (nmt->node_id == 0 || nmt->node_id == config_.node_id)) {
         switch (nmt->command) {
-          case vn::NmtCommand::start: state_ = vn::NmtState::operational; break;
-          case vn::NmtCommand::stop: state_ = vn::NmtState::stopped; break;
-          case vn::NmtCommand::enter_pre_operational: state_ = vn::NmtState::pre_operational; break;
+          case vn::NmtCommand::start:
+            state_ = vn::NmtState::operational;
+            break;
+          case vn::NmtCommand::stop:
+            state_ = vn::NmtState::stopped;
+            break;
+          case vn::NmtCommand::enter_pre_operational:
+            state_ = vn::NmtState::pre_operational;
+            break;
           case vn::NmtCommand::reset_node:
-          case vn::NmtCommand::reset_communication: reset(); break;
+          case vn::NmtCommand::reset_communication:
+            reset();
+            break;
         }
       }
       break;
@@ -40,7 +49,8 @@ void SimValveNode::receive(const CanFrame& frame, std::chrono::nanoseconds now) 
       // PDOs are processed only in the operational state (CiA 301).
       const auto raw = vn::decode_pdo(frame);
       if (state_ != vn::NmtState::operational || !raw) break;
-      const std::size_t first = vn::classify(frame, config_.node_id) == vn::FrameKind::rpdo1 ? 0 : vn::kChannelsPerPdo;
+      const std::size_t first =
+          vn::classify(frame, config_.node_id) == vn::FrameKind::rpdo1 ? 0 : vn::kChannelsPerPdo;
       for (std::size_t i = 0; i < vn::kChannelsPerPdo && first + i < config_.channel_count; ++i) {
         setpoints_[first + i] = (*raw)[i];
       }
@@ -49,7 +59,8 @@ void SimValveNode::receive(const CanFrame& frame, std::chrono::nanoseconds now) 
       ++rpdos_;
       break;
     }
-    default: break;
+    default:
+      break;
   }
 }
 
@@ -93,8 +104,8 @@ void SimValveNode::advance_to(std::chrono::nanoseconds now, PlantPort& plant, Si
     const std::size_t pdos = (config_.channel_count + vn::kChannelsPerPdo - 1) / vn::kChannelsPerPdo;
     for (std::size_t pdo = 0; pdo < pdos; ++pdo) {
       bus.deliver(vn::tpdo_frame(pdo, config_.node_id,
-                                 std::span<const std::uint16_t, vn::kChannelsPerPdo>(raw.data() + pdo * vn::kChannelsPerPdo,
-                                                                                     vn::kChannelsPerPdo)));
+                                 std::span<const std::uint16_t, vn::kChannelsPerPdo>(
+                                     raw.data() + pdo * vn::kChannelsPerPdo, vn::kChannelsPerPdo)));
     }
     while (next_tpdo_ <= now) next_tpdo_ += config_.tpdo_period;
   }

@@ -10,8 +10,8 @@ namespace v = vcnl4040;
 
 void SimVcnl4040::power_up() noexcept {
   regs_.fill(0);
-  regs_[v::reg::kAlsConf] = v::kAlsSd;   // ALS shut down
-  regs_[v::reg::kPsConf12] = v::kPsSd;   // PS shut down: no data until switched on
+  regs_[v::reg::kAlsConf] = v::kAlsSd;  // ALS shut down
+  regs_[v::reg::kPsConf12] = v::kPsSd;  // PS shut down: no data until switched on
   regs_[v::reg::kId] = faults_.wrong_id ? kOtherPartId : v::kDeviceId;
   sampling_ = false;
   sample_scheduled_ = false;
@@ -21,7 +21,8 @@ bool SimVcnl4040::powered_on() const noexcept { return (regs_[v::reg::kPsConf12]
 
 void SimVcnl4040::set_faults(const SensorFaults& faults) noexcept {
   // Reconnecting a sensor, or swapping the part, powers it up from scratch.
-  const bool power_cycle = (faults_.disconnected && !faults.disconnected) || faults_.wrong_id != faults.wrong_id;
+  const bool power_cycle =
+      (faults_.disconnected && !faults.disconnected) || faults_.wrong_id != faults.wrong_id;
   faults_ = faults;
   if (power_cycle) power_up();
 }

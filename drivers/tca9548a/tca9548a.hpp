@@ -20,7 +20,8 @@ struct MuxBus {
 
 class Tca9548a {
  public:
-  Tca9548a(I2cBus& bus, std::uint8_t address, MuxBus& shared) noexcept : device_(bus, address), shared_(&shared) {}
+  Tca9548a(I2cBus& bus, std::uint8_t address, MuxBus& shared) noexcept
+      : device_(bus, address), shared_(&shared) {}
 
   // Connects exactly `channel` (0..7); verifies the control register by reading it back after
   // every write. Returns ok without bus traffic when already selected.

@@ -9,9 +9,9 @@ namespace rispa::drivers::valve_node {
 
 struct ValveNodeConfig {
   std::string interface = "can0";
-  std::uint8_t node_id = 0x10;           // 1..127
-  std::size_t channel_count = 5;         // 1..8: RPDO1 carries 1-4, RPDO2 5-8
-  double full_scale_kpa = 100.0;         // 65535 <-> full scale
+  std::uint8_t node_id = 0x10;               // 1..127
+  std::size_t channel_count = 5;             // 1..8: RPDO1 carries 1-4, RPDO2 5-8
+  double full_scale_kpa = 100.0;             // 65535 <-> full scale
   std::uint32_t heartbeat_timeout_ms = 250;  // the node beats every 100 ms: one lost beat is not a fault
   std::uint32_t feedback_timeout_ms = 100;   // TPDO age after which a channel has no feedback
   std::uint32_t recovery_periods = 5;        // good periods before a recovered link is ok again

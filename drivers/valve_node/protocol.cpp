@@ -23,7 +23,8 @@ std::uint16_t get_u16(const CanFrame& f, std::size_t offset) noexcept {
   return static_cast<std::uint16_t>(f.data[offset] | (f.data[offset + 1] << 8));
 }
 
-CanFrame pdo(std::uint32_t base, std::uint8_t node_id, std::span<const std::uint16_t, kChannelsPerPdo> raw) noexcept {
+CanFrame pdo(std::uint32_t base, std::uint8_t node_id,
+             std::span<const std::uint16_t, kChannelsPerPdo> raw) noexcept {
   CanFrame f = frame(base + node_id, 8);
   for (std::size_t i = 0; i < kChannelsPerPdo; ++i) put_u16(f, 2 * i, raw[i]);
   return f;
@@ -36,7 +37,9 @@ std::uint16_t encode_pressure(double pressure_kpa, double full_scale_kpa) noexce
   return static_cast<std::uint16_t>(std::lround(pressure_kpa / full_scale_kpa * 65535.0));
 }
 
-double decode_pressure(std::uint16_t raw, double full_scale_kpa) noexcept { return raw * full_scale_kpa / 65535.0; }
+double decode_pressure(std::uint16_t raw, double full_scale_kpa) noexcept {
+  return raw * full_scale_kpa / 65535.0;
+}
 
 CanFrame nmt_frame(NmtCommand command, std::uint8_t node_id) noexcept {
   CanFrame f = frame(kNmtId, 2);
@@ -45,11 +48,13 @@ CanFrame nmt_frame(NmtCommand command, std::uint8_t node_id) noexcept {
   return f;
 }
 
-CanFrame rpdo_frame(std::size_t pdo_index, std::uint8_t node_id, std::span<const std::uint16_t, kChannelsPerPdo> raw) noexcept {
+CanFrame rpdo_frame(std::size_t pdo_index, std::uint8_t node_id,
+                    std::span<const std::uint16_t, kChannelsPerPdo> raw) noexcept {
   return pdo(pdo_index == 0 ? kRpdo1Base : kRpdo2Base, node_id, raw);
 }
 
-CanFrame tpdo_frame(std::size_t pdo_index, std::uint8_t node_id, std::span<const std::uint16_t, kChannelsPerPdo> raw) noexcept {
+CanFrame tpdo_frame(std::size_t pdo_index, std::uint8_t node_id,
+                    std::span<const std::uint16_t, kChannelsPerPdo> raw) noexcept {
   return pdo(pdo_index == 0 ? kTpdo1Base : kTpdo2Base, node_id, raw);
 }
 
@@ -93,11 +98,16 @@ std::optional<NmtState> decode_heartbeat(const CanFrame& f) noexcept {
   // The top bit is the CANopen toggle bit of node guarding; heartbeats send it as 0.
   const auto state = static_cast<std::uint8_t>(f.data[0] & 0x7FU);
   switch (state) {
-    case 0x00: return NmtState::boot_up;
-    case 0x04: return NmtState::stopped;
-    case 0x05: return NmtState::operational;
-    case 0x7F: return NmtState::pre_operational;
-    default: return std::nullopt;
+    case 0x00:
+      return NmtState::boot_up;
+    case 0x04:
+      return NmtState::stopped;
+    case 0x05:
+      return NmtState::operational;
+    case 0x7F:
+      return NmtState::pre_operational;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -117,8 +127,10 @@ std::optional<NmtRequest> decode_nmt(const CanFrame& f) noexcept {
     case 0x02:
     case 0x80:
     case 0x81:
-    case 0x82: return NmtRequest{static_cast<NmtCommand>(f.data[0]), f.data[1]};
-    default: return std::nullopt;
+    case 0x82:
+      return NmtRequest{static_cast<NmtCommand>(f.data[0]), f.data[1]};
+    default:
+      return std::nullopt;
   }
 }
 

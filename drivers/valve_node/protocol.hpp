@@ -1,14 +1,14 @@
 #pragma once
 // CiA 401-style analog-output node: frame encoding and decoding (drivers/README.md, "Valves").
 // Pure functions, allocation-free, unit-tested byte by byte.
+#include <linux/can.h>
+#include <linux/can/error.h>
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
-
-#include <linux/can.h>
-#include <linux/can/error.h>
 
 #include "drivers/hal/can.hpp"
 
@@ -33,7 +33,12 @@ enum class NmtCommand : std::uint8_t {
   reset_communication = 0x82,
 };
 
-enum class NmtState : std::uint8_t { boot_up = 0x00, stopped = 0x04, operational = 0x05, pre_operational = 0x7F };
+enum class NmtState : std::uint8_t {
+  boot_up = 0x00,
+  stopped = 0x04,
+  operational = 0x05,
+  pre_operational = 0x7F
+};
 
 // 0..full scale kPa <-> 0..65535, rounded to nearest, clamped (NaN -> 0, i.e. vent).
 [[nodiscard]] std::uint16_t encode_pressure(double pressure_kpa, double full_scale_kpa) noexcept;
@@ -42,8 +47,10 @@ enum class NmtState : std::uint8_t { boot_up = 0x00, stopped = 0x04, operational
 [[nodiscard]] CanFrame nmt_frame(NmtCommand command, std::uint8_t node_id) noexcept;
 // PDO number 0 (RPDO1: channels 1-4) or 1 (RPDO2: channels 5-8), always 8 bytes; raw holds the
 // four channel values of that PDO.
-[[nodiscard]] CanFrame rpdo_frame(std::size_t pdo, std::uint8_t node_id, std::span<const std::uint16_t, kChannelsPerPdo> raw) noexcept;
-[[nodiscard]] CanFrame tpdo_frame(std::size_t pdo, std::uint8_t node_id, std::span<const std::uint16_t, kChannelsPerPdo> raw) noexcept;
+[[nodiscard]] CanFrame rpdo_frame(std::size_t pdo, std::uint8_t node_id,
+                                  std::span<const std::uint16_t, kChannelsPerPdo> raw) noexcept;
+[[nodiscard]] CanFrame tpdo_frame(std::size_t pdo, std::uint8_t node_id,
+                                  std::span<const std::uint16_t, kChannelsPerPdo> raw) noexcept;
 [[nodiscard]] CanFrame heartbeat_frame(std::uint8_t node_id, NmtState state) noexcept;
 
 struct Emcy {
@@ -58,7 +65,8 @@ enum class FrameKind : std::uint8_t { nmt, rpdo1, rpdo2, tpdo1, tpdo2, heartbeat
 [[nodiscard]] FrameKind classify(const CanFrame& frame, std::uint8_t node_id) noexcept;
 
 // Decoders return nullopt for a frame of the wrong length.
-[[nodiscard]] std::optional<std::array<std::uint16_t, kChannelsPerPdo>> decode_pdo(const CanFrame& frame) noexcept;
+[[nodiscard]] std::optional<std::array<std::uint16_t, kChannelsPerPdo>> decode_pdo(
+    const CanFrame& frame) noexcept;
 [[nodiscard]] std::optional<NmtState> decode_heartbeat(const CanFrame& frame) noexcept;
 [[nodiscard]] std::optional<Emcy> decode_emcy(const CanFrame& frame) noexcept;
 struct NmtRequest {
@@ -81,7 +89,8 @@ struct ControllerEvents {
 [[nodiscard]] CanFrame error_frame(const ControllerEvents& events) noexcept;  // for the simulated bus
 
 // Error classes the driver subscribes to with CAN_RAW_ERR_FILTER.
-inline constexpr can_err_mask_t kErrorMask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_BUSOFF | CAN_ERR_RESTARTED;
+inline constexpr can_err_mask_t kErrorMask =
+    CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_BUSOFF | CAN_ERR_RESTARTED;
 // CAN_RAW_FILTER entries: the node's TPDO1, TPDO2, heartbeat and EMCY, exact 11-bit matches.
 inline constexpr std::size_t kReceiveFilterCount = 4;
 [[nodiscard]] std::array<can_filter, kReceiveFilterCount> receive_filters(std::uint8_t node_id) noexcept;

@@ -99,7 +99,8 @@ void ValveNode::handle(const CanFrame& frame, std::chrono::nanoseconds now) noex
         emergency_ = emcy->error_code != 0;  // 0x0000: the node's "error reset / no error"
       }
       break;
-    default: break;
+    default:
+      break;
   }
 }
 
@@ -115,7 +116,8 @@ void ValveNode::update_channels(std::chrono::nanoseconds now) noexcept {
       for (std::size_t i = 0; i < history_filled_; ++i) highest = std::max(highest, setpoint_history_[i][ch]);
       if (c.measured_kpa > highest + config_.stuck_open_margin_kpa) status = ChannelStatus::stuck_open;
     }
-    if (status == ChannelStatus::stuck_open && c.status != ChannelStatus::stuck_open) stuck_open_events_.increment();
+    if (status == ChannelStatus::stuck_open && c.status != ChannelStatus::stuck_open)
+      stuck_open_events_.increment();
     c.status = status;
   }
 }
@@ -124,7 +126,8 @@ LinkStatus ValveNode::current_fault(std::chrono::nanoseconds now) const noexcept
   if (bus_off_) return LinkStatus::bus_off;
   if (error_passive_) return LinkStatus::error_passive;
   const auto reference = heartbeat_seen_ ? last_heartbeat_ : start_time_;
-  if (now - reference > std::chrono::milliseconds(config_.heartbeat_timeout_ms)) return LinkStatus::heartbeat_lost;
+  if (now - reference > std::chrono::milliseconds(config_.heartbeat_timeout_ms))
+    return LinkStatus::heartbeat_lost;
   if (!heartbeat_seen_ || node_state_ != NmtState::operational) return LinkStatus::not_operational;
   if (emergency_) return LinkStatus::emergency;
   if (io_error_last_write_) return LinkStatus::io_error;
@@ -141,7 +144,8 @@ LinkStatus ValveNode::poll(std::chrono::nanoseconds now) noexcept {
     link_status_ = LinkStatus::not_started;
   } else {
     const LinkStatus fault = current_fault(now);
-    if (fault == LinkStatus::heartbeat_lost && link_status_ != LinkStatus::heartbeat_lost) heartbeat_timeouts_.increment();
+    if (fault == LinkStatus::heartbeat_lost && link_status_ != LinkStatus::heartbeat_lost)
+      heartbeat_timeouts_.increment();
     if (fault == LinkStatus::ok) {
       link_status_ = health_.update(true) ? LinkStatus::ok : LinkStatus::recovering;
     } else {
@@ -155,9 +159,11 @@ LinkStatus ValveNode::poll(std::chrono::nanoseconds now) noexcept {
   return link_status_;
 }
 
-WriteStatus ValveNode::write_setpoints(std::span<const double> pressure_kpa, std::chrono::nanoseconds now) noexcept {
+WriteStatus ValveNode::write_setpoints(std::span<const double> pressure_kpa,
+                                       std::chrono::nanoseconds now) noexcept {
   // A gap longer than the node's RPDO timeout means it vented in between (a late or skipped cycle).
-  if (written_ && now - last_write_ > std::chrono::milliseconds(config_.node_rpdo_timeout_ms)) late_writes_.increment();
+  if (written_ && now - last_write_ > std::chrono::milliseconds(config_.node_rpdo_timeout_ms))
+    late_writes_.increment();
   written_ = true;
   last_write_ = now;
   std::array<std::uint16_t, kMaxChannels> raw{};  // unused channels stay 0: vented
@@ -174,7 +180,8 @@ WriteStatus ValveNode::write_setpoints(std::span<const double> pressure_kpa, std
   bool failed = false;
   const std::size_t pdos = (config_.channel_count + kChannelsPerPdo - 1) / kChannelsPerPdo;
   for (std::size_t pdo = 0; pdo < pdos; ++pdo) {
-    const std::span<const std::uint16_t, kChannelsPerPdo> values(raw.data() + pdo * kChannelsPerPdo, kChannelsPerPdo);
+    const std::span<const std::uint16_t, kChannelsPerPdo> values(raw.data() + pdo * kChannelsPerPdo,
+                                                                 kChannelsPerPdo);
     const IoStatus status = socket_->send(rpdo_frame(pdo, config_.node_id, values));
     if (status == IoStatus::ok) {
       rpdos_sent_.increment();
@@ -208,10 +215,11 @@ std::string ValveNode::status() const {
       << ", last EMCY 0x" << std::hex << last_emcy_code_.get() << std::dec << ", polls " << polls_.get()
       << ", frames received " << frames_received_.get() << ", RPDOs sent " << rpdos_sent_.get()
       << ", missed actuations " << missed_actuations_.get() << ", write errors " << write_errors_.get()
-      << ", heartbeats " << heartbeats_.get() << ", heartbeat timeouts " << heartbeat_timeouts_.get() << ", NMT starts "
-      << nmt_starts_.get() << ", EMCYs " << emcys_.get() << ", bus-off " << bus_offs_.get() << ", error-passive "
-      << error_passives_.get() << ", error frames " << error_frames_.get() << ", stuck-open events "
-      << stuck_open_events_.get() << ", writes later than the node's RPDO timeout " << late_writes_.get();
+      << ", heartbeats " << heartbeats_.get() << ", heartbeat timeouts " << heartbeat_timeouts_.get()
+      << ", NMT starts " << nmt_starts_.get() << ", EMCYs " << emcys_.get() << ", bus-off " << bus_offs_.get()
+      << ", error-passive " << error_passives_.get() << ", error frames " << error_frames_.get()
+      << ", stuck-open events " << stuck_open_events_.get() << ", writes later than the node's RPDO timeout "
+      << late_writes_.get();
   return out.str();
 }
 

@@ -30,7 +30,8 @@ class ValveNode final : public PressureOutputArray {
 
   [[nodiscard]] std::size_t channel_count() const noexcept override { return config_.channel_count; }
   LinkStatus poll(std::chrono::nanoseconds now) noexcept override;
-  WriteStatus write_setpoints(std::span<const double> pressure_kpa, std::chrono::nanoseconds now) noexcept override;
+  WriteStatus write_setpoints(std::span<const double> pressure_kpa,
+                              std::chrono::nanoseconds now) noexcept override;
   [[nodiscard]] PressureFeedback feedback(std::size_t channel) const noexcept override;
   [[nodiscard]] LinkStatus link_status() const noexcept override { return link_status_; }
   [[nodiscard]] std::string status() const override;
@@ -41,7 +42,8 @@ class ValveNode final : public PressureOutputArray {
 
  private:
   void handle(const CanFrame& frame, std::chrono::nanoseconds now) noexcept;
-  void store_feedback(std::size_t pdo, const std::array<std::uint16_t, kChannelsPerPdo>& raw, std::chrono::nanoseconds now) noexcept;
+  void store_feedback(std::size_t pdo, const std::array<std::uint16_t, kChannelsPerPdo>& raw,
+                      std::chrono::nanoseconds now) noexcept;
   [[nodiscard]] LinkStatus current_fault(std::chrono::nanoseconds now) const noexcept;
   void update_channels(std::chrono::nanoseconds now) noexcept;
 

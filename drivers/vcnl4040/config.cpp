@@ -8,19 +8,21 @@
 
 namespace rispa::drivers::vcnl4040 {
 
-std::optional<std::string> validate_calibration(const std::string& sensor_name, std::span<const CalibrationPoint> points) {
+std::optional<std::string> validate_calibration(const std::string& sensor_name,
+                                                std::span<const CalibrationPoint> points) {
   if (points.size() < 2) {
-    return "sensor " + sensor_name + ": calibration needs at least 2 points, has " + std::to_string(points.size());
+    return "sensor " + sensor_name + ": calibration needs at least 2 points, has " +
+           std::to_string(points.size());
   }
   if (points.size() > kMaxCalibrationPoints) {
-    return "sensor " + sensor_name + ": calibration has " + std::to_string(points.size()) + " points, more than " +
-           std::to_string(kMaxCalibrationPoints);
+    return "sensor " + sensor_name + ": calibration has " + std::to_string(points.size()) +
+           " points, more than " + std::to_string(kMaxCalibrationPoints);
   }
   for (std::size_t i = 0; i < points.size(); ++i) {
     const CalibrationPoint& p = points[i];
     std::ostringstream where;
-    where << "sensor " << sensor_name << ": calibration point " << i << " (" << p.counts << " counts, " << p.distance_mm
-          << " mm)";
+    where << "sensor " << sensor_name << ": calibration point " << i << " (" << p.counts << " counts, "
+          << p.distance_mm << " mm)";
     if (!std::isfinite(p.counts) || !std::isfinite(p.distance_mm) || p.counts < 0.0) {
       return where.str() + ": counts and distance must be finite, counts >= 0";
     }
@@ -45,7 +47,8 @@ std::optional<std::string> SensorConfig::validate() const {
     if (mux->address < 0x70 || mux->address > 0x77) {
       return "sensor " + name + ": mux address " + std::to_string(mux->address) + " outside 0x70..0x77";
     }
-    if (mux->channel > 7) return "sensor " + name + ": mux channel " + std::to_string(mux->channel) + " outside 0..7";
+    if (mux->channel > 7)
+      return "sensor " + name + ": mux channel " + std::to_string(mux->channel) + " outside 0..7";
   }
   return validate_calibration(name, calibration);
 }
@@ -61,14 +64,16 @@ std::optional<std::string> validate(std::span<const SensorConfig> sensors) {
     if (!names.insert(s.name).second) return "sensor " + s.name + ": duplicate name";
     if (s.mux) {
       if (direct_buses.contains(s.bus_path)) {
-        return "sensor " + s.name + ": " + s.bus_path + " already has a sensor wired directly (both answer 0x60)";
+        return "sensor " + s.name + ": " + s.bus_path +
+               " already has a sensor wired directly (both answer 0x60)";
       }
       if (!slots.insert({s.bus_path, s.mux->address, s.mux->channel}).second) {
         return "sensor " + s.name + ": another sensor uses the same bus, mux and channel";
       }
     } else {
       if (used_buses.contains(s.bus_path)) {
-        return "sensor " + s.name + ": wired directly to " + s.bus_path + ", which has other sensors (all answer 0x60)";
+        return "sensor " + s.name + ": wired directly to " + s.bus_path +
+               ", which has other sensors (all answer 0x60)";
       }
       direct_buses.insert(s.bus_path);
     }

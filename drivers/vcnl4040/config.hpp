@@ -28,9 +28,9 @@ struct MuxChannel {
 };
 
 struct SensorConfig {
-  std::string name = "hcs1";             // used in every message about this sensor
+  std::string name = "hcs1";  // used in every message about this sensor
   std::string bus_path = "/dev/i2c-1";
-  std::optional<MuxChannel> mux;         // none: the sensor sits directly on the bus
+  std::optional<MuxChannel> mux;  // none: the sensor sits directly on the bus
   // Defaults: the reference configuration of sim::PlantPort (gain 1): 1T at 1/40 samples every 5 ms.
   IntegrationTime integration_time = IntegrationTime::t1;
   Duty duty = Duty::d1_40;
@@ -65,7 +65,7 @@ class Calibration {
 
 // Validates one table; message names the sensor and the point index (0-based).
 [[nodiscard]] std::optional<std::string> validate_calibration(const std::string& sensor_name,
-                                                               std::span<const CalibrationPoint> points);
+                                                              std::span<const CalibrationPoint> points);
 
 // The register words init() writes, in order, derived from the configuration (sensor switched on).
 struct RegisterWrite {

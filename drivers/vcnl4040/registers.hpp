@@ -31,19 +31,37 @@ enum class Duty : std::uint8_t { d1_40 = 0, d1_80 = 1, d1_160 = 2, d1_320 = 3 };
 // PS_CONF1 [5:4]: interrupt persistence (1..4 samples).
 enum class Persistence : std::uint8_t { p1 = 0, p2 = 1, p3 = 2, p4 = 3 };
 // PS_CONF1 [3:1]: integration time in units of T.
-enum class IntegrationTime : std::uint8_t { t1 = 0, t1_5 = 1, t2 = 2, t2_5 = 3, t3 = 4, t3_5 = 5, t4 = 6, t8 = 7 };
+enum class IntegrationTime : std::uint8_t {
+  t1 = 0,
+  t1_5 = 1,
+  t2 = 2,
+  t2_5 = 3,
+  t3 = 4,
+  t3_5 = 5,
+  t4 = 6,
+  t8 = 7
+};
 // PS_CONF3 [6:5]: pulses per measurement.
 enum class MultiPulse : std::uint8_t { p1 = 0, p2 = 1, p4 = 2, p8 = 3 };
 // PS_MS [2:0]: LED current.
-enum class LedCurrent : std::uint8_t { ma50 = 0, ma75 = 1, ma100 = 2, ma120 = 3, ma140 = 4, ma160 = 5, ma180 = 6, ma200 = 7 };
+enum class LedCurrent : std::uint8_t {
+  ma50 = 0,
+  ma75 = 1,
+  ma100 = 2,
+  ma120 = 3,
+  ma140 = 4,
+  ma160 = 5,
+  ma180 = 6,
+  ma200 = 7
+};
 
 // PS_CONF1 / PS_CONF2 / PS_CONF3 / PS_MS bits.
-inline constexpr std::uint16_t kPsSd = 1U << 0;            // PS_CONF1 bit 0: 1 = shut down (power-up default)
-inline constexpr std::uint16_t kPsHd = 1U << (8 + 3);      // PS_CONF2 bit 3: 16-bit output
-inline constexpr std::uint16_t kPsSmartPers = 1U << 4;     // PS_CONF3 bit 4
-inline constexpr std::uint16_t kPsActiveForce = 1U << 3;   // PS_CONF3 bit 3
-inline constexpr std::uint16_t kPsTrigger = 1U << 2;       // PS_CONF3 bit 2
-inline constexpr std::uint16_t kAlsSd = 1U << 0;           // ALS_CONF bit 0: 1 = ALS shut down
+inline constexpr std::uint16_t kPsSd = 1U << 0;           // PS_CONF1 bit 0: 1 = shut down (power-up default)
+inline constexpr std::uint16_t kPsHd = 1U << (8 + 3);     // PS_CONF2 bit 3: 16-bit output
+inline constexpr std::uint16_t kPsSmartPers = 1U << 4;    // PS_CONF3 bit 4
+inline constexpr std::uint16_t kPsActiveForce = 1U << 3;  // PS_CONF3 bit 3
+inline constexpr std::uint16_t kPsTrigger = 1U << 2;      // PS_CONF3 bit 2
+inline constexpr std::uint16_t kAlsSd = 1U << 0;          // ALS_CONF bit 0: 1 = ALS shut down
 
 // Field values of a decoded PS_CONF1/2 word.
 struct PsConf12 {
@@ -62,9 +80,10 @@ struct PsConf3Ms {
 };
 
 [[nodiscard]] constexpr std::uint16_t encode(const PsConf12& c) noexcept {
-  return static_cast<std::uint16_t>((static_cast<unsigned>(c.duty) << 6) | (static_cast<unsigned>(c.persistence) << 4) |
-                                    (static_cast<unsigned>(c.integration_time) << 1) | (c.shutdown ? kPsSd : 0U) |
-                                    (c.output_16bit ? kPsHd : 0U));
+  return static_cast<std::uint16_t>((static_cast<unsigned>(c.duty) << 6) |
+                                    (static_cast<unsigned>(c.persistence) << 4) |
+                                    (static_cast<unsigned>(c.integration_time) << 1) |
+                                    (c.shutdown ? kPsSd : 0U) | (c.output_16bit ? kPsHd : 0U));
 }
 
 [[nodiscard]] constexpr PsConf12 decode_ps_conf12(std::uint16_t w) noexcept {
@@ -73,9 +92,9 @@ struct PsConf3Ms {
 }
 
 [[nodiscard]] constexpr std::uint16_t encode(const PsConf3Ms& c) noexcept {
-  return static_cast<std::uint16_t>((static_cast<unsigned>(c.multi_pulse) << 5) | (c.smart_persistence ? kPsSmartPers : 0U) |
-                                    (c.active_force ? kPsActiveForce : 0U) |
-                                    (static_cast<unsigned>(c.led_current) << 8));
+  return static_cast<std::uint16_t>(
+      (static_cast<unsigned>(c.multi_pulse) << 5) | (c.smart_persistence ? kPsSmartPers : 0U) |
+      (c.active_force ? kPsActiveForce : 0U) | (static_cast<unsigned>(c.led_current) << 8));
 }
 
 [[nodiscard]] constexpr PsConf3Ms decode_ps_conf3_ms(std::uint16_t w) noexcept {
@@ -92,7 +111,9 @@ struct PsConf3Ms {
   constexpr double kMilliamps[] = {50.0, 75.0, 100.0, 120.0, 140.0, 160.0, 180.0, 200.0};
   return kMilliamps[static_cast<unsigned>(led) & 0x7U];
 }
-[[nodiscard]] constexpr unsigned pulse_count(MultiPulse mp) noexcept { return 1U << static_cast<unsigned>(mp); }
+[[nodiscard]] constexpr unsigned pulse_count(MultiPulse mp) noexcept {
+  return 1U << static_cast<unsigned>(mp);
+}
 [[nodiscard]] constexpr unsigned duty_divisor(Duty d) noexcept { return 40U << static_cast<unsigned>(d); }
 // Sample period in auto mode (board.md: ~5 ms per T at duty 1/40, proportional to the duty divisor).
 [[nodiscard]] constexpr double sample_period_ms(IntegrationTime it, Duty d) noexcept {
@@ -103,6 +124,8 @@ struct PsConf3Ms {
 [[nodiscard]] constexpr double gain_vs_reference(IntegrationTime it, LedCurrent led, MultiPulse mp) noexcept {
   return integration_time_factor(it) * (led_current_ma(led) / 50.0) * pulse_count(mp);
 }
-[[nodiscard]] constexpr std::uint16_t full_scale_counts(bool output_16bit) noexcept { return output_16bit ? 0xFFFF : 0x0FFF; }
+[[nodiscard]] constexpr std::uint16_t full_scale_counts(bool output_16bit) noexcept {
+  return output_16bit ? 0xFFFF : 0x0FFF;
+}
 
 }  // namespace rispa::drivers::vcnl4040

@@ -12,8 +12,9 @@ namespace {
 SensorConfig checked(SensorConfig config, const tca9548a::Tca9548a* mux) {
   if (auto error = config.validate()) throw std::invalid_argument(*error);
   if ((mux != nullptr) != config.mux.has_value()) {
-    throw std::invalid_argument("sensor " + config.name + (config.mux ? ": configured behind a mux but given no mux driver"
-                                                                      : ": given a mux driver but configured without a mux"));
+    throw std::invalid_argument("sensor " + config.name +
+                                (config.mux ? ": configured behind a mux but given no mux driver"
+                                            : ": given a mux driver but configured without a mux"));
   }
   return config;
 }
@@ -32,10 +33,14 @@ Vcnl4040::Vcnl4040(SensorConfig config, I2cBus& bus, tca9548a::Tca9548a* mux)
 
 SensorStatus Vcnl4040::from_io(IoStatus status) const noexcept {
   switch (status) {
-    case IoStatus::ok: return SensorStatus::ok;
-    case IoStatus::address_nack: return SensorStatus::disconnected;
-    case IoStatus::mismatch: return SensorStatus::config_mismatch;
-    default: return SensorStatus::nack;
+    case IoStatus::ok:
+      return SensorStatus::ok;
+    case IoStatus::address_nack:
+      return SensorStatus::disconnected;
+    case IoStatus::mismatch:
+      return SensorStatus::config_mismatch;
+    default:
+      return SensorStatus::nack;
   }
 }
 
@@ -67,17 +72,33 @@ SensorStatus Vcnl4040::configure() noexcept {
 
 void Vcnl4040::record(SensorStatus status) noexcept {
   switch (status) {
-    case SensorStatus::nack: nacks_.increment(); break;
-    case SensorStatus::disconnected: disconnects_.increment(); break;
-    case SensorStatus::mux_error: mux_errors_.increment(); break;
-    case SensorStatus::wrong_id: wrong_ids_.increment(); break;
-    case SensorStatus::config_mismatch: config_mismatches_.increment(); break;
-    case SensorStatus::stuck: stuck_events_.increment(); break;
-    case SensorStatus::saturated: saturations_.increment(); break;
-    default: break;
+    case SensorStatus::nack:
+      nacks_.increment();
+      break;
+    case SensorStatus::disconnected:
+      disconnects_.increment();
+      break;
+    case SensorStatus::mux_error:
+      mux_errors_.increment();
+      break;
+    case SensorStatus::wrong_id:
+      wrong_ids_.increment();
+      break;
+    case SensorStatus::config_mismatch:
+      config_mismatches_.increment();
+      break;
+    case SensorStatus::stuck:
+      stuck_events_.increment();
+      break;
+    case SensorStatus::saturated:
+      saturations_.increment();
+      break;
+    default:
+      break;
   }
   // A transfer error may have left the mux anywhere: select again next time.
-  if (mux_ != nullptr && status != SensorStatus::stuck && status != SensorStatus::saturated) mux_->invalidate();
+  if (mux_ != nullptr && status != SensorStatus::stuck && status != SensorStatus::saturated)
+    mux_->invalidate();
   // A device that went away may come back powered up: start again from the ID check. (configure()
   // itself leaves initialised_ false on any failure.)
   if (status == SensorStatus::disconnected) initialised_ = false;
@@ -150,13 +171,14 @@ std::string Vcnl4040::status() const {
   std::ostringstream out;
   out << config_.name << " (" << config_.bus_path;
   if (config_.mux) {
-    out << " mux 0x" << std::hex << int{config_.mux->address} << std::dec << " ch " << int{config_.mux->channel};
+    out << " mux 0x" << std::hex << int{config_.mux->address} << std::dec << " ch "
+        << int{config_.mux->channel};
   }
   out << "): " << to_string(published_status_.get()) << ", counts " << published_counts_.get() << ", periods "
       << periods_.get() << ", inits " << inits_.get() << ", nack " << nacks_.get() << ", disconnected "
       << disconnects_.get() << ", mux errors " << mux_errors_.get() << ", wrong id " << wrong_ids_.get()
-      << ", config mismatch " << config_mismatches_.get() << ", stuck " << stuck_events_.get() << ", saturated "
-      << saturations_.get();
+      << ", config mismatch " << config_mismatches_.get() << ", stuck " << stuck_events_.get()
+      << ", saturated " << saturations_.get();
   return out.str();
 }
 

@@ -45,8 +45,9 @@ std::string Vcnl4040Array::status() const {
   for (const auto& sensor : sensors_) text += sensor->status() + "\n";
   for (const auto& mux : muxes_) {
     char line[96];
-    std::snprintf(line, sizeof line, "tca9548a 0x%02x: select writes %llu, errors %llu\n", unsigned{mux->address()},
-                  static_cast<unsigned long long>(mux->select_writes()), static_cast<unsigned long long>(mux->errors()));
+    std::snprintf(line, sizeof line, "tca9548a 0x%02x: select writes %llu, errors %llu\n",
+                  unsigned{mux->address()}, static_cast<unsigned long long>(mux->select_writes()),
+                  static_cast<unsigned long long>(mux->errors()));
     text += line;
   }
   return text;

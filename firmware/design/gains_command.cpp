@@ -1,5 +1,6 @@
-// rispa-design gains: the gains over time of a regulation 0 -> target in T, FH-SDRE and conventional SDRE, from the
-// same Riccati table the daemon builds ([model] and [controller] of --config). CSV on --out, one row per sample:
+// rispa-design gains: the gains over time of a regulation 0 -> target in T, FH-SDRE and conventional SDRE,
+// from the same Riccati table the daemon builds ([model] and [controller] of --config). CSV on --out, one row
+// per sample:
 //   t, k_r_fh, k_r_sdre (kPa/mm, the position gain of HCS 1 at r = target), u_ff_fh, u_ff_sdre (kPa)
 // The position gain is the one that makes the finite-time effect: it grows as the time to go shrinks.
 #include <cmath>
@@ -37,8 +38,8 @@ int run_gains(const GainsOptions& options) {
   const control::ControllerConfig controller =
       controller_section ? control::load_controller_config(*controller_section) : control::ControllerConfig{};
   const std::size_t n = ring.hcs_count();
-  const model::RegulationReference reference(std::vector<double>(n, 0.0),
-                                             std::vector<double>(n, options.target_mm * 1e-3), options.time_s);
+  const model::RegulationReference reference(
+      std::vector<double>(n, 0.0), std::vector<double>(n, options.target_mm * 1e-3), options.time_s);
   const control::PlanResult built = control::ProgramPlan::build(ring, controller, reference);
   if (!built.plan) {
     std::cerr << "rispa-design gains: " << built.error << "\n";
@@ -76,12 +77,16 @@ int run_gains(const GainsOptions& options) {
 
 void register_gains_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<GainsOptions>();
-  CLI::App* gains = app.add_subcommand("gains", "gains over time of a regulation, FH-SDRE and conventional SDRE");
-  gains->add_option("--config", options->config_path, "configuration file ([model] and [controller] are used)")
+  CLI::App* gains =
+      app.add_subcommand("gains", "gains over time of a regulation, FH-SDRE and conventional SDRE");
+  gains
+      ->add_option("--config", options->config_path, "configuration file ([model] and [controller] are used)")
       ->required()
       ->check(CLI::ExistingFile);
-  gains->add_option("--target-mm", options->target_mm, "regulation target, mm (default 15)")->check(CLI::Range(0.0, 50.0));
-  gains->add_option("--time-s", options->time_s, "prescribed time T, s (default 1)")->check(CLI::Range(0.02, 3600.0));
+  gains->add_option("--target-mm", options->target_mm, "regulation target, mm (default 15)")
+      ->check(CLI::Range(0.0, 50.0));
+  gains->add_option("--time-s", options->time_s, "prescribed time T, s (default 1)")
+      ->check(CLI::Range(0.02, 3600.0));
   gains->add_option("--duration", options->duration_s, "rows up to this time, s (default T + 1)")
       ->check(CLI::Range(0.0, 3600.0));
   gains->add_option("--out", options->out_path, "CSV output")->required();

@@ -1,5 +1,6 @@
-// rispa-design riccati PROBLEM.toml: the finite-horizon DRE solution P(tau) of a small LQ problem, in the closed
-// form of control/continuous_riccati.hpp, as CSV on stdout. Exit code 2 and one line on stderr for a bad problem.
+// rispa-design riccati PROBLEM.toml: the finite-horizon DRE solution P(tau) of a small LQ problem, in the
+// closed form of control/continuous_riccati.hpp, as CSV on stdout. Exit code 2 and one line on stderr for a
+// bad problem.
 //
 //   A = [[0, 1], [-2, -3]]    # n x n, n <= 8 (arrays of rows)
 //   B = [[0], [1]]            # n x m, m <= 4
@@ -7,6 +8,8 @@
 //   R = [[0.1]]               # m x m, symmetric positive definite
 //   F = [[0, 0], [0, 0]]      # n x n, symmetric positive semidefinite (terminal weight)
 //   taus = [0, 0.5, 1.0]      # times to go, s, >= 0
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -14,8 +17,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "commands.hpp"
 #include "rispa/config/section_reader.hpp"
@@ -45,22 +46,25 @@ Eigen::MatrixXd read_matrix(const toml::table& root, const std::string& file, co
   };
   if (node == nullptr) throw fail("required matrix is missing");
   const auto* rows = node->as_array();
-  if (rows == nullptr || rows->empty()) throw fail("expected a non-empty array of rows, e.g. [[1, 0], [0, 1]]");
+  if (rows == nullptr || rows->empty())
+    throw fail("expected a non-empty array of rows, e.g. [[1, 0], [0, 1]]");
   std::size_t cols = 0;
   for (std::size_t i = 0; i < rows->size(); ++i) {
     const auto* row = rows->get(i)->as_array();
-    if (row == nullptr || row->empty()) throw fail("row " + std::to_string(i + 1) + " is not a non-empty array");
+    if (row == nullptr || row->empty())
+      throw fail("row " + std::to_string(i + 1) + " is not a non-empty array");
     if (i == 0) cols = row->size();
     if (row->size() != cols)
-      throw fail("row " + std::to_string(i + 1) + " has " + std::to_string(row->size()) + " entries, row 1 has " +
-                 std::to_string(cols));
+      throw fail("row " + std::to_string(i + 1) + " has " + std::to_string(row->size()) +
+                 " entries, row 1 has " + std::to_string(cols));
   }
   Eigen::MatrixXd m(static_cast<Eigen::Index>(rows->size()), static_cast<Eigen::Index>(cols));
   for (std::size_t i = 0; i < rows->size(); ++i) {
     const auto* row = rows->get(i)->as_array();
     for (std::size_t j = 0; j < cols; ++j) {
       const auto value = as_number(*row->get(j));
-      if (!value) throw fail("entry (" + std::to_string(i + 1) + ", " + std::to_string(j + 1) + ") is not a number");
+      if (!value)
+        throw fail("entry (" + std::to_string(i + 1) + ", " + std::to_string(j + 1) + ") is not a number");
       if (!std::isfinite(*value))
         throw fail("entry (" + std::to_string(i + 1) + ", " + std::to_string(j + 1) + ") is NaN or infinite");
       m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = *value;
@@ -75,7 +79,8 @@ int run(const std::string& path) {
     for (const auto& [key, node] : root) {
       const std::string k(key.str());
       if (k != "A" && k != "B" && k != "Q" && k != "R" && k != "F" && k != "taus")
-        throw ProblemError(path + ":" + std::to_string(node.source().begin.line) + ": unknown key '" + k + "'");
+        throw ProblemError(path + ":" + std::to_string(node.source().begin.line) + ": unknown key '" + k +
+                           "'");
     }
     const Eigen::MatrixXd a = read_matrix(root, path, "A");
     const Eigen::MatrixXd b = read_matrix(root, path, "B");
@@ -83,27 +88,38 @@ int run(const std::string& path) {
     const Eigen::MatrixXd r = read_matrix(root, path, "R");
     const Eigen::MatrixXd f = read_matrix(root, path, "F");
     const Eigen::Index n = a.rows(), m = b.cols();
-    if (a.cols() != n) throw ProblemError(path + ": A is " + std::to_string(n) + " x " + std::to_string(a.cols()) + ", not square");
-    if (n > kMaxStates) throw ProblemError(path + ": A is " + std::to_string(n) + " x " + std::to_string(n) + ", at most 8 states");
-    if (b.rows() != n) throw ProblemError(path + ": B has " + std::to_string(b.rows()) + " rows, A has " + std::to_string(n));
-    if (m > kMaxInputs) throw ProblemError(path + ": B has " + std::to_string(m) + " columns, at most 4 inputs");
-    if (q.rows() != n || q.cols() != n) throw ProblemError(path + ": Q must be " + std::to_string(n) + " x " + std::to_string(n));
-    if (f.rows() != n || f.cols() != n) throw ProblemError(path + ": F must be " + std::to_string(n) + " x " + std::to_string(n));
-    if (r.rows() != m || r.cols() != m) throw ProblemError(path + ": R must be " + std::to_string(m) + " x " + std::to_string(m));
+    if (a.cols() != n)
+      throw ProblemError(path + ": A is " + std::to_string(n) + " x " + std::to_string(a.cols()) +
+                         ", not square");
+    if (n > kMaxStates)
+      throw ProblemError(path + ": A is " + std::to_string(n) + " x " + std::to_string(n) +
+                         ", at most 8 states");
+    if (b.rows() != n)
+      throw ProblemError(path + ": B has " + std::to_string(b.rows()) + " rows, A has " + std::to_string(n));
+    if (m > kMaxInputs)
+      throw ProblemError(path + ": B has " + std::to_string(m) + " columns, at most 4 inputs");
+    if (q.rows() != n || q.cols() != n)
+      throw ProblemError(path + ": Q must be " + std::to_string(n) + " x " + std::to_string(n));
+    if (f.rows() != n || f.cols() != n)
+      throw ProblemError(path + ": F must be " + std::to_string(n) + " x " + std::to_string(n));
+    if (r.rows() != m || r.cols() != m)
+      throw ProblemError(path + ": R must be " + std::to_string(m) + " x " + std::to_string(m));
 
     config::SectionReader reader(root, path, "");
     std::vector<double> taus = reader.number_array("taus", -1e300, 1e300);
     for (std::size_t i = 0; i < taus.size(); ++i) {
       if (taus[i] < 0.0)
         throw ProblemError(path + ":" + std::to_string(reader.line_of("taus")) + ": taus: element " +
-                           std::to_string(i + 1) + " is negative (" + std::to_string(taus[i]) + "): times to go are >= 0");
+                           std::to_string(i + 1) + " is negative (" + std::to_string(taus[i]) +
+                           "): times to go are >= 0");
     }
     const auto dre = control::ContinuousDre::create(a, b, q, r, f);
     if (!dre.ok()) throw ProblemError(path + ": " + control::describe(dre.status));
 
     std::string line = "tau";
     for (Eigen::Index i = 0; i < n; ++i)
-      for (Eigen::Index j = 0; j < n; ++j) line += ",P_" + std::to_string(i + 1) + "_" + std::to_string(j + 1);
+      for (Eigen::Index j = 0; j < n; ++j)
+        line += ",P_" + std::to_string(i + 1) + "_" + std::to_string(j + 1);
     std::cout << line << '\n';
     char buffer[40];
     for (double tau : taus) {
@@ -133,7 +149,8 @@ int run(const std::string& path) {
 void register_riccati_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("riccati", "finite-horizon Riccati solution P(tau) of PROBLEM.toml as CSV");
   auto path = std::make_shared<std::string>();
-  cmd->add_option("PROBLEM.toml", *path, "A, B, Q, R, F (arrays of rows) and taus (times to go, s)")->required();
+  cmd->add_option("PROBLEM.toml", *path, "A, B, Q, R, F (arrays of rows) and taus (times to go, s)")
+      ->required();
   cmd->callback([path, &exit_code] { exit_code = run(*path); });
 }
 

@@ -82,7 +82,9 @@ void register_step_command(CLI::App& app, int& exit_code) {
   step->add_option("--pressure-kpa", options->pressure_kpa, "pressure step, kPa")
       ->required()
       ->check(CLI::Range(0.0, 1e4));
-  step->add_option("--duration", options->duration_s, "simulated time, s")->required()->check(CLI::Range(1e-3, 1e5));
+  step->add_option("--duration", options->duration_s, "simulated time, s")
+      ->required()
+      ->check(CLI::Range(1e-3, 1e5));
   step->add_option("--sample-period", options->sample_period_s, "CSV row interval, s (default 0.01)")
       ->check(CLI::Range(1e-5, 1.0));
   step->add_option("--out", options->out_path, "CSV output: t,r1,...,rN (s, mm)")->required();

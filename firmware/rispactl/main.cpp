@@ -2,7 +2,6 @@
 // Exit status: 0 the reply says ok, 1 an error reply, 2 a usage or connection problem.
 
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -50,9 +49,10 @@ int main(int argc, char** argv) {
   int timeout_ms = 5000;
   constexpr int kBuildTimeoutMs = 30000;
   app.add_option("--socket", socket_path, "command socket of rispad")->capture_default_str();
-  auto* timeout_option = app.add_option("--timeout-ms", timeout_ms, "how long to wait for a reply (program, stream, arm: 30000)")
-                             ->check(CLI::PositiveNumber)
-                             ->capture_default_str();
+  auto* timeout_option =
+      app.add_option("--timeout-ms", timeout_ms, "how long to wait for a reply (program, stream, arm: 30000)")
+          ->check(CLI::PositiveNumber)
+          ->capture_default_str();
   app.require_subcommand(1);
   for (const char* name : {"status", "stats", "arm", "disarm", "stop", "reset"}) app.add_subcommand(name);
   app.get_subcommand("status")->description("state, faults, real-time report");
@@ -66,11 +66,14 @@ int main(int argc, char** argv) {
       ->add_option("args", program_args, "e.g. peristalsis frequency_hz=0.05 amplitude_mm=15")
       ->required();
   std::vector<std::string> inject_args;
-  app.add_subcommand("inject", "simulated rig only: inject a device fault (FAULT [hcs=N]; `inject list` names them)")
+  app.add_subcommand("inject",
+                     "simulated rig only: inject a device fault (FAULT [hcs=N]; `inject list` names them)")
       ->add_option("args", inject_args, "e.g. sensor_stuck hcs=2")
       ->required();
   std::vector<std::string> protocol_args;
-  app.add_subcommand("protocol", "run a protocol of timed phases: start FILE | pause | resume | skip | abort | check FILE")
+  app.add_subcommand(
+         "protocol",
+         "run a protocol of timed phases: start FILE | pause | resume | skip | abort | check FILE")
       ->add_option("args", protocol_args, "e.g. start config/protocols/healthy_then_pathological.toml")
       ->required();
   std::string mark_text;

@@ -77,7 +77,8 @@ void add_assignments(nlohmann::json& request, const std::vector<std::string>& as
 nlohmann::json simple_request(const std::string& cmd) { return {{"cmd", cmd}}; }
 
 nlohmann::json program_request(const std::vector<std::string>& args) {
-  if (args.empty()) throw UsageError("program needs a type (peristalsis, preset, regulation, trajectory) or a JSON object");
+  if (args.empty())
+    throw UsageError("program needs a type (peristalsis, preset, regulation, trajectory) or a JSON object");
   nlohmann::json request;
   if (args.size() == 1 && args.front().starts_with('{')) {
     request = parse_object(args.front());
@@ -119,14 +120,17 @@ nlohmann::json inject_request(const std::vector<std::string>& args) {
 nlohmann::json protocol_request(const std::vector<std::string>& args) {
   static const std::vector<std::string> with_file = {"start", "check"};
   static const std::vector<std::string> without = {"pause", "resume", "skip", "abort"};
-  if (args.empty()) throw UsageError("protocol needs an action: start FILE, check FILE, pause, resume, skip, abort");
+  if (args.empty())
+    throw UsageError("protocol needs an action: start FILE, check FILE, pause, resume, skip, abort");
   const std::string& action = args.front();
   const bool takes_file = std::find(with_file.begin(), with_file.end(), action) != with_file.end();
   if (!takes_file && std::find(without.begin(), without.end(), action) == without.end()) {
-    throw UsageError("unknown protocol action '" + action + "' (start FILE, check FILE, pause, resume, skip, abort)");
+    throw UsageError("unknown protocol action '" + action +
+                     "' (start FILE, check FILE, pause, resume, skip, abort)");
   }
   if (args.size() != (takes_file ? 2U : 1U)) {
-    throw UsageError(takes_file ? "protocol " + action + " needs one FILE" : "protocol " + action + " takes no arguments");
+    throw UsageError(takes_file ? "protocol " + action + " needs one FILE"
+                                : "protocol " + action + " takes no arguments");
   }
   nlohmann::json request = {{"cmd", "protocol"}, {"action", action}};
   if (takes_file) request["file"] = std::filesystem::absolute(args[1]).lexically_normal().string();

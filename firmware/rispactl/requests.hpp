@@ -10,11 +10,10 @@
 // Values: true/false, numbers (integers stay integers), comma lists -> arrays, [..]/{..} -> JSON,
 // anything else a string.
 
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace rispa::ctl {
 

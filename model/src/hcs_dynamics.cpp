@@ -7,7 +7,9 @@ double HcsDynamics::inertia(double r) const noexcept {
   return 0.5 * p_.mass_kg * (lever * lever + p_.outer_radius_m * p_.outer_radius_m);
 }
 
-double HcsDynamics::inertia_derivative(double r) const noexcept { return -p_.mass_kg * (p_.inner_radius_m - r); }
+double HcsDynamics::inertia_derivative(double r) const noexcept {
+  return -p_.mass_kg * (p_.inner_radius_m - r);
+}
 
 HcsState HcsDynamics::drift(const HcsState& x) const noexcept {
   const double r = x(kRadial);
@@ -17,7 +19,8 @@ HcsState HcsDynamics::drift(const HcsState& x) const noexcept {
   const double di = inertia_derivative(r);
   HcsState f;
   f << r_dot,
-      (-p_.stiffness_n_per_m * r - p_.damping_n_s_per_m * r_dot + 0.5 * di * theta_dot * theta_dot) / p_.mass_kg,
+      (-p_.stiffness_n_per_m * r - p_.damping_n_s_per_m * r_dot + 0.5 * di * theta_dot * theta_dot) /
+          p_.mass_kg,
       theta_dot,
       (-p_.torsional_stiffness_n_m_per_rad * theta - p_.torsional_damping_n_m_s_per_rad * theta_dot -
        di * r_dot * theta_dot) /
@@ -41,10 +44,9 @@ HcsMatrix HcsDynamics::sdc_a(const HcsState& x) const noexcept {
   const double i = inertia(r);
   const double di = inertia_derivative(r);
   HcsMatrix a;
-  a << 0.0, 1.0, 0.0, 0.0,
-      -p_.stiffness_n_per_m / p_.mass_kg, -p_.damping_n_s_per_m / p_.mass_kg, 0.0, di * theta_dot / (2.0 * p_.mass_kg),
-      0.0, 0.0, 0.0, 1.0,
-      0.0, -di * theta_dot / i, -p_.torsional_stiffness_n_m_per_rad / i, -p_.torsional_damping_n_m_s_per_rad / i;
+  a << 0.0, 1.0, 0.0, 0.0, -p_.stiffness_n_per_m / p_.mass_kg, -p_.damping_n_s_per_m / p_.mass_kg, 0.0,
+      di * theta_dot / (2.0 * p_.mass_kg), 0.0, 0.0, 0.0, 1.0, 0.0, -di * theta_dot / i,
+      -p_.torsional_stiffness_n_m_per_rad / i, -p_.torsional_damping_n_m_s_per_rad / i;
   return a;
 }
 

@@ -28,13 +28,15 @@ std::optional<ParameterError> validate(const HcsParameters& p) {
     if (auto error = require_positive(field, value)) return error;
   }
   if (!std::isfinite(p.lever_arm_m) || p.lever_arm_m < 0.0) {
-    return ParameterError{"lever_arm_m", "must be a finite value >= 0 (0 leaves the lateral mode uncontrolled)"};
+    return ParameterError{"lever_arm_m",
+                          "must be a finite value >= 0 (0 leaves the lateral mode uncontrolled)"};
   }
   if (p.inner_radius_m >= p.outer_radius_m) {
     return ParameterError{"inner_radius_m", "must be smaller than outer_radius_m (a0 < b)"};
   }
   if (p.stroke_m >= p.inner_radius_m) {
-    return ParameterError{"stroke_m", "must be smaller than inner_radius_m: the HCS cannot contract past the ring axis"};
+    return ParameterError{"stroke_m",
+                          "must be smaller than inner_radius_m: the HCS cannot contract past the ring axis"};
   }
   return std::nullopt;
 }

@@ -37,7 +37,8 @@ IrregularPeristalsisReference::IrregularPeristalsisReference(std::size_t hcs_cou
   for (std::size_t k = 0; k < count; ++k) {
     const double frequency =
         settings.nominal.frequency_hz * (1.0 + settings.frequency_spread * random.uniform(-1.0, 1.0));
-    const double amplitude = settings.nominal.amplitude_m * random.uniform(settings.amplitude_min_fraction, 1.0);
+    const double amplitude =
+        settings.nominal.amplitude_m * random.uniform(settings.amplitude_min_fraction, 1.0);
     knots_.push_back({frequency, amplitude, 0.0});
   }
   for (std::size_t k = 1; k < count; ++k) {
@@ -58,7 +59,8 @@ void IrregularPeristalsisReference::sample(double t_s, std::span<ReferenceSample
   double amplitude = knots_[last].amplitude_m;
   double amplitude_rate = 0.0;
   double amplitude_acceleration = 0.0;
-  double psi = knots_[last].phase_rad + 2.0 * std::numbers::pi * frequency * (since - static_cast<double>(last) * knot_spacing_s_);
+  double psi = knots_[last].phase_rad +
+               2.0 * std::numbers::pi * frequency * (since - static_cast<double>(last) * knot_spacing_s_);
   if (position < static_cast<double>(last)) {
     const auto k = static_cast<std::size_t>(position);
     const Knot& from = knots_[k];
@@ -81,11 +83,10 @@ void IrregularPeristalsisReference::sample(double t_s, std::span<ReferenceSample
   for (std::size_t i = 0; i < count; ++i) {
     const double c = std::cos(psi - phases_rad_[i]);
     const double s = std::sin(psi - phases_rad_[i]);
-    const detail::Signal wave{
-        nominal.offset_m + 0.5 * amplitude * (1.0 - c),
-        0.5 * amplitude_rate * (1.0 - c) + 0.5 * amplitude * s * psi_rate,
-        0.5 * amplitude_acceleration * (1.0 - c) + amplitude_rate * s * psi_rate +
-            0.5 * amplitude * (c * psi_rate * psi_rate + s * psi_acceleration)};
+    const detail::Signal wave{nominal.offset_m + 0.5 * amplitude * (1.0 - c),
+                              0.5 * amplitude_rate * (1.0 - c) + 0.5 * amplitude * s * psi_rate,
+                              0.5 * amplitude_acceleration * (1.0 - c) + amplitude_rate * s * psi_rate +
+                                  0.5 * amplitude * (c * psi_rate * psi_rate + s * psi_acceleration)};
     const detail::Signal z = detail::modulate(envelope, wave);
     out[i] = {z.value, z.rate, z.acceleration};
   }

@@ -1,15 +1,14 @@
 #pragma once
 // e^A for small fixed-size matrices, allocation-free: scaling and squaring with a Taylor series.
 
-#include <cmath>
-
 #include <Eigen/Core>
+#include <cmath>
 
 namespace rispa::model::detail {
 
 template <typename Matrix>
 Matrix matrix_exponential(const Matrix& a) noexcept {
-  constexpr int kTerms = 18;           // truncation error below 1e-20 at the scaled norm 0.5
+  constexpr int kTerms = 18;  // truncation error below 1e-20 at the scaled norm 0.5
   constexpr double kScaledNorm = 0.5;
   const double norm = a.cwiseAbs().rowwise().sum().maxCoeff();
   const int squarings = norm > kScaledNorm ? static_cast<int>(std::ceil(std::log2(norm / kScaledNorm))) : 0;

@@ -31,7 +31,8 @@ MemberSettings read_settings(SectionReader& reader, bool scales_allowed) {
     const std::string scale = scale_key(key);
     if (reader.has(key)) settings[m].absolute = reader.number(key, kLowest, kHighest);
     if (scales_allowed && reader.has(scale)) {
-      if (settings[m].absolute) reader.fail(scale, "give either " + std::string(key) + " or " + scale + ", not both");
+      if (settings[m].absolute)
+        reader.fail(scale, "give either " + std::string(key) + " or " + scale + ", not both");
       settings[m].scale = reader.number(scale, 0.0, kHighest);
     }
   }
@@ -125,7 +126,8 @@ RingParameters load_plant_parameters(SectionReader& plant_section, const RingPar
 
 PlantRealism load_plant_realism(SectionReader& plant_section) {
   PlantRealism r;
-  r.regulator_time_constant_s = plant_section.number_or("regulator_time_constant_s", r.regulator_time_constant_s, 0.0, 10.0);
+  r.regulator_time_constant_s =
+      plant_section.number_or("regulator_time_constant_s", r.regulator_time_constant_s, 0.0, 10.0);
   r.dac_full_scale_pa = plant_section.number_or("dac_full_scale_pa", r.dac_full_scale_pa, 0.0, 1e7);
   r.dac_bits = static_cast<int>(plant_section.integer_or("dac_bits", r.dac_bits, 1, 24));
   r.sensor_noise_counts = plant_section.number_or("sensor_noise_counts", r.sensor_noise_counts, 0.0, 65535.0);
@@ -153,7 +155,8 @@ PlantRealism load_plant_realism(SectionReader& plant_section) {
 }
 
 PlantConfiguration load_plant(SectionReader& plant_section, const RingParameters& model) {
-  PlantConfiguration configuration{load_plant_parameters(plant_section, model), load_plant_realism(plant_section)};
+  PlantConfiguration configuration{load_plant_parameters(plant_section, model),
+                                   load_plant_realism(plant_section)};
   plant_section.reject_unknown_keys();
   return configuration;
 }

@@ -14,8 +14,9 @@ std::vector<double> wave_phases(std::size_t hcs_count, const PeristalsisSettings
   std::vector<double> phases(hcs_count, 0.0);
   if (s.pattern == WavePattern::travelling) {
     for (std::size_t i = 0; i < hcs_count; ++i) {
-      phases[i] = 2.0 * std::numbers::pi * static_cast<double>(i % kHcsPerRing) / static_cast<double>(kHcsPerRing) +
-                  static_cast<double>(i / kHcsPerRing) * s.ring_phase_lag_rad;
+      phases[i] =
+          2.0 * std::numbers::pi * static_cast<double>(i % kHcsPerRing) / static_cast<double>(kHcsPerRing) +
+          static_cast<double>(i / kHcsPerRing) * s.ring_phase_lag_rad;
     }
   }
   return phases;
@@ -34,7 +35,8 @@ void check_wave(const PeristalsisSettings& s) {
 }  // namespace detail
 
 PeristalsisReference::PeristalsisReference(std::size_t hcs_count, const PeristalsisSettings& settings)
-    : settings_(settings), phases_rad_((detail::check_wave(settings), detail::wave_phases(hcs_count, settings))) {}
+    : settings_(settings),
+      phases_rad_((detail::check_wave(settings), detail::wave_phases(hcs_count, settings))) {}
 
 void PeristalsisReference::sample(double t_s, std::span<ReferenceSample> out) const noexcept {
   const PeristalsisSettings& s = settings_;

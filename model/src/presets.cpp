@@ -3,7 +3,8 @@
 // normal         0.05 Hz, 15 mm, travelling: the antral contraction wave of a healthy stomach, 3 per minute,
 //                the paper's base frequency; 15 mm is its contraction depth (its regulation target), inside
 //                the 20 mm stroke.
-// dumping        0.5 Hz, 15 mm: dumping syndrome accelerates motility and empties the stomach too fast. 0.5 Hz
+// dumping        0.5 Hz, 15 mm: dumping syndrome accelerates motility and empties the stomach too fast. 0.5
+// Hz
 //                (30 per minute) is the paper's "rapid" wave and the top of the 3–30 per minute range it
 //                reports; the depth stays normal (the contractions are vigorous, not weak). Tracking it
 //                needs at most ≈ 40 kPa on the model, inside the 50 kPa bound.

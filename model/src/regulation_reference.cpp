@@ -14,8 +14,8 @@ RegulationReference::RegulationReference(std::vector<double> start_m, std::vecto
       start_time_s_(start_time_s),
       shape_(shape) {
   if (start_m_.size() != targets_m_.size()) {
-    throw std::invalid_argument("regulation reference: " + std::to_string(start_m_.size()) + " start positions for " +
-                                std::to_string(targets_m_.size()) + " targets");
+    throw std::invalid_argument("regulation reference: " + std::to_string(start_m_.size()) +
+                                " start positions for " + std::to_string(targets_m_.size()) + " targets");
   }
   if (!(prescribed_time_s_ > 0.0) || !std::isfinite(prescribed_time_s_) || !std::isfinite(start_time_s_)) {
     throw std::invalid_argument("regulation reference: the prescribed time must be finite and > 0");

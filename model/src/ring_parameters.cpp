@@ -55,8 +55,8 @@ std::optional<ParameterError> validate(const PlantRealism& realism) {
   // 1/τ enters the exponential of the linear part: a denormal τ makes it infinite and the whole plant
   // NaN. Below a microsecond the lag is invisible at any substep: give 0 for "no lag".
   if (realism.regulator_time_constant_s > 0.0 && realism.regulator_time_constant_s < 1e-6) {
-    return ParameterError{"regulator_time_constant_s",
-                          "must be 0 (no lag) or at least 1e-6 s, got " + std::to_string(realism.regulator_time_constant_s)};
+    return ParameterError{"regulator_time_constant_s", "must be 0 (no lag) or at least 1e-6 s, got " +
+                                                           std::to_string(realism.regulator_time_constant_s)};
   }
   // The nonlinear remainder is explicit; beyond 10 ms its own stiffness (≈ 300 s⁻¹) limits stability.
   if (realism.integration_step_s > 0.01) {

@@ -14,7 +14,8 @@ namespace {
 
 int64_t line_of_node(const toml::node& node) { return static_cast<int64_t>(node.source().begin.line); }
 
-std::string format_location(const std::string& file, int64_t line, const std::string& key, const std::string& msg) {
+std::string format_location(const std::string& file, int64_t line, const std::string& key,
+                            const std::string& msg) {
   std::ostringstream out;
   // A key or a file name from a socket request can be as long as the request: quoted bounded.
   out << bounded(file, kMaxQuotedPathBytes) << ':' << line << ": ";
@@ -62,7 +63,8 @@ toml::table parse_file(const std::string& path) {
     const auto line = static_cast<int64_t>(error.source().begin.line);
     const std::string description(error.description());
     // toml++ reports an unreadable file as a parse error at line 0.
-    throw ConfigError(path, line, "", line == 0 ? "cannot read file: " + description : "TOML syntax error: " + description);
+    throw ConfigError(path, line, "",
+                      line == 0 ? "cannot read file: " + description : "TOML syntax error: " + description);
   }
 }
 
@@ -194,7 +196,8 @@ std::vector<double> SectionReader::number_or_array(std::string_view key, double 
   return {number(key, min, max)};
 }
 
-std::optional<std::vector<double>> SectionReader::number_array_if(std::string_view key, double min, double max) {
+std::optional<std::vector<double>> SectionReader::number_array_if(std::string_view key, double min,
+                                                                  double max) {
   if (!has(key)) return (find(key), std::nullopt);
   return number_array(key, min, max);
 }

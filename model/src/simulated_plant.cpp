@@ -20,7 +20,9 @@ std::uint64_t stream_seed(std::uint64_t seed, std::size_t index) noexcept {
 }
 
 // The θ subsystem uses the inertia at mid-stroke, which halves the largest remainder.
-double reference_inertia(const HcsDynamics& dynamics) noexcept { return dynamics.inertia(0.5 * dynamics.parameters().stroke_m); }
+double reference_inertia(const HcsDynamics& dynamics) noexcept {
+  return dynamics.inertia(0.5 * dynamics.parameters().stroke_m);
+}
 
 ExtendedMatrix linear_part(const HcsDynamics& dynamics, double regulator_time_constant_s) noexcept {
   const HcsParameters& p = dynamics.parameters();
@@ -67,7 +69,8 @@ void SimulatedPlant::set_pressure_setpoints_pa(std::span<const double> setpoints
   const double levels = std::ldexp(1.0, realism_.dac_bits) - 1.0;
   const std::size_t count = std::min(setpoints_pa.size(), hcs_.size());
   for (std::size_t i = 0; i < count; ++i) {
-    const double requested = std::isfinite(setpoints_pa[i]) ? std::clamp(setpoints_pa[i], 0.0, full_scale) : 0.0;
+    const double requested =
+        std::isfinite(setpoints_pa[i]) ? std::clamp(setpoints_pa[i], 0.0, full_scale) : 0.0;
     Hcs& hcs = hcs_[i];
     hcs.dac_pa = std::round(requested / full_scale * levels) * full_scale / levels;
     if (realism_.regulator_time_constant_s <= 0.0) hcs.pressure_pa = hcs.dac_pa;
@@ -89,7 +92,8 @@ void SimulatedPlant::prepare_step(double h_s) noexcept {
   step_s_ = h_s;
 }
 
-inline SimulatedPlant::Remainder SimulatedPlant::remainder(const Hcs& hcs, const HcsState& x, double pressure_pa) noexcept {
+inline SimulatedPlant::Remainder SimulatedPlant::remainder(const Hcs& hcs, const HcsState& x,
+                                                           double pressure_pa) noexcept {
   const HcsParameters& p = hcs.dynamics.parameters();
   const double r_dot = x(kRadialRate);
   const double theta_dot = x(kAngleRate);

@@ -16,7 +16,8 @@ inline Smoothstep smoothstep(double u) noexcept {
   if (u <= 0.0) return {0.0, 0.0, 0.0};
   if (u >= 1.0) return {1.0, 0.0, 0.0};
   const double u2 = u * u;
-  return {u2 * u * (10.0 - 15.0 * u + 6.0 * u2), 30.0 * u2 * (1.0 - 2.0 * u + u2), 60.0 * u * (1.0 - 3.0 * u + 2.0 * u2)};
+  return {u2 * u * (10.0 - 15.0 * u + 6.0 * u2), 30.0 * u2 * (1.0 - 2.0 * u + u2),
+          60.0 * u * (1.0 - 3.0 * u + 2.0 * u2)};
 }
 
 // ∫₀ᵘ s(v) dv for u in [0, 1].

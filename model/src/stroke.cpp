@@ -4,7 +4,9 @@
 
 namespace rispa::model {
 
-bool within_stroke(double z_m, double stroke_m) noexcept { return z_m >= 0.0 && z_m <= stroke_m * (1.0 + 1e-12); }
+bool within_stroke(double z_m, double stroke_m) noexcept {
+  return z_m >= 0.0 && z_m <= stroke_m * (1.0 + 1e-12);
+}
 
 std::string outside_stroke_message(double z_m, double stroke_m) {
   std::ostringstream text;

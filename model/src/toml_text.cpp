@@ -9,9 +9,9 @@
 namespace rispa::config {
 namespace {
 
-// The code points toml++ 3.3.0's is_non_ascii_horizontal_whitespace() does not cover: it splits U+00A0..U+FEFF
-// into 64 blocks of 0x3FA, and for blocks 0, 11 and 63 (bits clear in its mask, no case in its switch) every
-// code point but the whitespace ones (U+00A0, U+3000, U+FEFF) falls into TOML_UNREACHABLE.
+// The code points toml++ 3.3.0's is_non_ascii_horizontal_whitespace() does not cover: it splits
+// U+00A0..U+FEFF into 64 blocks of 0x3FA, and for blocks 0, 11 and 63 (bits clear in its mask, no case in its
+// switch) every code point but the whitespace ones (U+00A0, U+3000, U+FEFF) falls into TOML_UNREACHABLE.
 struct Range {
   char32_t first;
   char32_t last;
@@ -34,10 +34,20 @@ std::optional<std::pair<char32_t, std::size_t>> decode(std::string_view text, st
   char32_t code = 0;
   char32_t minimum = 0;
   if (lead < 0x80) return std::pair{char32_t{lead}, std::size_t{1}};
-  if ((lead & 0xE0) == 0xC0) { length = 2; code = lead & 0x1Fu; minimum = 0x80; }
-  else if ((lead & 0xF0) == 0xE0) { length = 3; code = lead & 0x0Fu; minimum = 0x800; }
-  else if ((lead & 0xF8) == 0xF0) { length = 4; code = lead & 0x07u; minimum = 0x10000; }
-  else return std::nullopt;
+  if ((lead & 0xE0) == 0xC0) {
+    length = 2;
+    code = lead & 0x1Fu;
+    minimum = 0x80;
+  } else if ((lead & 0xF0) == 0xE0) {
+    length = 3;
+    code = lead & 0x0Fu;
+    minimum = 0x800;
+  } else if ((lead & 0xF8) == 0xF0) {
+    length = 4;
+    code = lead & 0x07u;
+    minimum = 0x10000;
+  } else
+    return std::nullopt;
   if (i + length > text.size()) return std::nullopt;
   for (std::size_t k = 1; k < length; ++k) {
     if ((byte(i + k) & 0xC0) != 0x80) return std::nullopt;
@@ -52,14 +62,17 @@ bool bare_key_start(char c) {
 }
 
 // toml++ 3.3.0 parses a table header's key without checking its first character (parse_table_header calls
-// parse_key, which assumes a bare-key character or a quote: TOML_ASSERT_ASSUME, an assertion without NDEBUG and
-// __builtin_assume, undefined behaviour, with clang and NDEBUG). Found by fuzz_config on "[# ...": so a header
-// that does not start with a key is refused here. The scan follows TOML's lexical structure only as far as
-// needed to know where a statement starts: strings (basic, literal, multi-line) and comments are skipped, and
-// brackets inside values are counted, so "[" on a continuation line of an array value is not a header.
+// parse_key, which assumes a bare-key character or a quote: TOML_ASSERT_ASSUME, an assertion without NDEBUG
+// and
+// __builtin_assume, undefined behaviour, with clang and NDEBUG). Found by fuzz_config on "[# ...": so a
+// header that does not start with a key is refused here. The scan follows TOML's lexical structure only as
+// far as needed to know where a statement starts: strings (basic, literal, multi-line) and comments are
+// skipped, and brackets inside values are counted, so "[" on a continuation line of an array value is not a
+// header.
 class HeaderScanner {
  public:
-  HeaderScanner(std::string_view text, const std::string& source_name) : text_(text), source_name_(source_name) {}
+  HeaderScanner(std::string_view text, const std::string& source_name)
+      : text_(text), source_name_(source_name) {}
 
   void run() {
     while (i_ < text_.size()) {
@@ -102,9 +115,10 @@ class HeaderScanner {
     const char c = text_[k];
     if (bare_key_start(c) || c == '"' || c == '\'' || c == ']') return;
     const bool printable = c > ' ' && c < 0x7f;
-    throw ConfigError(source_name_, line_, "",
-                      std::string("a table header must start with a key (bare or quoted), saw ") +
-                          (printable ? std::string("'") + c + "'" : std::string("a non-printable or non-ASCII character")));
+    throw ConfigError(
+        source_name_, line_, "",
+        std::string("a table header must start with a key (bare or quoted), saw ") +
+            (printable ? std::string("'") + c + "'" : std::string("a non-printable or non-ASCII character")));
   }
 
   void skip_to_end_of_line() {
@@ -127,7 +141,8 @@ class HeaderScanner {
       }
       if (c == quote && (!multi_line || text_.compare(i_, 3, std::string(3, quote)) == 0)) {
         i_ += multi_line ? 3 : 1;
-        while (multi_line && i_ < text_.size() && text_[i_] == quote) ++i_;  // up to two quotes end the content
+        while (multi_line && i_ < text_.size() && text_[i_] == quote)
+          ++i_;  // up to two quotes end the content
         return;
       }
       ++i_;
@@ -153,8 +168,10 @@ void check_toml_text(std::string_view text, const std::string& source_name) {
     if (mishandled(code)) {
       char name[16];
       std::snprintf(name, sizeof(name), "U+%04X", static_cast<unsigned>(code));
-      throw ConfigError(source_name, line, "",
-                        std::string("character ") + name + " is not supported (toml++ 3.3.0 mishandles U+00A1..U+0499, U+2C5E..U+3057, U+FB26..U+FEFE)");
+      throw ConfigError(
+          source_name, line, "",
+          std::string("character ") + name +
+              " is not supported (toml++ 3.3.0 mishandles U+00A1..U+0499, U+2C5E..U+3057, U+FB26..U+FEFE)");
     }
     if (code == U'\n') ++line;
     i += length;

@@ -8,7 +8,8 @@ namespace rispa::model {
 namespace {
 
 // Fritsch–Carlson slopes of every row (zero at the ends).
-std::vector<double> monotone_slopes(const std::vector<double>& t, const std::vector<double>& y, std::size_t columns) {
+std::vector<double> monotone_slopes(const std::vector<double>& t, const std::vector<double>& y,
+                                    std::size_t columns) {
   const std::size_t rows = t.size();
   std::vector<double> slopes(y.size(), 0.0);
   for (std::size_t k = 1; k + 1 < rows; ++k) {

@@ -22,7 +22,8 @@ std::string_view trim(std::string_view text) {
   return text.substr(first, text.find_last_not_of(" \t\r") - first + 1);
 }
 
-// The i-th comma-separated field of `line` is fields[i]; returns the field count (at most fields.size() kept).
+// The i-th comma-separated field of `line` is fields[i]; returns the field count (at most fields.size()
+// kept).
 std::size_t split_fields(std::string_view line, std::vector<std::string_view>& fields) {
   fields.clear();
   std::size_t begin = 0;
@@ -52,8 +53,8 @@ RowReader::RowReader(LineReader& in, std::span<const double> stroke_m) : in_(&in
 bool RowReader::next(double& t_s, std::span<double> z_m) {
   const std::size_t columns = stroke_m_.size() + 1;
   const auto describe_columns = [columns](std::size_t got) {
-    return "expected " + std::to_string(columns) + " columns (t,z1,...,z" + std::to_string(columns - 1) + "), got " +
-           std::to_string(got);
+    return "expected " + std::to_string(columns) + " columns (t,z1,...,z" + std::to_string(columns - 1) +
+           "), got " + std::to_string(got);
   };
   std::vector<std::string_view>& fields = fields_;
   while (in_->next(text_)) {
@@ -105,7 +106,8 @@ double monotone_slope(double h0, double h1, double d0, double d1) noexcept {
   return (w0 + w1) / (w0 / d0 + w1 / d1);
 }
 
-ReferenceSample hermite(double t_s, double t0_s, double h, double y0, double y1, double s0, double s1) noexcept {
+ReferenceSample hermite(double t_s, double t0_s, double h, double y0, double y1, double s0,
+                        double s1) noexcept {
   const double u = (t_s - t0_s) / h;
   const double u2 = u * u;
   const double u3 = u2 * u;

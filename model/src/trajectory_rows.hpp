@@ -1,7 +1,7 @@
 #pragma once
 // The rows of a trajectory CSV (`t,z1,...,zN`, seconds and millimetres), read and checked one at a time: what
-// TrajectoryReference::load (whole file in memory) and TrajectoryStream (one bounded pass, then read as needed)
-// share, so both refuse a file with the same message. Also the interpolation both use.
+// TrajectoryReference::load (whole file in memory) and TrajectoryStream (one bounded pass, then read as
+// needed) share, so both refuse a file with the same message. Also the interpolation both use.
 
 #include <cstddef>
 #include <span>
@@ -18,8 +18,9 @@ class RowReader {
  public:
   // `in` and `stroke_m` (one stroke per HCS) outlive the reader.
   RowReader(LineReader& in, std::span<const double> stroke_m);
-  // The next data row: its time and one z per HCS (m, clamped to the stroke). False at the end of the file, or
-  // throws FileError "FILE:LINE: problem" (never quoting the file). A file without any data row fails here.
+  // The next data row: its time and one z per HCS (m, clamped to the stroke). False at the end of the file,
+  // or throws FileError "FILE:LINE: problem" (never quoting the file). A file without any data row fails
+  // here.
   bool next(double& t_s, std::span<double> z_m);
 
  private:

@@ -5,7 +5,8 @@
 
 namespace rispa::model {
 
-std::unique_ptr<TrajectoryStream> TrajectoryStream::open(const std::string& path, std::span<const double> stroke_m,
+std::unique_ptr<TrajectoryStream> TrajectoryStream::open(const std::string& path,
+                                                         std::span<const double> stroke_m,
                                                          const FileLimits& limits) {
   try {
     return std::unique_ptr<TrajectoryStream>(new TrajectoryStream(stroke_m, path, limits));

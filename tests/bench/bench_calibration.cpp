@@ -2,13 +2,12 @@
 // control thread does one per sensor per period. Prints the median over repetitions of the mean time per
 // lookup, for counts spread over the whole table, as one JSON object.
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <iostream>
-#include <vector>
-
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "drivers/vcnl4040/config.hpp"
 
@@ -44,7 +43,8 @@ int main(int argc, char** argv) {
   CLI::App app{"bench_calibration: time per counts -> mm lookup against the calibration table's size"};
   int lookups = 20000;
   int repetitions = 11;
-  app.add_option("--lookups", lookups, "lookups per repetition (default 20000)")->check(CLI::Range(1, 100000000));
+  app.add_option("--lookups", lookups, "lookups per repetition (default 20000)")
+      ->check(CLI::Range(1, 100000000));
   app.add_option("--repetitions", repetitions, "repetitions (default 11)")->check(CLI::Range(1, 10000));
   CLI11_PARSE(app, argc, argv);
 
@@ -57,8 +57,11 @@ int main(int argc, char** argv) {
     std::sort(costs.begin(), costs.end());
     tables.push_back({{"points", points}, {"ns_per_lookup", costs[costs.size() / 2]}});
   }
-  const nlohmann::json report = {{"benchmark", "bench_calibration"}, {"lookups", lookups},
-                                 {"repetitions", repetitions}, {"tables", tables}, {"checksum", checksum}};
+  const nlohmann::json report = {{"benchmark", "bench_calibration"},
+                                 {"lookups", lookups},
+                                 {"repetitions", repetitions},
+                                 {"tables", tables},
+                                 {"checksum", checksum}};
   std::cout << report.dump(2) << "\n";
   return 0;
 }

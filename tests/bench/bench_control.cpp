@@ -1,16 +1,16 @@
-// Per-tick cost of the control law for five HCS (or --hcs N, whole rings of five): Kalman filter + table lookup + law (Controller::update), against
-// the online closed-form solve (ZOH discretisation, DARE, Stein, closed-form P at the steps to go: what a tick
-// would cost without the table), and the build time of the Riccati table for the default 3 s horizon; one JSON
-// object on stdout (targets: tick median < 5 us, build < 20 ms).
+// Per-tick cost of the control law for five HCS (or --hcs N, whole rings of five): Kalman filter + table
+// lookup + law (Controller::update), against the online closed-form solve (ZOH discretisation, DARE, Stein,
+// closed-form P at the steps to go: what a tick would cost without the table), and the build time of the
+// Riccati table for the default 3 s horizon; one JSON object on stdout (targets: tick median < 5 us, build <
+// 20 ms).
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <vector>
-
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "rispa/control/controller.hpp"
 #include "rispa/control/program_plan.hpp"
@@ -28,11 +28,15 @@ struct Stats {
 
 Stats stats(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  const auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
+  const auto at = [&](double q) {
+    return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+  };
   return {at(0.5), at(0.99), v.back()};
 }
 
-double since_us(Clock::time_point t0) { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); }
+double since_us(Clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
 
 }  // namespace
 
@@ -46,13 +50,15 @@ int main(int argc, char** argv) {
   app.add_option("--hcs", hcs, "HCS count, a multiple of 5 (whole rings)")
       ->check([](const std::string& value) {
         const auto n = std::stoul(value);
-        return n > 0 && n % model::kHcsPerRing == 0 ? std::string() : std::string("must be a positive multiple of 5");
+        return n > 0 && n % model::kHcsPerRing == 0 ? std::string()
+                                                    : std::string("must be a positive multiple of 5");
       });
   CLI11_PARSE(app, argc, argv);
 
   const auto ring = model::RingParameters::defaults(hcs / model::kHcsPerRing);
   const control::ControllerConfig config;
-  const model::RegulationReference regulation(std::vector<double>(hcs, 0.0), std::vector<double>(hcs, 0.015), 3.0);
+  const model::RegulationReference regulation(std::vector<double>(hcs, 0.0), std::vector<double>(hcs, 0.015),
+                                              3.0);
 
   std::vector<double> build_us;
   std::shared_ptr<const control::ProgramPlan> plan;
@@ -74,7 +80,8 @@ int main(int argc, char** argv) {
   tick_us.reserve(static_cast<std::size_t>(ticks));
   for (int k = 0; k < ticks; ++k) {
     const double t = 0.02 * (k % 200);  // sweep the horizon and beyond
-    for (std::size_t i = 0; i < hcs; ++i) r[i] = 1e-3 * (7.5 + 7.0 * std::sin(0.01 * k + static_cast<double>(i)));
+    for (std::size_t i = 0; i < hcs; ++i)
+      r[i] = 1e-3 * (7.5 + 7.0 * std::sin(0.01 * k + static_cast<double>(i)));
     const auto t0 = Clock::now();
     controller.update(*plan, t, r, p, cmd);
     tick_us.push_back(since_us(t0));
@@ -88,7 +95,8 @@ int main(int argc, char** argv) {
   for (int k = 0; k < online_ticks; ++k) {
     const auto t0 = Clock::now();
     for (std::size_t i = 0; i < hcs; ++i) {
-      control::online_gain(ring.hcs[i], config, 1e-3 * (7.5 + 7.0 * std::sin(0.01 * k + static_cast<double>(i))), 0.3,
+      control::online_gain(ring.hcs[i], config,
+                           1e-3 * (7.5 + 7.0 * std::sin(0.01 * k + static_cast<double>(i))), 0.3,
                            150 - (k % 150), gain);
       sink += gain(0);
     }
@@ -97,7 +105,8 @@ int main(int argc, char** argv) {
 
   const Stats tick = stats(tick_us), online = stats(online_us), build = stats(build_us);
   const auto figures = [](const Stats& s, double scale) {
-    return nlohmann::json{{"median", s.median_us * scale}, {"p99", s.p99_us * scale}, {"max", s.max_us * scale}};
+    return nlohmann::json{
+        {"median", s.median_us * scale}, {"p99", s.p99_us * scale}, {"max", s.max_us * scale}};
   };
   const nlohmann::json report = {
       {"benchmark", "bench_control"},

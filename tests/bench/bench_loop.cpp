@@ -3,14 +3,13 @@
 // Prints the heap allocations per period after arming, counted by the replaced operator new, and
 // the per-period compute of the loop (median, p99), as one JSON object for scripts/bench's figure (e).
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <vector>
-
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "alloc_counter.hpp"
 #include "sim_rig.hpp"
@@ -45,12 +44,9 @@ int main(int argc, char** argv) {
   const double median = cycle_us[cycle_us.size() / 2];
   const double p99 = cycle_us[std::min(cycle_us.size() - 1, cycle_us.size() * 99 / 100)];
   const nlohmann::json report = {
-      {"benchmark", "bench_loop"},
-      {"periods", periods},
-      {"allocations", allocations},
-      {"per_period", static_cast<double>(allocations) / periods},
-      {"loop_median_us", median},
-      {"loop_p99_us", p99},
+      {"benchmark", "bench_loop"},  {"periods", periods},
+      {"allocations", allocations}, {"per_period", static_cast<double>(allocations) / periods},
+      {"loop_median_us", median},   {"loop_p99_us", p99},
   };
   std::cout << report.dump(2) << "\n";
   return allocations == 0 ? 0 : 1;

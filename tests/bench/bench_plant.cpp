@@ -1,15 +1,15 @@
 // Cost of simulating the RiSPA plant as the firmware's simulation loop drives it: every 20 ms tick sets
 // new pressure set-points, advances the plant one tick and reads every sensor. Prints the median over
-// repetitions of the cost of `--duration` simulated seconds and the multiple of real time, as one JSON object.
+// repetitions of the cost of `--duration` simulated seconds and the multiple of real time, as one JSON
+// object.
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
-#include <vector>
-
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "rispa/model/simulated_plant.hpp"
 
@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
   int repetitions = 21;
   rispa::model::PlantRealism realism;
   app.add_option("--hcs", hcs_count, "number of HCS (default 5)")->check(CLI::Range(1, 10000));
-  app.add_option("--duration", duration_s, "simulated seconds per repetition (default 100)")->check(CLI::Range(0.02, 1e5));
+  app.add_option("--duration", duration_s, "simulated seconds per repetition (default 100)")
+      ->check(CLI::Range(0.02, 1e5));
   app.add_option("--repetitions", repetitions, "repetitions (default 21)")->check(CLI::Range(1, 10000));
   app.add_option("--step", realism.integration_step_s, "plant integration step, s (default 2e-3)")
       ->check(CLI::Range(1e-6, 0.01));
@@ -56,7 +57,8 @@ int main(int argc, char** argv) {
 
   std::vector<double> costs_s;
   double checksum = 0.0;
-  for (int k = 0; k < repetitions; ++k) costs_s.push_back(simulate_once(hcs_count, duration_s, realism, checksum));
+  for (int k = 0; k < repetitions; ++k)
+    costs_s.push_back(simulate_once(hcs_count, duration_s, realism, checksum));
   std::sort(costs_s.begin(), costs_s.end());
   const double median_s = costs_s[costs_s.size() / 2];
   const double ticks = std::round(duration_s / kTickS);

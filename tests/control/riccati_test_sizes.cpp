@@ -1,5 +1,6 @@
-// The sizes of riccati.hpp's templates that only the tests use (the 4-state HCS problem without the pressure lag,
-// and 2x2 cases), compiled here rather than in the firmware's library (riccati.cpp has the firmware's sizes).
+// The sizes of riccati.hpp's templates that only the tests use (the 4-state HCS problem without the pressure
+// lag, and 2x2 cases), compiled here rather than in the firmware's library (riccati.cpp has the firmware's
+// sizes).
 #include "riccati_impl.hpp"
 
 namespace rispa::control {

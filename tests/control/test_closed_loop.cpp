@@ -1,6 +1,7 @@
 // Closed loop against model/'s simulated plant (50 Hz ZOH, 0-50 kPa, sensor noise, 50 ms regulator lag, DAC),
 // with every plant parameter 10 % off the controller's model (control::mismatched_ring).
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -8,8 +9,6 @@
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/config/section_reader.hpp"
 #include "rispa/control/closed_loop.hpp"
@@ -25,7 +24,8 @@ const model::RingParameters kModel = model::RingParameters::defaults();
 const model::RingParameters kPlant = mismatched_ring(kModel, 0.10);
 
 ClosedLoopResult regulate(const ControllerConfig& c, double t_prescribed, double extra_s = 2.0) {
-  const model::RegulationReference ref(std::vector<double>(5, 0.0), std::vector<double>(5, 0.015), t_prescribed);
+  const model::RegulationReference ref(std::vector<double>(5, 0.0), std::vector<double>(5, 0.015),
+                                       t_prescribed);
   ClosedLoopOptions o;
   o.duration_s = t_prescribed + extra_s;
   o.terminal_time_s = t_prescribed;
@@ -85,14 +85,16 @@ TEST_CASE("Regulation 0 -> 15 mm in T = 3 s; FH-SDRE against the conventional SD
   ControllerConfig sd;
   sd.mode = ControlMode::sdre;
   const auto s = regulate(sd, 3.0);
-  std::printf("[regulation T=3 s] FH-SDRE: |r(T)-15mm| max %.4f mm, |r'(T)| max %.4f mm/s, time to 0.3 mm %.2f s, "
-              "final offset %.4f mm, control norm %.1f kPa\n",
-              r.metrics.max_terminal_error_m * 1e3, r.metrics.max_terminal_velocity_m_s * 1e3,
-              r.metrics.max_time_to_band_s, max_abs(r.metrics.final_offset_m) * 1e3, r.metrics.mean_control_norm_kpa);
-  std::printf("[regulation T=3 s] SDRE:    |r(T)-15mm| max %.4f mm, |r'(T)| max %.4f mm/s, time to 0.3 mm %.2f s, "
-              "final offset %.4f mm, control norm %.1f kPa\n",
-              s.metrics.max_terminal_error_m * 1e3, s.metrics.max_terminal_velocity_m_s * 1e3,
-              s.metrics.max_time_to_band_s, max_abs(s.metrics.final_offset_m) * 1e3, s.metrics.mean_control_norm_kpa);
+  std::printf(
+      "[regulation T=3 s] FH-SDRE: |r(T)-15mm| max %.4f mm, |r'(T)| max %.4f mm/s, time to 0.3 mm %.2f s, "
+      "final offset %.4f mm, control norm %.1f kPa\n",
+      r.metrics.max_terminal_error_m * 1e3, r.metrics.max_terminal_velocity_m_s * 1e3,
+      r.metrics.max_time_to_band_s, max_abs(r.metrics.final_offset_m) * 1e3, r.metrics.mean_control_norm_kpa);
+  std::printf(
+      "[regulation T=3 s] SDRE:    |r(T)-15mm| max %.4f mm, |r'(T)| max %.4f mm/s, time to 0.3 mm %.2f s, "
+      "final offset %.4f mm, control norm %.1f kPa\n",
+      s.metrics.max_terminal_error_m * 1e3, s.metrics.max_terminal_velocity_m_s * 1e3,
+      s.metrics.max_time_to_band_s, max_abs(s.metrics.final_offset_m) * 1e3, s.metrics.mean_control_norm_kpa);
   for (std::size_t i = 0; i < 5; ++i) {
     INFO("HCS " << i + 1);
     CHECK(r.metrics.terminal_error_m[i] < 0.2e-3);
@@ -106,9 +108,11 @@ TEST_CASE("Regulation in T = 1.5 s and T = 6 s reaches within 0.3 mm at T") {
   ControllerConfig c;
   for (double t : {1.5, 6.0}) {
     const auto r = regulate(c, t, 1.0);
-    std::printf("[regulation T=%.1f s] FH-SDRE: |r(T)-15mm| max %.4f mm, |r'(T)| max %.4f mm/s, control norm %.1f kPa\n",
-                t, r.metrics.max_terminal_error_m * 1e3, r.metrics.max_terminal_velocity_m_s * 1e3,
-                r.metrics.mean_control_norm_kpa);
+    std::printf(
+        "[regulation T=%.1f s] FH-SDRE: |r(T)-15mm| max %.4f mm, |r'(T)| max %.4f mm/s, control norm %.1f "
+        "kPa\n",
+        t, r.metrics.max_terminal_error_m * 1e3, r.metrics.max_terminal_velocity_m_s * 1e3,
+        r.metrics.mean_control_norm_kpa);
     for (std::size_t i = 0; i < 5; ++i) CHECK(r.metrics.terminal_error_m[i] < 0.3e-3);
   }
 }
@@ -121,14 +125,15 @@ TEST_CASE("Paced regulation: the contraction takes T along the minimum-jerk path
     o.terminal_time_s = t_prescribed;
     ClosedLoopResult by_shape[2];
     for (const auto shape : {model::RegulationShape::finite_time, model::RegulationShape::paced}) {
-      const model::RegulationReference ref(std::vector<double>(5, 0.0), std::vector<double>(5, 0.015), t_prescribed,
-                                           0.0, shape);
+      const model::RegulationReference ref(std::vector<double>(5, 0.0), std::vector<double>(5, 0.015),
+                                           t_prescribed, 0.0, shape);
       auto r = run_closed_loop(kModel, kPlant, model::PlantRealism{}, c, ref, o);
       REQUIRE(r.error.empty());
       REQUIRE(r.metrics.failed_ticks == 0);
       by_shape[shape == model::RegulationShape::paced ? 1 : 0] = std::move(r);
     }
-    // Mean true r over the HCS at time t, and the minimum-jerk path 15 mm (10 s^3 - 15 s^4 + 6 s^5), s = t / T.
+    // Mean true r over the HCS at time t, and the minimum-jerk path 15 mm (10 s^3 - 15 s^4 + 6 s^5), s = t /
+    // T.
     const auto r_at = [](const ClosedLoopResult& r, double t) {
       const std::size_t n = r.log.hcs_count;
       const auto k = static_cast<std::size_t>(std::llround(t / (r.log.t_s[1] - r.log.t_s[0])));
@@ -143,13 +148,17 @@ TEST_CASE("Paced regulation: the contraction takes T along the minimum-jerk path
     const ClosedLoopResult& fast = by_shape[0];
     const ClosedLoopResult& paced = by_shape[1];
     double worst_mm = 0.0;
-    for (double t = 0.5; t <= t_prescribed; t += 0.25) worst_mm = std::max(worst_mm, std::abs(r_at(paced, t) - path(t)));
-    std::printf("[regulation T=%.0f s] at T/4, T/2: finite_time %.2f, %.2f mm; paced %.2f, %.2f mm (path %.2f, %.2f); "
-                "paced off the path by at most %.2f mm, |r(T)-15| %.3f mm, |r'(T)| %.2f mm/s\n",
-                t_prescribed, r_at(fast, t_prescribed / 4), r_at(fast, t_prescribed / 2), r_at(paced, t_prescribed / 4),
-                r_at(paced, t_prescribed / 2), path(t_prescribed / 4), path(t_prescribed / 2), worst_mm,
-                paced.metrics.max_terminal_error_m * 1e3, paced.metrics.max_terminal_velocity_m_s * 1e3);
-    CHECK(r_at(fast, t_prescribed / 2) > 14.0);   // "there by T": long before T
+    for (double t = 0.5; t <= t_prescribed; t += 0.25)
+      worst_mm = std::max(worst_mm, std::abs(r_at(paced, t) - path(t)));
+    std::printf(
+        "[regulation T=%.0f s] at T/4, T/2: finite_time %.2f, %.2f mm; paced %.2f, %.2f mm (path %.2f, "
+        "%.2f); "
+        "paced off the path by at most %.2f mm, |r(T)-15| %.3f mm, |r'(T)| %.2f mm/s\n",
+        t_prescribed, r_at(fast, t_prescribed / 4), r_at(fast, t_prescribed / 2),
+        r_at(paced, t_prescribed / 4), r_at(paced, t_prescribed / 2), path(t_prescribed / 4),
+        path(t_prescribed / 2), worst_mm, paced.metrics.max_terminal_error_m * 1e3,
+        paced.metrics.max_terminal_velocity_m_s * 1e3);
+    CHECK(r_at(fast, t_prescribed / 2) > 14.0);  // "there by T": long before T
     CHECK(r_at(paced, t_prescribed / 2) == Approx(7.5).margin(1.0));
     CHECK(worst_mm < 1.0);
     CHECK(paced.metrics.max_terminal_error_m < 0.3e-3);
@@ -157,7 +166,9 @@ TEST_CASE("Paced regulation: the contraction takes T along the minimum-jerk path
   }
 }
 
-TEST_CASE("Offset-free: plain state feedback leaves a static offset on the 10 %-off plant, the disturbance state removes it") {
+TEST_CASE(
+    "Offset-free: plain state feedback leaves a static offset on the 10 %-off plant, the disturbance state "
+    "removes it") {
   ControllerConfig plain;
   plain.kf_disturbance_walk_pa = 0.0;  // no disturbance state: plain state feedback on the estimate
   const auto p = regulate(plain, 3.0, 3.0);
@@ -168,12 +179,14 @@ TEST_CASE("Offset-free: plain state feedback leaves a static offset on the 10 %-
   CHECK(max_abs(d.metrics.final_offset_m) < 0.1e-3);
 }
 
-// Issue 14: the hold is offset-free over the whole stroke on a rig 20 % off the model. The rig here is softer,
-// more damped and heavier (stiffness 0.85, damping 1.2, mass 1.2 times the model), so it needs less pressure than
-// the model believes: 20 mm takes 42.5 kPa where the model says 50. With a 45 kPa limit the model's pressure for
-// the target lies beyond the limit although the rig's does not; a plan that clipped its reference input to the
-// limit (while its state reference kept the unclipped pressure) settled short (19.1 mm).
-TEST_CASE("Offset-free at the stroke end on a rig 20 % off, with and without pressure headroom in the model") {
+// Issue 14: the hold is offset-free over the whole stroke on a rig 20 % off the model. The rig here is
+// softer, more damped and heavier (stiffness 0.85, damping 1.2, mass 1.2 times the model), so it needs less
+// pressure than the model believes: 20 mm takes 42.5 kPa where the model says 50. With a 45 kPa limit the
+// model's pressure for the target lies beyond the limit although the rig's does not; a plan that clipped its
+// reference input to the limit (while its state reference kept the unclipped pressure) settled short (19.1
+// mm).
+TEST_CASE(
+    "Offset-free at the stroke end on a rig 20 % off, with and without pressure headroom in the model") {
   model::RingParameters rig = kModel;
   for (model::HcsParameters& h : rig.hcs) {
     h.stiffness_n_per_m *= 0.85;
@@ -188,7 +201,8 @@ TEST_CASE("Offset-free at the stroke end on a rig 20 % off, with and without pre
     c.pressure_max_pa = p_max_pa;
     const auto r = run_closed_loop(kModel, rig, model::PlantRealism{}, c, ref, o);
     REQUIRE(r.error.empty());
-    // The final offset of the true position, averaged over the last second (the sensor noise moves it a little).
+    // The final offset of the true position, averaged over the last second (the sensor noise moves it a
+    // little).
     const std::size_t n = r.log.hcs_count, samples = r.log.t_s.size();
     double worst_mm = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -201,8 +215,8 @@ TEST_CASE("Offset-free at the stroke end on a rig 20 % off, with and without pre
       }
       worst_mm = std::max(worst_mm, std::abs(sum / static_cast<double>(count)) * 1e3);
     }
-    std::printf("[offset] 20 mm on the 0.85/1.2/1.2 rig, p_max %.0f kPa: worst mean offset %.4f mm\n", p_max_pa * 1e-3,
-                worst_mm);
+    std::printf("[offset] 20 mm on the 0.85/1.2/1.2 rig, p_max %.0f kPa: worst mean offset %.4f mm\n",
+                p_max_pa * 1e-3, worst_mm);
     CHECK(worst_mm < 0.05);
   }
 }
@@ -221,17 +235,18 @@ TEST_CASE("Peristalsis, 15 mm travelling wave: RMSE after the first period at 0.
     ControllerConfig sd = c;
     sd.mode = ControlMode::sdre;
     const auto s = peristalsis(sd, k.f_hz, k.periods);
-    std::printf("[peristalsis %.2f Hz] RMSE mean over 5 HCS: FH-SDRE %.3f mm (limit %.1f; plan build %.1f ms), "
-                "without preview/saturation awareness %.3f mm, conventional SDRE %.3f mm\n",
-                k.f_hz, r.metrics.mean_rmse_m * 1e3, k.limit_mm, r.plan_build_s * 1e3, np.metrics.mean_rmse_m * 1e3,
-                s.metrics.mean_rmse_m * 1e3);
+    std::printf(
+        "[peristalsis %.2f Hz] RMSE mean over 5 HCS: FH-SDRE %.3f mm (limit %.1f; plan build %.1f ms), "
+        "without preview/saturation awareness %.3f mm, conventional SDRE %.3f mm\n",
+        k.f_hz, r.metrics.mean_rmse_m * 1e3, k.limit_mm, r.plan_build_s * 1e3, np.metrics.mean_rmse_m * 1e3,
+        s.metrics.mean_rmse_m * 1e3);
     CHECK(r.metrics.mean_rmse_m < k.limit_mm * 1e-3);
   }
 }
 
 TEST_CASE("Peristalsis that rests, then ramps in: only the period after the start-up repeats") {
-  // A user program with start_s / ramp_s: planned over the start-up and one period, wrapping back to the end of
-  // the start-up. (Wrapping to t = 0 would replay the rest and the ramp every period.)
+  // A user program with start_s / ramp_s: planned over the start-up and one period, wrapping back to the end
+  // of the start-up. (Wrapping to t = 0 would replay the rest and the ramp every period.)
   const ControllerConfig c;
   struct Case {
     double f_hz, start_s, ramp_s, periods, limit_mm;
@@ -245,7 +260,8 @@ TEST_CASE("Peristalsis that rests, then ramps in: only the period after the star
     const model::PeristalsisReference ref(5, s);
     ClosedLoopOptions o;
     o.duration_s = k.start_s + k.ramp_s + k.periods / k.f_hz;
-    o.metrics_from_s = k.start_s + k.ramp_s + 1.0 / k.f_hz;  // after the start-up and one period, as without it
+    o.metrics_from_s =
+        k.start_s + k.ramp_s + 1.0 / k.f_hz;  // after the start-up and one period, as without it
     const auto r = run_closed_loop(kModel, kPlant, model::PlantRealism{}, c, ref, o);
     REQUIRE(r.error.empty());
     REQUIRE(r.metrics.failed_ticks == 0);
@@ -258,19 +274,23 @@ TEST_CASE("Peristalsis that rests, then ramps in: only the period after the star
     double worst_mm = 0.0;
     for (std::int64_t n = 0; n < std::llround(o.duration_s / dt); n += 7) {
       ref.sample(static_cast<double>(n) * dt, z);
-      for (std::size_t i = 0; i < 5; ++i) worst_mm = std::max(worst_mm, std::abs(plan->reference_r_mm(i, n) - z[i].z_m * 1e3));
+      for (std::size_t i = 0; i < 5; ++i)
+        worst_mm = std::max(worst_mm, std::abs(plan->reference_r_mm(i, n) - z[i].z_m * 1e3));
     }
-    std::printf("[peristalsis %.2f Hz, start %.0f s, ramp %.0f s] RMSE mean over 5 HCS %.3f mm (limit %.1f); plan "
-                "reference off the wave by at most %.2g mm\n",
-                k.f_hz, k.start_s, k.ramp_s, r.metrics.mean_rmse_m * 1e3, k.limit_mm, worst_mm);
+    std::printf(
+        "[peristalsis %.2f Hz, start %.0f s, ramp %.0f s] RMSE mean over 5 HCS %.3f mm (limit %.1f); plan "
+        "reference off the wave by at most %.2g mm\n",
+        k.f_hz, k.start_s, k.ramp_s, r.metrics.mean_rmse_m * 1e3, k.limit_mm, worst_mm);
     CHECK(worst_mm < 1e-6);
     CHECK(r.metrics.mean_rmse_m < k.limit_mm * 1e-3);
   }
 }
 
-TEST_CASE("The finite-time effect: same Q and R, the FH law within 0.3 mm in at most 0.6 x the conventional time") {
-  // config/fh_vs_sdre.toml's weights on sim.toml's rig, regulation 0 -> 15 mm with T = 1 s (control/README.md,
-  // "The finite-time effect"); the conventional law on the same weights needs about 2.1 s.
+TEST_CASE(
+    "The finite-time effect: same Q and R, the FH law within 0.3 mm in at most 0.6 x the conventional time") {
+  // config/fh_vs_sdre.toml's weights on sim.toml's rig, regulation 0 -> 15 mm with T = 1 s
+  // (control/README.md, "The finite-time effect"); the conventional law on the same weights needs about 2.1
+  // s.
   ControllerConfig fh = shipped_controller("fh_vs_sdre.toml");
   REQUIRE(fh.mode == ControlMode::fh_sdre);
   ControllerConfig sd = fh;
@@ -293,23 +313,29 @@ TEST_CASE("The finite-time effect: same Q and R, the FH law within 0.3 mm in at 
     }
   }
   const double ratio = r.metrics.max_time_to_band_s / s.metrics.max_time_to_band_s;
-  std::printf("[finite-time effect, T = 1 s] within 0.3 mm: FH-SDRE %.2f s, SDRE %.2f s, ratio %.2f; at T: %.3f / %.3f "
-              "mm off; control norm %.1f / %.1f kPa; FH saturated %.1f %% of its rise; final offset %.4f / %.4f mm\n",
-              r.metrics.max_time_to_band_s, s.metrics.max_time_to_band_s, ratio, r.metrics.max_terminal_error_m * 1e3,
-              s.metrics.max_terminal_error_m * 1e3, r.metrics.mean_control_norm_kpa, s.metrics.mean_control_norm_kpa,
-              100.0 * static_cast<double>(saturated) / static_cast<double>(rise * n), max_abs(r.metrics.final_offset_m) * 1e3,
-              max_abs(s.metrics.final_offset_m) * 1e3);
+  std::printf(
+      "[finite-time effect, T = 1 s] within 0.3 mm: FH-SDRE %.2f s, SDRE %.2f s, ratio %.2f; at T: %.3f / "
+      "%.3f "
+      "mm off; control norm %.1f / %.1f kPa; FH saturated %.1f %% of its rise; final offset %.4f / %.4f mm\n",
+      r.metrics.max_time_to_band_s, s.metrics.max_time_to_band_s, ratio, r.metrics.max_terminal_error_m * 1e3,
+      s.metrics.max_terminal_error_m * 1e3, r.metrics.mean_control_norm_kpa, s.metrics.mean_control_norm_kpa,
+      100.0 * static_cast<double>(saturated) / static_cast<double>(rise * n),
+      max_abs(r.metrics.final_offset_m) * 1e3, max_abs(s.metrics.final_offset_m) * 1e3);
   CHECK(ratio <= 0.6);
-  CHECK(r.metrics.max_time_to_band_s <= 1.0 + 1e-9);      // there by T
-  CHECK(s.metrics.max_terminal_error_m > 1e-3);           // the conventional law is not, at T
-  CHECK(saturated * 2 < rise * n);                        // not saturated for most of the rise
-  CHECK(max_abs(r.metrics.final_offset_m) < 0.05e-3);     // both offset-free
+  CHECK(r.metrics.max_time_to_band_s <= 1.0 + 1e-9);   // there by T
+  CHECK(s.metrics.max_terminal_error_m > 1e-3);        // the conventional law is not, at T
+  CHECK(saturated * 2 < rise * n);                     // not saturated for most of the rise
+  CHECK(max_abs(r.metrics.final_offset_m) < 0.05e-3);  // both offset-free
   CHECK(max_abs(s.metrics.final_offset_m) < 0.05e-3);
-  CHECK(r.metrics.mean_control_norm_kpa > s.metrics.mean_control_norm_kpa);  // faster at a higher control norm
+  CHECK(r.metrics.mean_control_norm_kpa >
+        s.metrics.mean_control_norm_kpa);  // faster at a higher control norm
 }
 
-TEST_CASE("Command-rate weight: at 0.5 Hz on the simulated rig the command's variation halves for <= 5 % more RMSE") {
-  // sim.toml's [controller] (r_rate chosen from control/README.md's trade-off table) against the same without it.
+TEST_CASE(
+    "Command-rate weight: at 0.5 Hz on the simulated rig the command's variation halves for <= 5 % more "
+    "RMSE") {
+  // sim.toml's [controller] (r_rate chosen from control/README.md's trade-off table) against the same without
+  // it.
   const ControllerConfig shipped = shipped_controller("sim.toml");
   REQUIRE(shipped.r_rate > 0.0);
   ControllerConfig without = shipped;
@@ -329,17 +355,20 @@ TEST_CASE("Command-rate weight: at 0.5 Hz on the simulated rig the command's var
   const double periods = 5.0;
   const double tv_with = mean(with_rate.metrics.command_variation_kpa) / periods;
   const double tv_plain = mean(plain.metrics.command_variation_kpa) / periods;
-  std::printf("[command rate, 0.5 Hz] r_rate %.2g: RMSE %.3f mm, command variation %.1f kPa per period; r_rate 0: "
-              "RMSE %.3f mm, %.1f kPa per period\n",
-              shipped.r_rate, with_rate.metrics.mean_rmse_m * 1e3, tv_with, plain.metrics.mean_rmse_m * 1e3, tv_plain);
+  std::printf(
+      "[command rate, 0.5 Hz] r_rate %.2g: RMSE %.3f mm, command variation %.1f kPa per period; r_rate 0: "
+      "RMSE %.3f mm, %.1f kPa per period\n",
+      shipped.r_rate, with_rate.metrics.mean_rmse_m * 1e3, tv_with, plain.metrics.mean_rmse_m * 1e3,
+      tv_plain);
   CHECK(tv_with <= 0.5 * tv_plain);
   CHECK(with_rate.metrics.mean_rmse_m <= 1.05 * plain.metrics.mean_rmse_m);
 }
 
-TEST_CASE("The shipped rate limit can act (below the full swing per period) and does not in normal operation") {
-  // sim.toml's [limits] rate_limit_kpa_per_s against the largest step between two commands of the controller on
-  // sim.toml's rig: waves at 0.05, 0.5 and 1 Hz and a regulation to 15 mm in 3 s. (The first command after arming,
-  // from rest, may be larger: the limit spreads it over two periods, a soft start.)
+TEST_CASE(
+    "The shipped rate limit can act (below the full swing per period) and does not in normal operation") {
+  // sim.toml's [limits] rate_limit_kpa_per_s against the largest step between two commands of the controller
+  // on sim.toml's rig: waves at 0.05, 0.5 and 1 Hz and a regulation to 15 mm in 3 s. (The first command after
+  // arming, from rest, may be larger: the limit spreads it over two periods, a soft start.)
   const std::string path = std::string(RISPA_SOURCE_DIR) + "/config/sim.toml";
   const toml::table root = config::parse_file(path);
   const double limit_kpa_per_s = root["limits"]["rate_limit_kpa_per_s"].value_or(0.0);
@@ -351,7 +380,8 @@ TEST_CASE("The shipped rate limit can act (below the full swing per period) and 
     double step = 0.0;
     for (std::size_t k = 1; k < r.log.t_s.size(); ++k) {
       for (std::size_t i = 0; i < n; ++i) {
-        step = std::max(step, std::abs(r.log.command_pa[k * n + i] - r.log.command_pa[(k - 1) * n + i]) * 1e-3);
+        step =
+            std::max(step, std::abs(r.log.command_pa[k * n + i] - r.log.command_pa[(k - 1) * n + i]) * 1e-3);
       }
     }
     return step;
@@ -363,18 +393,23 @@ TEST_CASE("The shipped rate limit can act (below the full swing per period) and 
     settings.amplitude_m = 0.015;
     ClosedLoopOptions o;
     o.duration_s = std::min(3.0 / f_hz, 20.0);
-    const auto r = run_closed_loop(kModel, rig.parameters, rig.realism, c, model::PeristalsisReference(5, settings), o);
+    const auto r =
+        run_closed_loop(kModel, rig.parameters, rig.realism, c, model::PeristalsisReference(5, settings), o);
     REQUIRE(r.error.empty());
     worst_kpa = std::max(worst_kpa, largest_step_kpa(r));
-    std::printf("[rate limit] %.2f Hz: largest command step %.2f kPa per period\n", f_hz, largest_step_kpa(r));
+    std::printf("[rate limit] %.2f Hz: largest command step %.2f kPa per period\n", f_hz,
+                largest_step_kpa(r));
   }
   ClosedLoopOptions o;
   o.duration_s = 5.0;
-  const model::RegulationReference regulation(std::vector<double>(5, 0.0), std::vector<double>(5, 0.015), 3.0);
+  const model::RegulationReference regulation(std::vector<double>(5, 0.0), std::vector<double>(5, 0.015),
+                                              3.0);
   const auto r = run_closed_loop(kModel, rig.parameters, rig.realism, c, regulation, o);
   REQUIRE(r.error.empty());
-  std::printf("[rate limit] regulation 0 -> 15 mm in 3 s: largest command step %.2f kPa per period; limit %.1f kPa "
-              "per period\n", largest_step_kpa(r), limit_kpa);
+  std::printf(
+      "[rate limit] regulation 0 -> 15 mm in 3 s: largest command step %.2f kPa per period; limit %.1f kPa "
+      "per period\n",
+      largest_step_kpa(r), limit_kpa);
   worst_kpa = std::max(worst_kpa, largest_step_kpa(r));
   CHECK(limit_kpa < 0.5 * c.pressure_max_pa * 1e-3);  // can act: well below the full swing
   CHECK(limit_kpa > worst_kpa);                       // does not, while the controller works as designed

@@ -6,7 +6,8 @@
 using namespace rispa;
 
 TEST_CASE("load_controller_config reads keys, keeps defaults, and names file, line and key on errors") {
-  const auto table = config::parse_string("[control]\nmode = \"sdre\"\nq_r = 2.0\nhorizon_s = 4\n", "test.toml");
+  const auto table =
+      config::parse_string("[control]\nmode = \"sdre\"\nq_r = 2.0\nhorizon_s = 4\n", "test.toml");
   config::SectionReader root(table, "test.toml", "");
   auto section = root.table("control");
   const control::ControllerConfig c = control::load_controller_config(section);

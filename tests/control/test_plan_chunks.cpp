@@ -1,5 +1,6 @@
-// A non-periodic plan built in chunks ahead of the control thread: equal to the plan built in one sweep, bounded
-// ring, the builder's lateness and its failures reported, never a silent hold.
+// A non-periodic plan built in chunks ahead of the control thread: equal to the plan built in one sweep,
+// bounded ring, the builder's lateness and its failures reported, never a silent hold.
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -7,8 +8,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/control/controller.hpp"
 #include "rispa/control/program_plan.hpp"
@@ -36,7 +35,8 @@ class WaveReference final : public model::Reference {
       const double w1 = 2.0 * M_PI * 0.31, w2 = 2.0 * M_PI * 0.5 * std::sqrt(2.0);
       out[i].z_m = 0.008 + 0.004 * std::sin(w1 * t + phase) + 0.002 * std::sin(w2 * t);
       out[i].z_dot_m_s = hold * (0.004 * w1 * std::cos(w1 * t + phase) + 0.002 * w2 * std::cos(w2 * t));
-      out[i].z_ddot_m_s2 = hold * (-0.004 * w1 * w1 * std::sin(w1 * t + phase) - 0.002 * w2 * w2 * std::sin(w2 * t));
+      out[i].z_ddot_m_s2 =
+          hold * (-0.004 * w1 * w1 * std::sin(w1 * t + phase) - 0.002 * w2 * w2 * std::sin(w2 * t));
     }
   }
 
@@ -52,7 +52,8 @@ class FailingStream final : public model::ReferenceStream {
   [[nodiscard]] std::size_t hcs_count() const noexcept override { return 5; }
   [[nodiscard]] double duration_s() const noexcept override { return wave_.duration_s(); }
   void sample(double t_s, std::span<model::ReferenceSample> out) override {
-    if (t_s > fail_after_s_) throw model::TrajectoryError("wave.csv:1234: the file changed since it was checked");
+    if (t_s > fail_after_s_)
+      throw model::TrajectoryError("wave.csv:1234: the file changed since it was checked");
     wave_.sample(t_s, out);
   }
 
@@ -101,7 +102,8 @@ Difference compare(const ProgramPlan& chunked, const ProgramPlan& whole) {
 
 }  // namespace
 
-TEST_CASE("A plan built in chunks ahead equals the plan of one sweep over the whole horizon", "[plan][chunks]") {
+TEST_CASE("A plan built in chunks ahead equals the plan of one sweep over the whole horizon",
+          "[plan][chunks]") {
   const auto ring = model::RingParameters::defaults();
   ControllerConfig c;
   PlanOptions one_sweep;
@@ -112,8 +114,8 @@ TEST_CASE("A plan built in chunks ahead equals the plan of one sweep over the wh
   };
   const Case cases[] = {
       {"trajectory-like wave, 90 s", std::make_shared<WaveReference>(5, 90.0)},
-      {"regulation in T = 60 s", std::make_shared<model::RegulationReference>(std::vector<double>(5, 0.0),
-                                                                              std::vector<double>(5, 0.012), 60.0)},
+      {"regulation in T = 60 s", std::make_shared<model::RegulationReference>(
+                                     std::vector<double>(5, 0.0), std::vector<double>(5, 0.012), 60.0)},
   };
   for (const Case& test : cases) {
     INFO(test.name);
@@ -135,8 +137,8 @@ TEST_CASE("A plan built in chunks ahead equals the plan of one sweep over the wh
   const auto truncated = ProgramPlan::build(ring, c, wave, short_lookahead);
   REQUIRE(truncated.plan);
   const double truncation_kpa = compare(*truncated.plan, *whole.plan).u_ff_kpa;
-  std::cout << "[plan chunks] the wave with a lookahead of 5 samples: worst |u_ff difference| " << truncation_kpa
-            << " kPa\n";
+  std::cout << "[plan chunks] the wave with a lookahead of 5 samples: worst |u_ff difference| "
+            << truncation_kpa << " kPa\n";
   CHECK(truncation_kpa > 1e-3);
 }
 
@@ -165,7 +167,8 @@ TEST_CASE("A long plan keeps a ring of chunks: passed chunks go back to the buil
   CHECK(std::isfinite(plan.reference_r_mm(0, 360'000)));
 }
 
-TEST_CASE("A builder that falls behind: the controller vents and says so, never a silent hold", "[plan][chunks]") {
+TEST_CASE("A builder that falls behind: the controller vents and says so, never a silent hold",
+          "[plan][chunks]") {
   const auto ring = model::RingParameters::defaults();
   const ControllerConfig c;
   PlanOptions slow;

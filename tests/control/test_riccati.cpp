@@ -1,10 +1,9 @@
-// Riccati numerics: expm, Lyapunov/Stein, CARE/DARE (stiff HCS system, uncontrollable mode, invalid problems),
-// and the finite-horizon closed forms against independent numerical solutions.
-#include <cmath>
-#include <iostream>
-
+// Riccati numerics: expm, Lyapunov/Stein, CARE/DARE (stiff HCS system, uncontrollable mode, invalid
+// problems), and the finite-horizon closed forms against independent numerical solutions.
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <iostream>
 
 #include "rispa/control/continuous_riccati.hpp"
 #include "rispa/control/program_plan.hpp"
@@ -105,7 +104,8 @@ TEST_CASE("CARE: stabilising solution of the stiff HCS system, with and without 
     CHECK((care.value.p - care.value.p.transpose()).norm() < 1e-12 * care.value.p.norm());
     Eigen::SelfAdjointEigenSolver<M4> pe(care.value.p);
     CHECK(pe.eigenvalues().minCoeff() > -1e-12 * pe.eigenvalues().maxCoeff());
-    // Same solution by the DARE of a very fine discretisation? No: check against the Newton fixed point instead.
+    // Same solution by the DARE of a very fine discretisation? No: check against the Newton fixed point
+    // instead.
     const M4 res = care.value.p * a + a.transpose() * care.value.p -
                    care.value.p * care.value.e * care.value.p + default_q();
     CHECK(res.norm() < 1e-9 * care.value.p.norm());
@@ -160,7 +160,9 @@ TEST_CASE("CARE/DARE: invalid problems are errors, never NaN") {
   }
 }
 
-TEST_CASE("FH DRE closed form agrees with an independent RK4 backward integration to 1e-9 (stiff HCS, tau 0..10 s)") {
+TEST_CASE(
+    "FH DRE closed form agrees with an independent RK4 backward integration to 1e-9 (stiff HCS, tau 0..10 "
+    "s)") {
   M4 a;
   V4 b;
   hcs_system(0.0, 0.5e-3, a, b);
@@ -173,7 +175,8 @@ TEST_CASE("FH DRE closed form agrees with an independent RK4 backward integratio
   CHECK(closed.eigenvalues().real().minCoeff() < -5000.0);  // still stiff in closed loop
   M4 rank_deficient = M4::Zero();
   rank_deficient(0, 0) = 1000.0;  // f on r only: rank 1
-  const std::pair<const char*, M4> cases[] = {{"F = 0", M4::Zero()}, {"F = P_ss", care.value.p}, {"F rank 1", rank_deficient}};
+  const std::pair<const char*, M4> cases[] = {
+      {"F = 0", M4::Zero()}, {"F = P_ss", care.value.p}, {"F rank 1", rank_deficient}};
   const Rk4Dre rk4{a, care.value.e, q};
   const double taus[] = {0.0, 1e-4, 1e-3, 5e-3, 0.02, 0.1, 0.3, 1.0, 2.0, 3.0, 5.0, 10.0};
   for (const auto& [name, f] : cases) {
@@ -218,7 +221,8 @@ TEST_CASE("Discrete FH closed form equals the Riccati difference recursion; DARE
     p = (q + ad.transpose() * p * (ad - bd * k)).eval();
     p = (0.5 * (p + p.transpose())).eval();
   }
-  std::cout << "[riccati] discrete closed form vs recursion, 500 steps: worst relative difference " << worst << "\n";
+  std::cout << "[riccati] discrete closed form vs recursion, 500 steps: worst relative difference " << worst
+            << "\n";
   CHECK(worst < 1e-9);
   CHECK((dre.value.p(100000) - dre.value.p_ss()).norm() < 1e-9 * dre.value.p_ss().norm());
 }

@@ -3,8 +3,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-
 #include <array>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,11 +13,9 @@
 #include <string>
 #include <vector>
 
-#include <catch2/catch.hpp>
-
+#include "../support/scratch_dir.hpp"
 #include "rispa/control/continuous_riccati.hpp"
 #include "rispa/control/program_plan.hpp"
-#include "../support/scratch_dir.hpp"
 
 namespace {
 
@@ -44,8 +42,8 @@ Run run_problem(const std::string& name, const std::string& toml) {
   const auto file = dir / (name + ".toml");
   std::ofstream(file) << toml;
   const auto out = dir / (name + ".out"), err = dir / (name + ".err");
-  const std::string cmd = std::string("'") + RISPA_DESIGN_EXE + "' riccati '" + file.string() + "' >'" + out.string() +
-                          "' 2>'" + err.string() + "'";
+  const std::string cmd = std::string("'") + RISPA_DESIGN_EXE + "' riccati '" + file.string() + "' >'" +
+                          out.string() + "' 2>'" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   Run r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -79,7 +77,8 @@ std::string matrix_toml(const Eigen::MatrixXd& m) {
 
 TEST_CASE("riccati CLI: scalar problem against the analytic P(tau) = tanh(tau)") {
   // a = 0, b = 1, q = 1, r = 1, F = 0: dP/dtau = 1 - P^2.
-  const Run r = run_problem("scalar", "A = [[0.0]]\nB = [[1]]\nQ = [[1]]\nR = [[1]]\nF = [[0]]\ntaus = [0, 0.5, 1, 3]\n");
+  const Run r = run_problem(
+      "scalar", "A = [[0.0]]\nB = [[1]]\nQ = [[1]]\nR = [[1]]\nF = [[0]]\ntaus = [0, 0.5, 1, 3]\n");
   REQUIRE(r.exit_code == 0);
   const auto lines = split(r.out, '\n');
   REQUIRE(lines.size() == 5);
@@ -116,7 +115,8 @@ TEST_CASE("riccati CLI: the stiff 4x4 HCS problem, header row-major, equal to th
   CHECK(header[2] == "P_1_2");
   CHECK(header[5] == "P_2_1");
   CHECK(header[16] == "P_4_4");
-  const auto dre = rispa::control::ContinuousDre::create(a, b, q, Eigen::Matrix<double, 1, 1>::Constant(0.02), f);
+  const auto dre =
+      rispa::control::ContinuousDre::create(a, b, q, Eigen::Matrix<double, 1, 1>::Constant(0.02), f);
   REQUIRE(dre.ok());
   const double taus[] = {0.0, 0.01, 0.5, 3.0};
   for (int k = 0; k < 4; ++k) {
@@ -132,7 +132,8 @@ TEST_CASE("riccati CLI: the stiff 4x4 HCS problem, header row-major, equal to th
 
 TEST_CASE("riccati CLI: bad problems exit with code 2 and one line naming the problem") {
   const std::string ok_b = "B = [[0], [1]]\n", ok_r = "R = [[1]]\n", ok_q = "Q = [[1, 0], [0, 1]]\n",
-                    ok_f = "F = [[0, 0], [0, 0]]\n", ok_a = "A = [[0, 1], [-2, -3]]\n", ok_t = "taus = [0, 1]\n";
+                    ok_f = "F = [[0, 0], [0, 0]]\n", ok_a = "A = [[0, 1], [-2, -3]]\n",
+                    ok_t = "taus = [0, 1]\n";
   struct Case {
     const char* name;
     std::string toml;
@@ -143,16 +144,20 @@ TEST_CASE("riccati CLI: bad problems exit with code 2 and one line naming the pr
       {"b_rows", ok_a + "B = [[0], [1], [2]]\n" + ok_q + ok_r + ok_f + ok_t, "B has 3 rows"},
       {"q_size", ok_a + ok_b + "Q = [[1]]\n" + ok_r + ok_f + ok_t, "Q must be 2 x 2"},
       {"q_asym", ok_a + ok_b + "Q = [[1, 0.5], [0, 1]]\n" + ok_r + ok_f + ok_t, "Q is not symmetric"},
-      {"q_indef", ok_a + ok_b + "Q = [[1, 0], [0, -1]]\n" + ok_r + ok_f + ok_t, "Q is not positive semidefinite"},
-      {"f_indef", ok_a + ok_b + ok_q + ok_r + "F = [[-1, 0], [0, 0]]\n" + ok_t, "F is not positive semidefinite"},
+      {"q_indef", ok_a + ok_b + "Q = [[1, 0], [0, -1]]\n" + ok_r + ok_f + ok_t,
+       "Q is not positive semidefinite"},
+      {"f_indef", ok_a + ok_b + ok_q + ok_r + "F = [[-1, 0], [0, 0]]\n" + ok_t,
+       "F is not positive semidefinite"},
       {"r_zero", ok_a + ok_b + ok_q + "R = [[0]]\n" + ok_f + ok_t, "R is not positive definite"},
       {"nan", "A = [[0, 1], [nan, -3]]\n" + ok_b + ok_q + ok_r + ok_f + ok_t, "NaN"},
       {"unstab", "A = [[1, 0], [0, -1]]\nB = [[0], [1]]\n" + ok_q + ok_r + ok_f + ok_t, "not stabilisable"},
       {"neg_tau", ok_a + ok_b + ok_q + ok_r + ok_f + "taus = [0, -1]\n", "negative"},
       {"missing", ok_a + ok_b + ok_q + ok_r + ok_t, "F: required"},
-      {"too_big", "A = " + matrix_toml(Eigen::MatrixXd::Identity(9, 9) * -1.0) + "\nB = " +
-                      matrix_toml(Eigen::MatrixXd::Ones(9, 1)) + "\nQ = " + matrix_toml(Eigen::MatrixXd::Identity(9, 9)) +
-                      "\n" + ok_r + "F = " + matrix_toml(Eigen::MatrixXd::Zero(9, 9)) + "\n" + ok_t,
+      {"too_big",
+       "A = " + matrix_toml(Eigen::MatrixXd::Identity(9, 9) * -1.0) +
+           "\nB = " + matrix_toml(Eigen::MatrixXd::Ones(9, 1)) +
+           "\nQ = " + matrix_toml(Eigen::MatrixXd::Identity(9, 9)) + "\n" + ok_r +
+           "F = " + matrix_toml(Eigen::MatrixXd::Zero(9, 9)) + "\n" + ok_t,
        "at most 8"},
       {"syntax", "A = [[0, 1]\n", "syntax"},
   };

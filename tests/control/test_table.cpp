@@ -1,10 +1,9 @@
 // The Riccati table: gains against the online closed form, behaviour after t_f, allocation-free ticks.
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <iostream>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "plan_builder.hpp"
 #include "rispa/control/controller.hpp"
@@ -17,7 +16,8 @@ using namespace rispa::control;
 
 namespace {
 
-std::shared_ptr<const ProgramPlan> regulation_plan(const ControllerConfig& c, double t_f, double target_m = 0.015) {
+std::shared_ptr<const ProgramPlan> regulation_plan(const ControllerConfig& c, double t_f,
+                                                   double target_m = 0.015) {
   const auto ring = model::RingParameters::defaults();
   const model::RegulationReference ref(std::vector<double>(5, 0.0), std::vector<double>(5, target_m), t_f);
   auto built = ProgramPlan::build(ring, c, ref);
@@ -37,7 +37,8 @@ TEST_CASE("Table gains match the online closed form within 1 % over r = 0..20 mm
   REQUIRE(n == 150);
   double worst_grid = 0.0, worst_between = 0.0, worst_rate = 0.0;
   for (std::int64_t k : {std::int64_t{0}, std::int64_t{75}, std::int64_t{140}, n - 5, n - 1}) {
-    for (double r_mm = 0.0; r_mm <= 20.0 + 1e-9; r_mm += 0.625) {  // grid points every 2.5 mm and between them
+    for (double r_mm = 0.0; r_mm <= 20.0 + 1e-9;
+         r_mm += 0.625) {  // grid points every 2.5 mm and between them
       TickGains t;
       plan->gains(0, k, r_mm, ControlMode::fh_sdre, t);
       GainRow online;
@@ -46,15 +47,17 @@ TEST_CASE("Table gains match the online closed form within 1 % over r = 0..20 mm
       const bool on_grid = std::abs(std::fmod(r_mm, 2.5)) < 1e-9;
       (on_grid ? worst_grid : worst_between) = std::max(on_grid ? worst_grid : worst_between, e);
       CHECK(e < 0.01);
-      // The table is scheduled on r only (theta' = 0): the lateral rate's effect at 1 rad/s is also inside 1 %.
+      // The table is scheduled on r only (theta' = 0): the lateral rate's effect at 1 rad/s is also inside 1
+      // %.
       GainRow with_rate;
       REQUIRE(online_gain(hcs, c, r_mm * 1e-3, 1.0, static_cast<int>(n - k), with_rate));
       worst_rate = std::max(worst_rate, gain_rel(t.k, with_rate));
       CHECK(gain_rel(t.k, with_rate) < 0.01);
     }
   }
-  std::cout << "[table] FH gain vs online closed form: worst relative difference " << worst_grid << " on the grid, "
-            << worst_between << " between grid points, " << worst_rate << " with theta' = 1 rad/s\n";
+  std::cout << "[table] FH gain vs online closed form: worst relative difference " << worst_grid
+            << " on the grid, " << worst_between << " between grid points, " << worst_rate
+            << " with theta' = 1 rad/s\n";
   // Steady state: the SDRE entry equals the infinite-horizon online gain.
   TickGains ss;
   plan->gains(0, 10, 7.0, ControlMode::sdre, ss);
@@ -82,8 +85,8 @@ TEST_CASE("After t_f a regulation plan holds P_ss and the target; a periodic pla
   const model::HcsParameters h{};
   const double p_ss_kpa = h.stiffness_n_per_m * target_mm * 1e-3 / h.bellows_area_m2 * 1e-3;
   DesignVector x_target;
-  x_target << target_mm, 0.0, h.lever_arm_m * h.bellows_area_m2 * p_ss_kpa * 1e3 / h.torsional_stiffness_n_m_per_rad,
-      0.0, p_ss_kpa;
+  x_target << target_mm, 0.0,
+      h.lever_arm_m * h.bellows_area_m2 * p_ss_kpa * 1e3 / h.torsional_stiffness_n_m_per_rad, 0.0, p_ss_kpa;
   CHECK(after.u_ff_kpa - after.k.dot(x_target) == Approx(p_ss_kpa).epsilon(1e-9));
 
   model::PeristalsisSettings s;
@@ -122,7 +125,8 @@ TEST_CASE("Plan build rejects bad inputs with a message") {
   CHECK_FALSE(mismatch.plan);
 }
 
-TEST_CASE("Controller ticks are allocation-free, vent on bad input, and a plan swap between ticks is bumpless") {
+TEST_CASE(
+    "Controller ticks are allocation-free, vent on bad input, and a plan swap between ticks is bumpless") {
   ControllerConfig c;
   const auto plan = regulation_plan(c, 3.0);
   model::PeristalsisSettings s;
@@ -164,8 +168,8 @@ TEST_CASE("Controller ticks are allocation-free, vent on bad input, and a plan s
 }
 
 TEST_CASE("Command-rate weight: the rate form's gains equal the Riccati recursion with the cross term") {
-  // Independent of plan_design.cpp's completion of the square: the running cost x'Qx + r u^2 + rho (u - p)^2 is
-  // x'(Q + rho e_p e_p')x + (r + rho) u^2 + 2 x'N u with N = -rho e_p, swept with the cross-term recursion
+  // Independent of plan_design.cpp's completion of the square: the running cost x'Qx + r u^2 + rho (u - p)^2
+  // is x'(Q + rho e_p e_p')x + (r + rho) u^2 + 2 x'N u with N = -rho e_p, swept with the cross-term recursion
   //   K = (R + B'PB)^-1 (B'PA + N'),  P <- Q + A'PA - (A'PB + N) K,  from P = F.
   ControllerConfig c;
   c.r_rate = 0.5;
@@ -196,7 +200,8 @@ TEST_CASE("Command-rate weight: the rate form's gains equal the Riccati recursio
   REQUIRE(online_gain(hcs, c, r_m, 0.0, 0, stationary));
   const double s = c.r + rho + d.b.dot(p * d.b);
   worst = std::max(worst, gain_rel(stationary, (d.b.transpose() * p * d.a + n.transpose()) / s));
-  std::cout << "[rate form] gains against the cross-term recursion: worst relative difference " << worst << "\n";
+  std::cout << "[rate form] gains against the cross-term recursion: worst relative difference " << worst
+            << "\n";
   CHECK(worst < 1e-9);
   // r_rate = 0 is the plain tracker: no change to the model or the weights.
   ControllerConfig plain = c;

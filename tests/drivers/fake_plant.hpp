@@ -25,7 +25,9 @@ struct FakePlant final : sim::PlantPort {
   std::array<double, kChannels> last_gain{};
   std::size_t setpoint_calls = 0;
 
-  static double counts_at(double d_mm, double gain) { return gain * (kA / ((d_mm + kD0) * (d_mm + kD0)) + kB); }
+  static double counts_at(double d_mm, double gain) {
+    return gain * (kA / ((d_mm + kD0) * (d_mm + kD0)) + kB);
+  }
 
   double proximity_counts(std::size_t channel, double gain) override {
     last_gain[channel] = gain;
@@ -39,7 +41,8 @@ struct FakePlant final : sim::PlantPort {
 
   // First-order regulator lag, time constant tau, over dt.
   void step(double dt_s, double tau_s = 0.05) {
-    for (std::size_t i = 0; i < kChannels; ++i) outlet_kpa[i] += (setpoint_kpa[i] - outlet_kpa[i]) * (dt_s / (tau_s + dt_s));
+    for (std::size_t i = 0; i < kChannels; ++i)
+      outlet_kpa[i] += (setpoint_kpa[i] - outlet_kpa[i]) * (dt_s / (tau_s + dt_s));
   }
 };
 

@@ -2,7 +2,6 @@
 // advance must not allocate, in normal operation and while recovering from faults. A counting
 // global operator new (this executable only) checks it.
 #include <catch2/catch.hpp>
-
 #include <cstdlib>
 #include <new>
 

@@ -3,16 +3,15 @@
 // kernel has no gpio-sim). The I2C and CAN backends against a real kernel are the kernel checks in
 // tests/drivers/kernel/, run by scripts/kernel-test in Debian's kernel under qemu.
 #include <catch2/catch.hpp>
-
 #include <cstdlib>
 #include <string>
 #include <system_error>
 
+#include "../support/skip.hpp"
 #include "drivers/gpio/config.hpp"
 #include "drivers/linux/linux_can_socket.hpp"
 #include "drivers/linux/linux_gpio_line.hpp"
 #include "drivers/linux/linux_i2c_bus.hpp"
-#include "../support/skip.hpp"
 
 using namespace rispa::drivers;
 
@@ -24,7 +23,8 @@ std::string gpio_chip() {
 }  // namespace
 
 TEST_CASE("linux GPIO: lines requested with their safe defaults") {
-  if (!linux_backend::gpio_chip_exists(gpio_chip())) rispa::testing::skip_test("GPIO chip " + gpio_chip() + " absent");
+  if (!linux_backend::gpio_chip_exists(gpio_chip()))
+    rispa::testing::skip_test("GPIO chip " + gpio_chip() + " absent");
   linux_backend::LinuxGpioChip chip(gpio_chip());
   gpio::GpioConfig config;
   config.valve_enable.offset = 0;

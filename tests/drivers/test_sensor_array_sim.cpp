@@ -11,7 +11,8 @@ using namespace rispa::drivers::testing;
 namespace {
 // Keeps the targets moving slightly (a new value every period) so healthy sensors never look stuck.
 void wiggle(Rig& rig, int period) {
-  for (std::size_t i = 0; i < kChannels; ++i) rig.plant.distance_mm[i] = 8.0 + static_cast<double>(i) + 0.01 * period;
+  for (std::size_t i = 0; i < kChannels; ++i)
+    rig.plant.distance_mm[i] = 8.0 + static_cast<double>(i) + 0.01 * period;
 }
 // Initialise, then run until every sensor has had its recovery periods.
 void settle(Rig& rig) {
@@ -47,7 +48,8 @@ TEST_CASE("no data in the period of switch-on - then counts and mm follow the pl
   for (std::size_t i = 0; i < kChannels; ++i) {
     INFO("sensor " << i);
     CHECK(rig.readings[i].status == SensorStatus::ok);
-    CHECK(rig.readings[i].counts == static_cast<std::uint16_t>(std::lround(FakePlant::counts_at(rig.plant.distance_mm[i], 1.0))));
+    CHECK(rig.readings[i].counts ==
+          static_cast<std::uint16_t>(std::lround(FakePlant::counts_at(rig.plant.distance_mm[i], 1.0))));
     CHECK(rig.readings[i].distance_mm == Approx(rig.plant.distance_mm[i]).margin(0.05));
   }
   // Move one target: the next period's reading follows.
@@ -113,7 +115,8 @@ TEST_CASE("one-shot NACK: reported nack in that period - healthy after recovery_
   rig.board.i2c("/dev/i2c-1").inject_nack(1);  // hits the first transfer of the next period: sensor 0
   wiggle(rig, 0);
   rig.step();
-  CHECK(rig.readings[0].status == SensorStatus::mux_error);  // the mux select (sensor 0's first transfer) failed
+  CHECK(rig.readings[0].status ==
+        SensorStatus::mux_error);  // the mux select (sensor 0's first transfer) failed
   for (std::size_t i = 1; i < kChannels; ++i) CHECK(rig.readings[i].status == SensorStatus::ok);
   // recovery_periods = 3: recovering twice, ok on the third good period.
   wiggle(rig, 1);
@@ -339,5 +342,6 @@ TEST_CASE("a sensor driver built directly refuses a configuration its hot path c
   CHECK_NOTHROW(vcnl4040::Vcnl4040(direct, bus, nullptr));
   CHECK_THROWS_AS(vcnl4040::Vcnl4040(direct, bus, &mux), std::invalid_argument);  // no channel to select
   direct.calibration.clear();  // distance_mm() would read an empty table
-  CHECK_THROWS_WITH(vcnl4040::Vcnl4040(direct, bus, nullptr), Catch::Contains("calibration needs at least 2 points"));
+  CHECK_THROWS_WITH(vcnl4040::Vcnl4040(direct, bus, nullptr),
+                    Catch::Contains("calibration needs at least 2 points"));
 }

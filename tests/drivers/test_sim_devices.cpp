@@ -48,12 +48,14 @@ TEST_CASE("sim VCNL4040: no data while PS_SD is set - then one sample per IT x d
   dev.advance_to(179ms, plant);
   CHECK(dev.register_value(v::reg::kPsData) == expected);
   dev.advance_to(180ms, plant);
-  CHECK(dev.register_value(v::reg::kPsData) == static_cast<std::uint16_t>(std::lround(FakePlant::counts_at(35.0, 8.0))));
+  CHECK(dev.register_value(v::reg::kPsData) ==
+        static_cast<std::uint16_t>(std::lround(FakePlant::counts_at(35.0, 8.0))));
 
   // PS_CANC is subtracted.
   REQUIRE(dev.write_word(v::reg::kPsCanc, 1000) == IoStatus::ok);
   dev.advance_to(220ms, plant);
-  CHECK(dev.register_value(v::reg::kPsData) == static_cast<std::uint16_t>(std::lround(FakePlant::counts_at(35.0, 8.0)) - 1000));
+  CHECK(dev.register_value(v::reg::kPsData) ==
+        static_cast<std::uint16_t>(std::lround(FakePlant::counts_at(35.0, 8.0)) - 1000));
 
   // Read-only registers ignore writes.
   REQUIRE(dev.write_word(v::reg::kId, 0x1234) == IoStatus::ok);
@@ -141,7 +143,8 @@ TEST_CASE("sim valve node: RPDO set-points reach the plant; vented after 100 ms 
   REQUIRE(r.bus.send(vn::nmt_frame(vn::NmtCommand::start, 0x10)) == IoStatus::ok);
   r.send_setpoints(vn::encode_pressure(40.0, 100.0));
   r.advance(20ms);
-  for (std::size_t ch = 0; ch < kChannels; ++ch) CHECK(r.plant.setpoint_kpa[ch] == Approx(40.0).margin(0.002));
+  for (std::size_t ch = 0; ch < kChannels; ++ch)
+    CHECK(r.plant.setpoint_kpa[ch] == Approx(40.0).margin(0.002));
   r.advance(80ms);  // 100 ms since the RPDO: still held
   CHECK(r.plant.setpoint_kpa[0] == Approx(40.0).margin(0.002));
   r.advance(20ms);  // 120 ms: vented

@@ -1,6 +1,5 @@
 // errno -> IoStatus mapping and the health hysteresis.
 #include <catch2/catch.hpp>
-
 #include <cerrno>
 
 #include "drivers/hal/health.hpp"
@@ -33,11 +32,13 @@ TEST_CASE("socket errno values: EAGAIN would block - ENOBUFS is a full queue - E
 }
 
 TEST_CASE("every status has a name") {
-  for (int i = 0; i <= static_cast<int>(IoStatus::other); ++i) CHECK(to_string(static_cast<IoStatus>(i)) != "unknown");
+  for (int i = 0; i <= static_cast<int>(IoStatus::other); ++i)
+    CHECK(to_string(static_cast<IoStatus>(i)) != "unknown");
   for (int i = 0; i <= static_cast<int>(SensorStatus::saturated); ++i) {
     CHECK(to_string(static_cast<SensorStatus>(i)) != "unknown");
   }
-  for (int i = 0; i <= static_cast<int>(LinkStatus::io_error); ++i) CHECK(to_string(static_cast<LinkStatus>(i)) != "unknown");
+  for (int i = 0; i <= static_cast<int>(LinkStatus::io_error); ++i)
+    CHECK(to_string(static_cast<LinkStatus>(i)) != "unknown");
   CHECK(to_string(ChannelStatus::stuck_open) == "stuck_open");
 }
 

@@ -1,7 +1,6 @@
 // Valve-node frames checked byte by byte against board.md: NMT, RPDO layout and scaling, TPDO,
 // heartbeat, EMCY, SocketCAN error frames and the receive filters.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <limits>
 
@@ -42,10 +41,12 @@ TEST_CASE("pressure scaling: 0..65535 <-> 0..full scale - rounded - clamped - Na
   CHECK(encode_pressure(std::numeric_limits<double>::quiet_NaN(), 100.0) == 0);
   CHECK(decode_pressure(65535, 100.0) == Approx(100.0));
   CHECK(decode_pressure(32768, 100.0) == Approx(50.0).margin(0.001));
-  for (double p = 0.0; p <= 100.0; p += 0.37) CHECK(decode_pressure(encode_pressure(p, 100.0), 100.0) == Approx(p).margin(100.0 / 65535));
+  for (double p = 0.0; p <= 100.0; p += 0.37)
+    CHECK(decode_pressure(encode_pressure(p, 100.0), 100.0) == Approx(p).margin(100.0 / 65535));
 }
 
-TEST_CASE("RPDO1 0x200+N carries channels 1-4 - RPDO2 0x300+N channels 5-8 - uint16 little-endian - 8 bytes") {
+TEST_CASE(
+    "RPDO1 0x200+N carries channels 1-4 - RPDO2 0x300+N channels 5-8 - uint16 little-endian - 8 bytes") {
   const std::array<std::uint16_t, 4> a{0x1234, 0xABCD, 0x0000, 0xFFFF};
   check_bytes(rpdo_frame(0, 0x10, a), 0x210, {0x34, 0x12, 0xCD, 0xAB, 0x00, 0x00, 0xFF, 0xFF});
   const std::array<std::uint16_t, 4> b{0x8000, 0, 0, 0};
@@ -60,7 +61,8 @@ TEST_CASE("RPDO1 0x200+N carries channels 1-4 - RPDO2 0x300+N channels 5-8 - uin
   CHECK_FALSE(decode_pdo(short_frame));
 }
 
-TEST_CASE("heartbeat 0x700+N - one byte: 0x05 operational - 0x7F pre-operational - 0x04 stopped - 0x00 boot-up") {
+TEST_CASE(
+    "heartbeat 0x700+N - one byte: 0x05 operational - 0x7F pre-operational - 0x04 stopped - 0x00 boot-up") {
   check_bytes(heartbeat_frame(0x10, NmtState::operational), 0x710, {0x05});
   check_bytes(heartbeat_frame(0x10, NmtState::pre_operational), 0x710, {0x7F});
   check_bytes(heartbeat_frame(0x10, NmtState::stopped), 0x710, {0x04});

@@ -1,7 +1,6 @@
 // VCNL4040 register words checked bit by bit against board.md / datasheet 84274, the init table,
 // and the calibration table's validation and interpolation.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
 #include <vector>
@@ -24,7 +23,8 @@ TEST_CASE("register addresses and the ID") {
   CHECK(reg::kId == 0x0C);
 }
 
-TEST_CASE("PS_CONF1 (low byte): duty 7:6 - persistence 5:4 - IT 3:1 - PS_SD 0; PS_CONF2 (high): PS_HD bit 3") {
+TEST_CASE(
+    "PS_CONF1 (low byte): duty 7:6 - persistence 5:4 - IT 3:1 - PS_SD 0; PS_CONF2 (high): PS_HD bit 3") {
   PsConf12 c;
   c.shutdown = true;
   CHECK(encode(c) == 0x0001);  // the power-up default
@@ -58,7 +58,9 @@ TEST_CASE("PS_CONF1 (low byte): duty 7:6 - persistence 5:4 - IT 3:1 - PS_SD 0; P
   CHECK(back.output_16bit);
 }
 
-TEST_CASE("PS_CONF3 (low byte): multi-pulse 6:5 - smart persistence 4 - active force 3; PS_MS (high): LED current 2:0") {
+TEST_CASE(
+    "PS_CONF3 (low byte): multi-pulse 6:5 - smart persistence 4 - active force 3; PS_MS (high): LED current "
+    "2:0") {
   PsConf3Ms c;
   CHECK(encode(c) == 0x0000);
   c.multi_pulse = MultiPulse::p8;
@@ -127,7 +129,8 @@ TEST_CASE("calibration validation names the sensor and the point") {
   REQUIRE(too_short);
   CHECK(too_short->find("hcs1") != std::string::npos);
 
-  const auto rising = validate_calibration("hcs3", std::vector<CalibrationPoint>{{4000, 2}, {2000, 5}, {2500, 8}});
+  const auto rising =
+      validate_calibration("hcs3", std::vector<CalibrationPoint>{{4000, 2}, {2000, 5}, {2500, 8}});
   REQUIRE(rising);
   CHECK(rising->find("hcs3") != std::string::npos);
   CHECK(rising->find("point 2") != std::string::npos);

@@ -15,7 +15,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
-    const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration_text(text, "fuzz.toml");
+    const rispa::daemon::Configuration configuration =
+        rispa::daemon::load_configuration_text(text, "fuzz.toml");
     if (configuration.hcs_count() == 0 || configuration.daemon.sensors.size() != configuration.hcs_count()) {
       rispa::fuzz::finding("accepted a configuration whose HCS count does not match its [[sensor]] tables");
     }

@@ -8,9 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <exception>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "fuzz_support.hpp"
 #include "rispa/config/section_reader.hpp"

@@ -26,9 +26,9 @@ constexpr std::size_t kMaxSampledIntervals = 64;
 
 // One file per process, rewritten for every input and removed at exit.
 struct InputFile {
-  std::string path =
-      (std::filesystem::temp_directory_path() / ("rispa-fuzz-trajectory-" + std::to_string(::getpid()) + ".csv"))
-          .string();
+  std::string path = (std::filesystem::temp_directory_path() /
+                      ("rispa-fuzz-trajectory-" + std::to_string(::getpid()) + ".csv"))
+                         .string();
   ~InputFile() { std::remove(path.c_str()); }
 };
 
@@ -41,7 +41,8 @@ void check_sample(const rispa::model::TrajectoryReference& reference, double t_s
   std::vector<rispa::model::ReferenceSample> out(hcs_count);
   reference.sample(t_s, out);
   for (const auto& sample : out) {
-    if (!std::isfinite(sample.z_m) || !std::isfinite(sample.z_dot_m_s) || !std::isfinite(sample.z_ddot_m_s2)) {
+    if (!std::isfinite(sample.z_m) || !std::isfinite(sample.z_dot_m_s) ||
+        !std::isfinite(sample.z_ddot_m_s2)) {
       rispa::fuzz::finding("accepted trajectory samples to a non-finite reference");
     }
     if (sample.z_m < -1e-12 || sample.z_m > kStrokeM * (1.0 + 1e-9)) {
@@ -52,13 +53,15 @@ void check_sample(const rispa::model::TrajectoryReference& reference, double t_s
 
 void check_load(std::size_t hcs_count) {
   try {
-    const auto reference = rispa::model::TrajectoryReference::load(input_path(), std::vector<double>(hcs_count, kStrokeM));
+    const auto reference =
+        rispa::model::TrajectoryReference::load(input_path(), std::vector<double>(hcs_count, kStrokeM));
     const auto times = reference.times_s();
     check_sample(reference, times.front() - 1.0, hcs_count);
     check_sample(reference, times.back() + 1.0, hcs_count);
     const std::size_t intervals = std::min(times.size() - 1, kMaxSampledIntervals);
     for (std::size_t k = 0; k < intervals; ++k) {
-      for (const double u : {0.0, 0.25, 0.5, 0.75}) check_sample(reference, times[k] * (1 - u) + times[k + 1] * u, hcs_count);
+      for (const double u : {0.0, 0.25, 0.5, 0.75})
+        check_sample(reference, times[k] * (1 - u) + times[k + 1] * u, hcs_count);
     }
   } catch (const rispa::model::TrajectoryError&) {
     // The expected answer to a bad file.

@@ -1,9 +1,8 @@
 #pragma once
 // Shared checks for references: ż and z̈ against central differences of z and ż.
 
-#include <vector>
-
 #include <catch2/catch.hpp>
+#include <vector>
 
 #include "rispa/model/reference.hpp"
 
@@ -17,7 +16,8 @@ inline std::vector<model::ReferenceSample> sample_at(const model::Reference& ref
 
 // Central differences with step h at each time; the tolerances are absolute (m/s and m/s²).
 inline void check_derivatives(const model::Reference& reference, const std::vector<double>& times_s,
-                              double h_s = 1e-4, double rate_tolerance = 1e-7, double acceleration_tolerance = 1e-5) {
+                              double h_s = 1e-4, double rate_tolerance = 1e-7,
+                              double acceleration_tolerance = 1e-5) {
   for (const double t : times_s) {
     const auto before = sample_at(reference, t - h_s);
     const auto at = sample_at(reference, t);

@@ -1,6 +1,5 @@
-#include <random>
-
 #include <catch2/catch.hpp>
+#include <random>
 
 #include "rispa/model/hcs_dynamics.hpp"
 
@@ -32,7 +31,8 @@ TEST_CASE("Default parameters validate and give the documented input gain") {
   CHECK_FALSE(rispa::model::validate(defaults).has_value());
   const HcsDynamics model{defaults};
   // B(0) in mm/s^2 per kPa is 4800 (model.md §2).
-  CHECK(model.input_gain(HcsState::Zero())(1) * 1e3 /* m to mm */ * 1e3 /* per Pa to per kPa */ == Approx(4800.0));
+  CHECK(model.input_gain(HcsState::Zero())(1) * 1e3 /* m to mm */ * 1e3 /* per Pa to per kPa */ ==
+        Approx(4800.0));
 }
 
 TEST_CASE("Parameter validation names the offending field") {

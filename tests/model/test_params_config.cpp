@@ -1,6 +1,5 @@
-#include <string>
-
 #include <catch2/catch.hpp>
+#include <string>
 
 #include "rispa/model/params_config.hpp"
 
@@ -73,22 +72,23 @@ damping_n_s_per_m = 140.0
 }
 
 TEST_CASE("[model]: validation errors name the file, line and key") {
-  check_error(model_from, "[model]\nmass_kg = 0.0\n", "model.mass_kg", 2, "HCS 1: must be a finite value > 0");
+  check_error(model_from, "[model]\nmass_kg = 0.0\n", "model.mass_kg", 2,
+              "HCS 1: must be a finite value > 0");
   check_error(model_from, "[model]\ndamping_n_s_per_m = -1\n", "model.damping_n_s_per_m", 2);
   check_error(model_from, "[model]\n\nbellows_area_m2 = 0\n", "model.bellows_area_m2", 3);
   check_error(model_from, "[model]\ninner_radius_m = 0.05\n", "model.inner_radius_m", 2, "a0 < b");
   check_error(model_from, "[model]\nstroke_m = 0.03\n", "model.stroke_m", 2, "inner_radius_m");
-  check_error(model_from, "[model]\n[[model.hcs]]\nindex = 3\nstiffness_n_per_m = 0\n", "model.hcs[1].stiffness_n_per_m",
-              4, "HCS 3");
+  check_error(model_from, "[model]\n[[model.hcs]]\nindex = 3\nstiffness_n_per_m = 0\n",
+              "model.hcs[1].stiffness_n_per_m", 4, "HCS 3");
   // A combination that breaks a default: the default's key is named.
   check_error(model_from, "[model]\nouter_radius_m = 0.02\n", "model.outer_radius_m", 2);
   check_error(model_from, "[model]\nring_count = 0\n", "model.ring_count", 2);
   check_error(model_from, "[model]\nmass = 0.025\n", "model.mass", 2, "unknown key");
   check_error(model_from, "[model]\n[[model.hcs]]\nindex = 6\n", "model.hcs[1].index", 3, "out of range");
-  check_error(model_from, "[model]\n[[model.hcs]]\nindex = 2\n[[model.hcs]]\nindex = 2\n", "model.hcs[2].index", 5,
-              "already overridden");
-  check_error(model_from, "[model]\n[[model.hcs]]\nindex = 2\nmass_kg_scale = 2\n", "model.hcs[1].mass_kg_scale", 4,
-              "unknown key");
+  check_error(model_from, "[model]\n[[model.hcs]]\nindex = 2\n[[model.hcs]]\nindex = 2\n",
+              "model.hcs[2].index", 5, "already overridden");
+  check_error(model_from, "[model]\n[[model.hcs]]\nindex = 2\nmass_kg_scale = 2\n",
+              "model.hcs[1].mass_kg_scale", 4, "unknown key");
 }
 
 TEST_CASE("[plant]: defaults to the model; scale factors and absolute values override it") {
@@ -160,6 +160,8 @@ TEST_CASE("[plant]: errors name the file, line and key") {
   check_error(plant_from, "[model]\n[plant]\nring_count = 2\n", "plant.ring_count", 3, "unknown key");
   check_error(plant_from, "[model]\n[plant]\ndac_bits = 32\n", "plant.dac_bits", 3, "out of range");
   check_error(plant_from, "[model]\n[plant]\nintegration_step_s = 0\n", "plant.integration_step_s", 3, "> 0");
-  check_error(plant_from, "[model]\n[plant]\n[plant.sensor]\nrest_distance_m = 0\n", "plant.sensor.rest_distance_m", 4);
-  check_error(plant_from, "[model]\n[plant]\n[plant.sensor]\ngain = 2\n", "plant.sensor.gain", 4, "unknown key");
+  check_error(plant_from, "[model]\n[plant]\n[plant.sensor]\nrest_distance_m = 0\n",
+              "plant.sensor.rest_distance_m", 4);
+  check_error(plant_from, "[model]\n[plant]\n[plant.sensor]\ngain = 2\n", "plant.sensor.gain", 4,
+              "unknown key");
 }

@@ -4,11 +4,10 @@
 //  - a malloc counter: this executable interposes malloc and friends (forwarding to glibc's __libc_*),
 //    which sees every heap allocation, Eigen's, the standard library's and operator new's.
 
+#include <catch2/catch.hpp>
 #include <cstddef>
 #include <cstdlib>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "../support/skip.hpp"
 #include "rispa/model/simulated_plant.hpp"
@@ -71,7 +70,8 @@ TEST_CASE("advance(), set-points and sensor reads do not allocate") {
   const std::size_t before = g_allocations;
   Eigen::internal::set_is_malloc_allowed(false);
   for (int tick = 0; tick < 1000; ++tick) {
-    for (std::size_t i = 0; i < setpoints.size(); ++i) setpoints[i] = 20e3 + 10.0 * tick + 100.0 * static_cast<double>(i);
+    for (std::size_t i = 0; i < setpoints.size(); ++i)
+      setpoints[i] = 20e3 + 10.0 * tick + 100.0 * static_cast<double>(i);
     plant.set_pressure_setpoints_pa(setpoints);
     plant.advance(0.02);
     for (std::size_t i = 0; i < plant.hcs_count(); ++i) counts_sum += plant.sensor_counts(i);

@@ -1,8 +1,7 @@
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <numeric>
-
-#include <catch2/catch.hpp>
 
 #include "reference_checks.hpp"
 #include "rispa/model/reference.hpp"
@@ -86,7 +85,8 @@ TEST_CASE("Normal motility: a 0.05 Hz wave travelling round the ring") {
   // Periodic from its first sample (the controller's plan wraps one period).
   const auto start = sample_at(*normal, 0.0);
   const auto one_period_later = sample_at(*normal, 20.0);
-  for (std::size_t i = 0; i < start.size(); ++i) CHECK(start[i].z_m == Approx(one_period_later[i].z_m).margin(1e-12));
+  for (std::size_t i = 0; i < start.size(); ++i)
+    CHECK(start[i].z_m == Approx(one_period_later[i].z_m).margin(1e-12));
   check_inside_stroke(*normal, 100.0);
   check_derivatives(*normal, linspace(0.1, 60.0, 50));
 }
@@ -125,7 +125,8 @@ TEST_CASE("Functional dyspepsia: irregular timing and amplitude, deterministic f
   CHECK(relative_spread(intervals(p.times_s)) > 0.1);
   CHECK(relative_spread(p.heights_m) > 0.1);
   // Still about three per minute on average.
-  const double mean_interval = (p.times_s.back() - p.times_s.front()) / static_cast<double>(p.times_s.size() - 1);
+  const double mean_interval =
+      (p.times_s.back() - p.times_s.front()) / static_cast<double>(p.times_s.size() - 1);
   CHECK(mean_interval == Approx(20.0).epsilon(0.25));
   check_inside_stroke(*dyspepsia, 1000.0);
   check_derivatives(*dyspepsia, linspace(0.1, 500.0, 200));

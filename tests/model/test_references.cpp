@@ -1,7 +1,6 @@
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
-
-#include <catch2/catch.hpp>
 
 #include "reference_checks.hpp"
 #include "rispa/model/reference.hpp"
@@ -24,8 +23,10 @@ TEST_CASE("Peristalsis follows model.md Eq. 17 with the travelling phase pattern
   for (const double t : linspace(0.0, 7.0, 57)) {
     const auto z = sample_at(reference, t);
     for (std::size_t i = 0; i < z.size(); ++i) {
-      const double phase = 2 * std::numbers::pi * static_cast<double>(i % kHcsPerRing) / static_cast<double>(kHcsPerRing);
-      CHECK(z[i].z_m == Approx(0.002 + 0.006 * (1 - std::cos(2 * std::numbers::pi * 0.5 * t - phase))).margin(1e-15));
+      const double phase =
+          2 * std::numbers::pi * static_cast<double>(i % kHcsPerRing) / static_cast<double>(kHcsPerRing);
+      CHECK(z[i].z_m ==
+            Approx(0.002 + 0.006 * (1 - std::cos(2 * std::numbers::pi * 0.5 * t - phase))).margin(1e-15));
     }
   }
   check_derivatives(reference, linspace(0.1, 6.9, 40));
@@ -77,7 +78,8 @@ TEST_CASE("Peristalsis rejects impossible settings") {
 }
 
 TEST_CASE("Regulation reaches the targets at rest in the prescribed time, then holds") {
-  const RegulationReference reference({0.0, 0.001, 0.0, 0.01, 0.005}, {0.015, 0.015, 0.0, 0.002, 0.02}, 3.0, 0.5);
+  const RegulationReference reference({0.0, 0.001, 0.0, 0.01, 0.005}, {0.015, 0.015, 0.0, 0.002, 0.02}, 3.0,
+                                      0.5);
   CHECK(reference.prescribed_time_s() == 3.0);
   CHECK(reference.start_time_s() == 0.5);
   CHECK(reference.duration_s() == 3.5);

@@ -1,8 +1,7 @@
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/config/section_reader.hpp"
 #include "rispa/model/params_config.hpp"
@@ -155,7 +154,8 @@ TEST_CASE("Set-points are clamped, DAC-quantised and lagged by the regulator") {
   CHECK(plant.dac_pressure_pa(4) == Approx(step * 3));
   CHECK(plant.regulator_pressure_pa(0) == 0.0);
   plant.advance(0.05);  // one time constant
-  CHECK(plant.regulator_pressure_pa(0) == Approx(plant.dac_pressure_pa(0) * (1.0 - std::exp(-1.0))).epsilon(1e-12));
+  CHECK(plant.regulator_pressure_pa(0) ==
+        Approx(plant.dac_pressure_pa(0) * (1.0 - std::exp(-1.0))).epsilon(1e-12));
   plant.advance(1.0);
   CHECK(plant.regulator_pressure_pa(0) == Approx(plant.dac_pressure_pa(0)).epsilon(1e-8));
 }

@@ -1,13 +1,12 @@
 // Runs the real `rispa-design step` and measures its CSV (the issue's step-response acceptance).
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "../support/temp_file.hpp"
 
@@ -88,7 +87,8 @@ TEST_CASE("rispa-design step: the default plant at 50 kPa matches the paper's fi
   for (const auto& r : csv.columns) {
     CHECK(r.front() == 0.0);
     const StepFigures figures = measure(csv.t, r);
-    INFO("final " << figures.final_mm << " mm, rise " << figures.rise_s << " s, settling " << figures.settling_s << " s");
+    INFO("final " << figures.final_mm << " mm, rise " << figures.rise_s << " s, settling "
+                  << figures.settling_s << " s");
     CHECK(figures.final_mm == Approx(20.0).margin(0.1));
     CHECK(figures.rise_s == Approx(1.10).epsilon(0.03));
     CHECK(figures.settling_s == Approx(1.95).epsilon(0.03));
@@ -100,7 +100,8 @@ TEST_CASE("rispa-design step: uses the configuration's [model] and [plant]") {
                         "[model]\nring_count = 2\n[plant]\nstiffness_n_per_m_scale = 1.25\n"
                         "regulator_time_constant_s = 0.0\n[other]\nignored = true\n");
   const TempFile out("step2.csv", "");
-  REQUIRE(run_step("--config '" + config.path() + "' --pressure-kpa 30 --duration 8 --out '" + out.path() + "'") == 0);
+  REQUIRE(run_step("--config '" + config.path() + "' --pressure-kpa 30 --duration 8 --out '" + out.path() +
+                   "'") == 0);
   const Csv csv = read_csv(out.path());
   REQUIRE(csv.columns.size() == 10);
   CHECK(csv.t[1] == Approx(0.01));  // the default row interval
@@ -114,9 +115,10 @@ TEST_CASE("rispa-design step: uses the configuration's [model] and [plant]") {
 
 TEST_CASE("rispa-design step: refuses bad input") {
   const TempFile out("step3.csv", "");
-  CHECK(run_step("--pressure-kpa 50 --out '" + out.path() + "'") != 0);                    // no duration
-  CHECK(run_step("--pressure-kpa 150 --duration 1 --out '" + out.path() + "'") != 0);      // above full scale
+  CHECK(run_step("--pressure-kpa 50 --out '" + out.path() + "'") != 0);                // no duration
+  CHECK(run_step("--pressure-kpa 150 --duration 1 --out '" + out.path() + "'") != 0);  // above full scale
   CHECK(run_step("--config /nonexistent.toml --pressure-kpa 5 --duration 1 --out x") != 0);
   const TempFile bad("bad.toml", "[model]\nmass_kg = -1\n");
-  CHECK(run_step("--config '" + bad.path() + "' --pressure-kpa 5 --duration 1 --out '" + out.path() + "'") != 0);
+  CHECK(run_step("--config '" + bad.path() + "' --pressure-kpa 5 --duration 1 --out '" + out.path() + "'") !=
+        0);
 }

@@ -1,12 +1,11 @@
 // The configuration text is checked before toml++ 3.3.0 parses it (toml_text.hpp): invalid UTF-8 and the
 // code points its whitespace classifier mishandles (undefined behaviour, found by fuzz_config) are errors
 // with file and line.
+#include <catch2/catch.hpp>
 #include <string>
 
-#include <catch2/catch.hpp>
-
-#include "rispa/config/section_reader.hpp"
 #include "../support/temp_file.hpp"
+#include "rispa/config/section_reader.hpp"
 
 using rispa::config::ConfigError;
 using rispa::config::parse_file;
@@ -26,13 +25,17 @@ std::string error_of(const std::string& text) {
 }  // namespace
 
 TEST_CASE("TOML text: the code points toml++ 3.3.0 mishandles are refused with their line", "[config]") {
-  CHECK(error_of("\xef\xbb\xb5") ==
-        "f.toml:1: character U+FEF5 is not supported (toml++ 3.3.0 mishandles U+00A1..U+0499, U+2C5E..U+3057, "
-        "U+FB26..U+FEFE)");
-  CHECK(error_of("\xcc\xaa").rfind("f.toml:1: character U+032A", 0) == 0);    // toml++ issue #295's input
-  CHECK(error_of("# 37 \xc2\xb0" "C\n").rfind("f.toml:1: character U+00B0", 0) == 0);
+  CHECK(
+      error_of("\xef\xbb\xb5") ==
+      "f.toml:1: character U+FEF5 is not supported (toml++ 3.3.0 mishandles U+00A1..U+0499, U+2C5E..U+3057, "
+      "U+FB26..U+FEFE)");
+  CHECK(error_of("\xcc\xaa").rfind("f.toml:1: character U+032A", 0) == 0);  // toml++ issue #295's input
+  CHECK(error_of("# 37 \xc2\xb0"
+                 "C\n")
+            .rfind("f.toml:1: character U+00B0", 0) == 0);
   CHECK(error_of("\xe3\x80\x81").rfind("f.toml:1: character U+3001", 0) == 0);
-  CHECK(error_of("g\xef\xaf\xb5").rfind("f.toml:1: character U+FBF5", 0) == 0);  // in a bare key (fuzz_config)
+  CHECK(error_of("g\xef\xaf\xb5").rfind("f.toml:1: character U+FBF5", 0) ==
+        0);  // in a bare key (fuzz_config)
   CHECK(error_of("a = 1\n# x\n\xef\xb3\xb6 = 2\n").rfind("f.toml:3: character U+FCF6", 0) == 0);
   const rispa::testing::TempFile file("fef5.toml", "[loop]\n\xef\xbb\xb5");
   CHECK_THROWS_WITH(parse_file(file.path()), Catch::StartsWith(file.path() + ":2: character U+FEF5"));
@@ -42,16 +45,18 @@ TEST_CASE("TOML text: invalid UTF-8 is refused with its line, never parsed", "[c
   CHECK(error_of("a = \"\xff\"\n") == "f.toml:1: not valid UTF-8 (TOML files must be)");
   CHECK(error_of("a = 1\nb = \"\xc0\xaf\"\n").rfind("f.toml:2: not valid UTF-8", 0) == 0);  // overlong
   CHECK(error_of("\xed\xa0\x80 = 1\n").rfind("f.toml:1: not valid UTF-8", 0) == 0);         // surrogate
-  CHECK(error_of("a = 1\n#\xe2\x82").rfind("f.toml:2: not valid UTF-8", 0) == 0);            // truncated
+  CHECK(error_of("a = 1\n#\xe2\x82").rfind("f.toml:2: not valid UTF-8", 0) == 0);           // truncated
   CHECK(error_of("\xf4\x90\x80\x80").rfind("f.toml:1: not valid UTF-8", 0) == 0);           // above U+10FFFF
 }
 
 TEST_CASE("TOML text: valid non-ASCII text in comments and strings still parses", "[config]") {
-  CHECK(error_of("# 37 \xe2\x80\x94 \xf0\x9f\x98\x80\nname = \"\xe2\x80\x94 \xef\xbb\xbf \xe3\x80\x80\"\n") == "(parsed)");
+  CHECK(error_of("# 37 \xe2\x80\x94 \xf0\x9f\x98\x80\nname = \"\xe2\x80\x94 \xef\xbb\xbf \xe3\x80\x80\"\n") ==
+        "(parsed)");
   CHECK(parse_string("a = \"\xef\xbf\xbd\"", "f.toml")["a"].value<std::string>() == "\xef\xbf\xbd");
 }
 
-TEST_CASE("TOML text: a table header that does not start with a key is refused with its line", "[config][fuzz]") {
+TEST_CASE("TOML text: a table header that does not start with a key is refused with its line",
+          "[config][fuzz]") {
   // toml++ 3.3.0 assumes a key there (its assertion in parse_key; undefined behaviour with clang and NDEBUG).
   CHECK(error_of("[#x]\n") == "f.toml:1: a table header must start with a key (bare or quoted), saw '#'");
   CHECK(error_of("a = 1\n\n  [ #]\n").rfind("f.toml:3: a table header must start with a key", 0) == 0);
@@ -59,11 +64,13 @@ TEST_CASE("TOML text: a table header that does not start with a key is refused w
   CHECK(error_of("[[ =x]]") == "f.toml:1: a table header must start with a key (bare or quoted), saw '='");
   CHECK(error_of("[.]") == "f.toml:1: a table header must start with a key (bare or quoted), saw '.'");
   CHECK(error_of("[\t!]") == "f.toml:1: a table header must start with a key (bare or quoted), saw '!'");
-  CHECK(error_of("[\x01]").rfind("f.toml:1: a table header must start with a key (bare or quoted), saw a non-printable", 0) == 0);
+  CHECK(error_of("[\x01]").rfind(
+            "f.toml:1: a table header must start with a key (bare or quoted), saw a non-printable", 0) == 0);
   // Lines counted through multi-line strings, as toml++ counts them.
   CHECK(error_of("s = \"\"\"\n[a]\n\"\"\"\nt = '''\n\n'''\n[#]\n").rfind("f.toml:7: a table header", 0) == 0);
   // The fuzz finding itself.
-  const std::string path = std::string(RISPA_SOURCE_DIR) + "/tests/fuzz/regressions/config/toml_parse_key_assertion.toml";
+  const std::string path =
+      std::string(RISPA_SOURCE_DIR) + "/tests/fuzz/regressions/config/toml_parse_key_assertion.toml";
   CHECK_THROWS_WITH(parse_file(path), Catch::StartsWith(path + ":5: a table header must start with a key"));
 }
 

@@ -1,16 +1,15 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include <catch2/catch.hpp>
-
+#include "../support/temp_file.hpp"
 #include "reference_checks.hpp"
 #include "rispa/model/reference.hpp"
-#include "../support/temp_file.hpp"
 
 using rispa::model::TrajectoryError;
 using rispa::model::TrajectoryReference;
@@ -23,7 +22,9 @@ namespace {
 constexpr double kStrokeM = 0.020;
 
 // The same stroke for each of `hcs` HCS.
-std::vector<double> strokes(std::size_t hcs, double stroke_m = kStrokeM) { return std::vector<double>(hcs, stroke_m); }
+std::vector<double> strokes(std::size_t hcs, double stroke_m = kStrokeM) {
+  return std::vector<double>(hcs, stroke_m);
+}
 
 // The message of the TrajectoryError that loading `contents` (for 2 HCS) throws.
 std::string load_error(const std::string& contents, std::string& path) {
@@ -143,11 +144,15 @@ TEST_CASE("Trajectory file: each column is checked against its own HCS's stroke"
 }
 
 TEST_CASE("Trajectory file: a UTF-8 byte-order mark does not swallow the first data row") {
-  const TempFile file("bom.csv", "\xEF\xBB\xBF" "0,1,2\n1,3,4\n");
+  const TempFile file("bom.csv",
+                      "\xEF\xBB\xBF"
+                      "0,1,2\n1,3,4\n");
   const TrajectoryReference reference = TrajectoryReference::load(file.path(), strokes(2));
   REQUIRE(reference.times_s().size() == 2);
   CHECK(sample_at(reference, 0.0)[0].z_m == Approx(0.001));
-  const TempFile header("bom_header.csv", "\xEF\xBB\xBF" "t,z1,z2\n0,1,2\n1,3,4\n");
+  const TempFile header("bom_header.csv",
+                        "\xEF\xBB\xBF"
+                        "t,z1,z2\n0,1,2\n1,3,4\n");
   CHECK(TrajectoryReference::load(header.path(), strokes(2)).times_s().size() == 2);
 }
 
@@ -163,11 +168,13 @@ TEST_CASE("Trajectory file: a missing file is named") {
 TEST_CASE("Trajectory file: messages never quote the file's contents") {
   // The daemon loads any file it may read when asked: /etc/passwd's first field must not come back.
   std::string path;
-  for (const std::string& secret : {std::string("root:x:0:0,s3cret,42\n"), std::string("0,1,2\n1,hunter2,2\n"),
-                                    std::string("0,1,2\n1,5,2\n0.5,1,2\n"), std::string("0,1,2\n1,1234,2\n")}) {
+  for (const std::string& secret :
+       {std::string("root:x:0:0,s3cret,42\n"), std::string("0,1,2\n1,hunter2,2\n"),
+        std::string("0,1,2\n1,5,2\n0.5,1,2\n"), std::string("0,1,2\n1,1234,2\n")}) {
     const std::string message = load_error(secret, path);
     INFO(message);
-    for (const char* content : {"root", "s3cret", "hunter2", "0.5", "1234"}) CHECK(message.find(content) == std::string::npos);
+    for (const char* content : {"root", "s3cret", "hunter2", "0.5", "1234"})
+      CHECK(message.find(content) == std::string::npos);
   }
 }
 

@@ -1,11 +1,10 @@
 // The trajectory inputs of tests/fuzz/regressions/trajectory_csv/ (fuzz findings, one HCS each): the loader
 // must reject each, or the reference it gives must be finite and inside the stroke at every time.
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/model/reference.hpp"
 
@@ -15,7 +14,8 @@ using rispa::model::TrajectoryReference;
 
 TEST_CASE("Trajectory file: fuzz findings are rejected or sample finitely inside the stroke", "[fuzz]") {
   constexpr double kStrokeM = 0.020;
-  const std::filesystem::path folder = std::string(RISPA_SOURCE_DIR) + "/tests/fuzz/regressions/trajectory_csv";
+  const std::filesystem::path folder =
+      std::string(RISPA_SOURCE_DIR) + "/tests/fuzz/regressions/trajectory_csv";
   std::size_t inputs = 0;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     ++inputs;

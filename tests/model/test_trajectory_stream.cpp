@@ -2,6 +2,7 @@
 // to the file read whole, and failing clearly when the file changes under it.
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,11 +10,9 @@
 #include <string>
 #include <vector>
 
-#include <catch2/catch.hpp>
-
+#include "../support/temp_file.hpp"
 #include "rispa/model/reference.hpp"
 #include "rispa/model/reference_stream.hpp"
-#include "../support/temp_file.hpp"
 
 using rispa::model::ReferenceSample;
 using rispa::model::TrajectoryError;
@@ -70,7 +69,8 @@ TEST_CASE("Trajectory stream: samples the file exactly as the file read whole, i
   CHECK(stream->duration_s() == whole.duration_s());
   std::vector<ReferenceSample> a(2), b(2);
   double worst = 0.0;
-  for (double t = -1.0; t < whole.duration_s() + 2.0; t += 0.02) {  // the loop's samples, before and after too
+  for (double t = -1.0; t < whole.duration_s() + 2.0;
+       t += 0.02) {  // the loop's samples, before and after too
     stream->sample(t, a);
     whole.sample(t, b);
     for (std::size_t i = 0; i < 2; ++i) {
@@ -103,7 +103,8 @@ TEST_CASE("Trajectory stream: a broken file is refused up front with the reader'
   CHECK(empty == path + ":0: no data rows");
 }
 
-TEST_CASE("Trajectory stream: a file changed in place while it is read is a clear error, a replaced one is not") {
+TEST_CASE(
+    "Trajectory stream: a file changed in place while it is read is a clear error, a replaced one is not") {
   const std::string rows = wave_rows(40000);  // about 0.8 MB: read in many 64 KB bursts
   const TempFile file("changing.csv", rows);
   auto stream = TrajectoryStream::open(file.path(), kStrokes);

@@ -1,19 +1,19 @@
 #pragma once
 // A uniquely named file under the temporary directory, removed when the object goes.
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <unistd.h>
 
 namespace rispa::testing {
 
 class TempFile {
  public:
   TempFile(const std::string& name, const std::string& contents)
-      : path_(std::filesystem::temp_directory_path() /
-              ("rispa-model-" + std::to_string(::getpid()) + "-" + std::to_string(counter()++) + "-" + name)) {
+      : path_(std::filesystem::temp_directory_path() / ("rispa-model-" + std::to_string(::getpid()) + "-" +
+                                                        std::to_string(counter()++) + "-" + name)) {
     std::ofstream(path_) << contents;
   }
   ~TempFile() {

@@ -26,7 +26,8 @@ int check_rt(const service::SystemView& system, const RtConfig& rt, std::int64_t
   auto lines = service::check_rt_readiness(system, rt_target(rt));
   if (seconds > 0) {
     out << "rispad --check-rt: measuring wake-up latency for " << seconds << " s at " << period_ns / 1000
-        << " us (rispad's clock and, side by side, cyclictest) ...\n" << std::flush;
+        << " us (rispad's clock and, side by side, cyclictest) ...\n"
+        << std::flush;
     std::string why;
     auto reference = std::async(std::launch::async, [&] {
       return service::run_cyclictest(seconds, period_ns, rt.priority, rt.cpu, why);

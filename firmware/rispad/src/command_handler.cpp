@@ -22,8 +22,9 @@ nlohmann::json fault_list(FaultMask mask) {
 
 }  // namespace
 
-DaemonCommands::DaemonCommands(const Configuration& configuration, Mailbox& mailbox, const PublishedStatus& status,
-                               std::function<nlohmann::json()> status_extra, std::function<nlohmann::json()> stats,
+DaemonCommands::DaemonCommands(const Configuration& configuration, Mailbox& mailbox,
+                               const PublishedStatus& status, std::function<nlohmann::json()> status_extra,
+                               std::function<nlohmann::json()> stats,
                                std::chrono::milliseconds answer_timeout)
     : configuration_(configuration),
       mailbox_(mailbox),
@@ -38,7 +39,8 @@ DaemonCommands::DaemonCommands(const Configuration& configuration, Mailbox& mail
   hooks.log = [this](const std::string& line) {
     if (log_) log_(line);
   };
-  protocols_ = std::make_unique<ProtocolRunner>(configuration, mailbox, status, mutex_, operator_stops_, std::move(hooks));
+  protocols_ = std::make_unique<ProtocolRunner>(configuration, mailbox, status, mutex_, operator_stops_,
+                                                std::move(hooks));
 }
 
 std::vector<double> DaemonCommands::published(const std::array<Published<double>, kMaxHcs>& values) const {
@@ -139,7 +141,8 @@ service::CommandResult DaemonCommands::arm() {
     // A regulation starts where the ring is now, so it is rebuilt from the measured positions (a
     // protocol's first phase, loaded at start, starts as loaded).
     std::unique_ptr<Program> rebuilt;
-    if (loaded_spec_.kind == ProgramKind::regulation && !protocols_->active()) rebuilt = builder_.build(loaded_spec_, published(status_.position_mm));
+    if (loaded_spec_.kind == ProgramKind::regulation && !protocols_->active())
+      rebuilt = builder_.build(loaded_spec_, published(status_.position_mm));
     const std::lock_guard lock(mutex_);
     if (overtaken(stops_seen)) return overtaken_reply();
     if (rebuilt) mailbox_.post_program(std::move(rebuilt));
@@ -156,7 +159,8 @@ std::optional<nlohmann::json> DaemonCommands::protocol_owns_programs() const {
 
 service::CommandResult DaemonCommands::protocol(const nlohmann::json& request) {
   for (const auto& [key, value] : request.items()) {
-    if (key != "cmd" && key != "action" && key != "file") return service::error_reply("unknown key '" + config::bounded(key) + "'");
+    if (key != "cmd" && key != "action" && key != "file")
+      return service::error_reply("unknown key '" + config::bounded(key) + "'");
   }
   const auto action = request.find("action");
   if (action == request.end() || !action->is_string()) {
@@ -166,9 +170,11 @@ service::CommandResult DaemonCommands::protocol(const nlohmann::json& request) {
   const bool needs_file = name == "start" || name == "check";
   const auto file = request.find("file");
   if (needs_file != (file != request.end())) {
-    return service::error_reply(needs_file ? "protocol " + name + " needs a file" : "only start and check take a file");
+    return service::error_reply(needs_file ? "protocol " + name + " needs a file"
+                                           : "only start and check take a file");
   }
-  if (needs_file && (!file->is_string() || file->get<std::string>().empty())) return service::error_reply("file is a path");
+  if (needs_file && (!file->is_string() || file->get<std::string>().empty()))
+    return service::error_reply("file is a path");
   ProtocolCommand command = ProtocolCommand::pause;
   if (name == "resume") {
     command = ProtocolCommand::resume;
@@ -193,8 +199,10 @@ service::CommandResult DaemonCommands::protocol(const nlohmann::json& request) {
       if (name == "check") {
         nlohmann::json phases = nlohmann::json::array();
         for (const ProtocolPhase& phase : loaded->phases) {
-          phases.push_back({{"name", phase.name}, {"type", to_string(phase.spec.kind)},
-                            {"duration_s", phase.duration_s}, {"repeat", phase.repeat}});
+          phases.push_back({{"name", phase.name},
+                            {"type", to_string(phase.spec.kind)},
+                            {"duration_s", phase.duration_s},
+                            {"repeat", phase.repeat}});
         }
         return {{"ok", true}, {"file", path}, {"phases", phases}, {"duration_s", loaded->total_s()}};
       }
@@ -205,7 +213,8 @@ service::CommandResult DaemonCommands::protocol(const nlohmann::json& request) {
 
 nlohmann::json DaemonCommands::mark(const nlohmann::json& request) {
   for (const auto& [key, value] : request.items()) {
-    if (key != "cmd" && key != "text") return service::error_reply("unknown key '" + config::bounded(key) + "'");
+    if (key != "cmd" && key != "text")
+      return service::error_reply("unknown key '" + config::bounded(key) + "'");
   }
   const auto text = request.find("text");
   if (text == request.end() || !text->is_string()) return service::error_reply("mark needs a text");
@@ -240,7 +249,9 @@ service::CommandResult DaemonCommands::load_program(const nlohmann::json& reques
     mailbox_.post_program(std::move(program));
     loaded_spec_ = spec;
     const State state = status_.state.get();
-    return {{"ok", true}, {"program", to_string(spec.kind)}, {"state", to_string(state)},
+    return {{"ok", true},
+            {"program", to_string(spec.kind)},
+            {"state", to_string(state)},
             {"switched", is_actuating(state)}};
   });
 }
@@ -253,7 +264,8 @@ service::CommandResult DaemonCommands::stream(const nlohmann::json& request) {
     }
   }
   const auto z_mm = request.find("z_mm");
-  if (z_mm == request.end()) return service::error_reply("stream needs z_mm: one value for all HCS or one per HCS (mm)");
+  if (z_mm == request.end())
+    return service::error_reply("stream needs z_mm: one value for all HCS or one per HCS (mm)");
   std::vector<double> target;
   for (const auto& value : z_mm->is_array() ? *z_mm : nlohmann::json::array({*z_mm})) {
     if (!value.is_number()) return service::error_reply("z_mm holds numbers (mm)");
@@ -262,14 +274,15 @@ service::CommandResult DaemonCommands::stream(const nlohmann::json& request) {
   const std::size_t n = configuration_.hcs_count();
   if (target.size() == 1) target.assign(n, target.front());
   if (target.size() != n) return service::error_reply("z_mm needs 1 or " + std::to_string(n) + " values");
-  if (auto problem = outside_stroke(target, configuration_.model)) return service::error_reply("z_mm: " + *problem);
+  if (auto problem = outside_stroke(target, configuration_.model))
+    return service::error_reply("z_mm: " + *problem);
   const auto time = request.find("time_s");
   if (time != request.end() && !time->is_number()) return service::error_reply("time_s is a number (s)");
   const double time_s = time != request.end() ? time->get<double>() : 0.5;
   if (!(time_s >= 0.05 && time_s <= 60.0)) return service::error_reply("time_s lies in [0.05, 60]");
   return later([this, target = std::move(target), time_s](uint64_t stops_seen) -> nlohmann::json {
-    const auto from = is_actuating(status_.state.get()) ? published(status_.requested_mm)
-                                                        : published(status_.position_mm);
+    const auto from =
+        is_actuating(status_.state.get()) ? published(status_.requested_mm) : published(status_.position_mm);
     auto program = builder_.transition(from, target, time_s, ProgramKind::stream);
     const std::lock_guard lock(mutex_);
     if (overtaken(stops_seen)) return overtaken_reply();

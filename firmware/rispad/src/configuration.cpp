@@ -32,8 +32,9 @@ void check_stroke_guard(SectionReader& root, const Configuration& configuration)
   const LimitsConfig& limits = configuration.daemon.limits;
   auto section = root.table("limits");
   if (limits.stroke_min_mm < -margin_mm) {
-    section.fail("stroke_min_mm", "must be at least " + number(-margin_mm) + " mm (a quarter of the model's " +
-                                      number(shortest->stroke_m * 1e3) + " mm stroke below 0): wider, the guard "
+    section.fail("stroke_min_mm", "must be at least " + number(-margin_mm) +
+                                      " mm (a quarter of the model's " + number(shortest->stroke_m * 1e3) +
+                                      " mm stroke below 0): wider, the guard "
                                       "misses a sensor reading the ring far out of its stroke");
   }
   const double upper_mm = shortest->stroke_m * 1e3 + margin_mm;
@@ -54,7 +55,8 @@ void check_programs(SectionReader& root, const Configuration& configuration) {
   const ProgramBuilder builder(configuration);
   const ProgramSpec& spec = configuration.daemon.program.spec;
   if (auto program = root.table_if("program")) {
-    if (auto problem = stroke_problem(spec, configuration.model)) program->fail(problem->key, problem->message);
+    if (auto problem = stroke_problem(spec, configuration.model))
+      program->fail(problem->key, problem->message);
     if (spec.kind != ProgramKind::none && spec.kind != ProgramKind::trajectory) {
       if (auto problem = builder.plan_size_problem(spec)) program->fail(problem->key, problem->message);
     }
@@ -64,23 +66,25 @@ void check_programs(SectionReader& root, const Configuration& configuration) {
 // A noise-free simulated sensor at rest reads the same counts every period: the stuck-sensor check trips.
 void check_plant(SectionReader& root, const Configuration& configuration) {
   if (!configuration.plant || configuration.plant->realism.sensor_noise_counts >= 1.0) return;
-  root.table("plant").fail("sensor_noise_counts", "must be at least 1 count: a noise-free simulated sensor at rest "
-                                                  "reads the same counts every period and trips the stuck-sensor check");
+  root.table("plant").fail("sensor_noise_counts",
+                           "must be at least 1 count: a noise-free simulated sensor at rest "
+                           "reads the same counts every period and trips the stuck-sensor check");
 }
 
-// After a set-point falls from p_max, the regulator's pressure takes lag * ln(p_max / margin) to come within the
-// stuck-open margin of it: the stuck-open window must outlast that, or healthy valves read stuck open.
+// After a set-point falls from p_max, the regulator's pressure takes lag * ln(p_max / margin) to come within
+// the stuck-open margin of it: the stuck-open window must outlast that, or healthy valves read stuck open.
 void check_regulator_lag(SectionReader& root, const Configuration& configuration, std::string_view section,
                          std::string_view key, double lag_s) {
   const DaemonSections& daemon = configuration.daemon;
   const double p_max_kpa = *std::max_element(daemon.limits.p_max_kpa.begin(), daemon.limits.p_max_kpa.end());
   const double settle_s = lag_s * std::log(p_max_kpa / daemon.valve_node.stuck_open_margin_kpa);
-  const double window_s = daemon.valve_node.stuck_open_window_periods * static_cast<double>(daemon.loop.period_ns) * 1e-9;
+  const double window_s =
+      daemon.valve_node.stuck_open_window_periods * static_cast<double>(daemon.loop.period_ns) * 1e-9;
   if (settle_s > window_s) {
     root.table(section).fail(key, "a pressure falling from p_max takes " + number(settle_s) +
                                       " s to come within the stuck-open margin, longer than [valve_node] "
-                                      "stuck_open_window_periods (" + number(window_s) +
-                                      " s): healthy valves would read stuck open");
+                                      "stuck_open_window_periods (" +
+                                      number(window_s) + " s): healthy valves would read stuck open");
   }
 }
 
@@ -120,7 +124,8 @@ Configuration read_root(const toml::table& root_table, const std::string& file) 
   }
   check_stroke_guard(root, configuration);
   check_plant(root, configuration);
-  check_regulator_lag(root, configuration, "controller", "regulator_lag_s", configuration.controller.regulator_lag_s);
+  check_regulator_lag(root, configuration, "controller", "regulator_lag_s",
+                      configuration.controller.regulator_lag_s);
   if (configuration.plant) {
     check_regulator_lag(root, configuration, "plant", "regulator_time_constant_s",
                         configuration.plant->realism.regulator_time_constant_s);

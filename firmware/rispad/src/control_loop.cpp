@@ -30,7 +30,8 @@ using drivers::LinkStatus;
 using drivers::SensorStatus;
 
 EnvelopeLimits envelope_limits(const LimitsConfig& limits) {
-  return EnvelopeLimits{limits.p_trip_kpa, limits.stroke_min_mm, limits.stroke_max_mm, limits.persistence_periods};
+  return EnvelopeLimits{limits.p_trip_kpa, limits.stroke_min_mm, limits.stroke_max_mm,
+                        limits.persistence_periods};
 }
 
 // Where the commands saturate: p_max, or the controller's own limit when that is lower.
@@ -43,41 +44,55 @@ std::vector<double> saturation_kpa(const Configuration& configuration) {
 // A healthy sensor reads ok; recovering means it failed a moment ago and is not trusted yet.
 FaultMask sensor_fault(SensorStatus status) noexcept {
   switch (status) {
-    case SensorStatus::ok: return 0;
+    case SensorStatus::ok:
+      return 0;
     case SensorStatus::recovering:
     case SensorStatus::not_initialised:
     case SensorStatus::nack:
     case SensorStatus::disconnected:
-    case SensorStatus::mux_error: return bit(Fault::sensor_bus);
+    case SensorStatus::mux_error:
+      return bit(Fault::sensor_bus);
     case SensorStatus::wrong_id:
-    case SensorStatus::config_mismatch: return bit(Fault::sensor_identity);
-    case SensorStatus::stuck: return bit(Fault::sensor_stale);
-    case SensorStatus::saturated: return bit(Fault::sensor_saturated);
+    case SensorStatus::config_mismatch:
+      return bit(Fault::sensor_identity);
+    case SensorStatus::stuck:
+      return bit(Fault::sensor_stale);
+    case SensorStatus::saturated:
+      return bit(Fault::sensor_saturated);
   }
   return bit(Fault::hardware);
 }
 
 FaultMask link_fault(LinkStatus status) noexcept {
   switch (status) {
-    case LinkStatus::ok: return 0;
+    case LinkStatus::ok:
+      return 0;
     case LinkStatus::heartbeat_lost:
-    case LinkStatus::not_operational: return bit(Fault::heartbeat_lost);
-    case LinkStatus::emergency: return bit(Fault::valve_node_emcy);
+    case LinkStatus::not_operational:
+      return bit(Fault::heartbeat_lost);
+    case LinkStatus::emergency:
+      return bit(Fault::valve_node_emcy);
     case LinkStatus::bus_off:
-    case LinkStatus::error_passive: return bit(Fault::can_bus_off);
-    case LinkStatus::missed_actuation: return bit(Fault::actuation_missed);
+    case LinkStatus::error_passive:
+      return bit(Fault::can_bus_off);
+    case LinkStatus::missed_actuation:
+      return bit(Fault::actuation_missed);
     case LinkStatus::recovering:
     case LinkStatus::not_started:
-    case LinkStatus::io_error: return bit(Fault::hardware);
+    case LinkStatus::io_error:
+      return bit(Fault::hardware);
   }
   return bit(Fault::hardware);
 }
 
 FaultMask channel_fault(ChannelStatus status) noexcept {
   switch (status) {
-    case ChannelStatus::ok: return 0;
-    case ChannelStatus::no_feedback: return bit(Fault::pressure_feedback);
-    case ChannelStatus::stuck_open: return bit(Fault::valve_stuck_open);
+    case ChannelStatus::ok:
+      return 0;
+    case ChannelStatus::no_feedback:
+      return bit(Fault::pressure_feedback);
+    case ChannelStatus::stuck_open:
+      return bit(Fault::valve_stuck_open);
   }
   return bit(Fault::hardware);
 }
@@ -105,9 +120,10 @@ ControlLoop::ControlLoop(const Configuration& configuration, Hardware& hardware,
       controller_(configuration.hcs_count()),
       guard_(envelope_limits(configuration.daemon.limits), configuration.hcs_count()),
       shaper_(configuration.daemon.limits.p_max_kpa, configuration.daemon.limits.rate_limit_kpa_per_s),
-      saturation_(saturation_kpa(configuration),
-                  {configuration.daemon.limits.saturation_warn_s, configuration.daemon.limits.saturation_fault_s},
-                  static_cast<double>(configuration.daemon.loop.period_ns) * 1e-9),
+      saturation_(
+          saturation_kpa(configuration),
+          {configuration.daemon.limits.saturation_warn_s, configuration.daemon.limits.saturation_fault_s},
+          static_cast<double>(configuration.daemon.loop.period_ns) * 1e-9),
       program_(loaded.release()) {
   messages::prepare();
   measurement_.hcs_count = hcs_count_;
@@ -138,7 +154,8 @@ void ControlLoop::trip(Fault fault, uint32_t channel, double value) noexcept {
   }
   faults_ |= b;
   status_.faults.set(faults_);
-  if (services_.log != nullptr) services_.log->post(messages::fault(fault), {static_cast<double>(channel), value, time_s_});
+  if (services_.log != nullptr)
+    services_.log->post(messages::fault(fault), {static_cast<double>(channel), value, time_s_});
   apply(Event::fault);
 }
 
@@ -175,7 +192,8 @@ void ControlLoop::self_test_step(FaultMask detected) noexcept {
     return;
   }
   if (time_s_ - self_test_started_s_ > configuration_.daemon.limits.self_test_timeout_s) {
-    if (services_.log != nullptr) services_.log->post(messages::kSelfTestWaiting, {static_cast<double>(detected)});
+    if (services_.log != nullptr)
+      services_.log->post(messages::kSelfTestWaiting, {static_cast<double>(detected)});
     faults_ |= detected;
     trip(Fault::self_test, 0, static_cast<double>(detected));
   }
@@ -199,7 +217,8 @@ void ControlLoop::start_program_clock() noexcept {
   program_t_s_ = program_->start_t_s;
   holding_own_plan_ = true;
   phase_ = program_->phase;
-  successor_due_ = program_->successor_after_periods >= 0 ? period_index_ + program_->successor_after_periods : -1;
+  successor_due_ =
+      program_->successor_after_periods >= 0 ? period_index_ + program_->successor_after_periods : -1;
   status_.started_program.set(started_program_word(program_->id, period_index_));
 }
 
@@ -244,7 +263,8 @@ void ControlLoop::handle_request() noexcept {
       break;
     case Request::reset: {
       uint32_t channel = 0;
-      const bool rt_blocks = !options_.rt_ok && configuration_.daemon.rt.on_failure == RtFailurePolicy::refuse;
+      const bool rt_blocks =
+          !options_.rt_ok && configuration_.daemon.rt.on_failure == RtFailurePolicy::refuse;
       if (state_ != State::safe) {
         refusal = Refusal::wrong_state;
       } else if (device_faults(channel) != 0 || rt_blocks) {
@@ -348,9 +368,10 @@ void ControlLoop::run_controller(double period_s) noexcept {
     const double z_mm = plan.reference_r_mm(i, sample);
     tracked_mm_[i] = std::isfinite(z_mm) ? z_mm : reference_[i].z_m * 1e3;
   }
-  const control::ControlStatus result = controller_.update(
-      plan, t_s, std::span<const double>(measured_r_m_.data(), hcs_count_),
-      std::span<const double>(applied_pa_.data(), hcs_count_), std::span<double>(command_pa_.data(), hcs_count_));
+  const control::ControlStatus result =
+      controller_.update(plan, t_s, std::span<const double>(measured_r_m_.data(), hcs_count_),
+                         std::span<const double>(applied_pa_.data(), hcs_count_),
+                         std::span<double>(command_pa_.data(), hcs_count_));
   if (result == control::ControlStatus::plan_not_ready) {
     trip(plan.input_failed() ? Fault::reference_file : Fault::plan_behind, 0, t_s);
   } else if (result != control::ControlStatus::ok) {
@@ -359,13 +380,16 @@ void ControlLoop::run_controller(double period_s) noexcept {
 }
 
 void ControlLoop::watch_saturation(bool actuating) noexcept {
-  const SaturationEvents events = saturation_.update(std::span<const double>(command_kpa_.data(), hcs_count_), actuating);
+  const SaturationEvents events =
+      saturation_.update(std::span<const double>(command_kpa_.data(), hcs_count_), actuating);
   if (events.warn_hcs != 0 && services_.log != nullptr) {
-    services_.log->post(messages::kSaturated, {static_cast<double>(events.warn_hcs),
-                                               saturation_.limit_kpa(events.warn_hcs - 1), events.stretch_s, time_s_});
+    services_.log->post(messages::kSaturated,
+                        {static_cast<double>(events.warn_hcs), saturation_.limit_kpa(events.warn_hcs - 1),
+                         events.stretch_s, time_s_});
   }
   // Vented through the fault path from the next period on (this period's set-points are already written).
-  if (events.fault_hcs != 0) trip(Fault::pressure_saturated, static_cast<uint32_t>(events.fault_hcs), events.stretch_s);
+  if (events.fault_hcs != 0)
+    trip(Fault::pressure_saturated, static_cast<uint32_t>(events.fault_hcs), events.stretch_s);
 }
 
 void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
@@ -376,7 +400,8 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
     // Skipped periods still pass for the simulated plant, with the last set-points held.
     hardware_.advance(std::chrono::nanoseconds{now_ns_ + period_ns_},
                       period * static_cast<int64_t>(tick.missed_periods));
-    if (services_.log != nullptr) services_.log->post(messages::kMissed, {static_cast<double>(tick.missed_periods)});
+    if (services_.log != nullptr)
+      services_.log->post(messages::kMissed, {static_cast<double>(tick.missed_periods)});
   }
   now_ns_ = tick.scheduled_ns;
   time_s_ = static_cast<double>(now_ns_ - start_ns_) * 1e-9;
@@ -478,8 +503,9 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
   // 9. Watchdog: only a loop that is on time and not in the safe state feeds it.
   const bool overran = tick.latency_ns + exec_ns > period_ns_;
   if (overran && services_.log != nullptr && !options_.virtual_time) {
-    services_.log->post(messages::kOverrun, {static_cast<double>(tick.latency_ns) * 1e-3,
-                                             static_cast<double>(exec_ns) * 1e-3, static_cast<double>(period_ns_) * 1e-3});
+    services_.log->post(messages::kOverrun,
+                        {static_cast<double>(tick.latency_ns) * 1e-3, static_cast<double>(exec_ns) * 1e-3,
+                         static_cast<double>(period_ns_) * 1e-3});
   }
   if (services_.notifier != nullptr && state_ != State::safe && (options_.virtual_time || !overran)) {
     (void)services_.notifier->kick_watchdog(service::monotonic_now_ns());

@@ -100,7 +100,9 @@ nlohmann::json telemetry_json(const TelemetryWriter* telemetry) {
   return out;
 }
 
-bool telemetry_failing(const TelemetryWriter& telemetry) { return telemetry.lost() > 0 || telemetry.header_failed(); }
+bool telemetry_failing(const TelemetryWriter& telemetry) {
+  return telemetry.lost() > 0 || telemetry.header_failed();
+}
 
 // At the end of the run: a warning when the file misses records. Returns whether that makes the
 // exit code kExitTelemetryLost: records lost to write errors always, queue drops only in virtual
@@ -109,9 +111,10 @@ bool report_telemetry_loss(const TelemetryWriter& telemetry, bool virtual_time) 
   const uint64_t dropped = telemetry.dropped();
   const uint64_t lost = telemetry.lost();
   if (dropped == 0 && !telemetry_failing(telemetry)) return false;
-  std::string line = "warning: telemetry " + telemetry.path() + " is incomplete: " + std::to_string(telemetry.written()) +
-                     " records written, " + std::to_string(dropped) + " dropped (queue full), " +
-                     std::to_string(lost) + " lost to write errors";
+  std::string line = "warning: telemetry " + telemetry.path() +
+                     " is incomplete: " + std::to_string(telemetry.written()) + " records written, " +
+                     std::to_string(dropped) + " dropped (queue full), " + std::to_string(lost) +
+                     " lost to write errors";
   if (telemetry.header_failed()) line += ", header not written";
   if (telemetry.last_error() != 0) line += " (" + error_text(telemetry.last_error()) + ")";
   log_line(line);
@@ -121,7 +124,8 @@ bool report_telemetry_loss(const TelemetryWriter& telemetry, bool virtual_time) 
 nlohmann::json status_extra(Runtime& rt) {
   nlohmann::json extra;
   extra["rt"] = rt.rt_report.to_json();
-  extra["rt"]["policy"] = rt.configuration.daemon.rt.on_failure == RtFailurePolicy::refuse ? "refuse" : "degrade";
+  extra["rt"]["policy"] =
+      rt.configuration.daemon.rt.on_failure == RtFailurePolicy::refuse ? "refuse" : "degrade";
   extra["rt"]["readiness"] = rt.rt_readiness;
   extra["virtual_time"] = rt.options.virtual_time;
   extra["telemetry"] = telemetry_json(rt.telemetry.get());
@@ -148,7 +152,8 @@ nlohmann::json stats(Runtime& rt) {
 void log_telemetry_error_once(Runtime& rt, bool& logged) {
   if (logged || !rt.telemetry || !telemetry_failing(*rt.telemetry)) return;
   logged = true;
-  log_line("telemetry: writing " + rt.telemetry->path() + " failed (" + error_text(rt.telemetry->last_error()) +
+  log_line("telemetry: writing " + rt.telemetry->path() + " failed (" +
+           error_text(rt.telemetry->last_error()) +
            "): records are being lost (counted in status telemetry.lost)");
 }
 
@@ -183,8 +188,9 @@ void supervise(Runtime& rt, bool& telemetry_error_logged) {
     }
     if (state != last_state) {
       last_state = state;
-      rt.notifier.status(std::string("state ") + to_string(state) +
-                         (state == State::safe ? std::string(": ") + describe_faults(rt.status.faults.get()) : ""));
+      rt.notifier.status(
+          std::string("state ") + to_string(state) +
+          (state == State::safe ? std::string(": ") + describe_faults(rt.status.faults.get()) : ""));
     }
   }
 }
@@ -203,10 +209,17 @@ void install_signal_handlers() {
     sigemptyset(&action.sa_mask);
     action.sa_flags = SA_RESTART;
     switch (signal_policy(signal)) {
-      case SignalPolicy::stop: action.sa_handler = on_signal; break;
-      case SignalPolicy::ignore: action.sa_handler = SIG_IGN; break;
-      case SignalPolicy::crash: install_crash_handler(signal); continue;
-      case SignalPolicy::keep: continue;
+      case SignalPolicy::stop:
+        action.sa_handler = on_signal;
+        break;
+      case SignalPolicy::ignore:
+        action.sa_handler = SIG_IGN;
+        break;
+      case SignalPolicy::crash:
+        install_crash_handler(signal);
+        continue;
+      case SignalPolicy::keep:
+        continue;
     }
     (void)sigaction(signal, &action, nullptr);
   }
@@ -229,18 +242,21 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     log_line(std::string("cannot start: ") + error.what());
     return kExitFault;
   }
-  for (const std::string& problem : rt.hardware->initialise(std::chrono::nanoseconds{service::monotonic_now_ns()})) {
+  for (const std::string& problem :
+       rt.hardware->initialise(std::chrono::nanoseconds{service::monotonic_now_ns()})) {
     log_line("self-test: " + problem);
   }
-  const std::string telemetry_path = options.telemetry_path.empty() ? configuration.daemon.telemetry.file
-                                                                    : options.telemetry_path;
+  const std::string telemetry_path =
+      options.telemetry_path.empty() ? configuration.daemon.telemetry.file : options.telemetry_path;
   try {
     if (!telemetry_path.empty()) {
-      rt.summary = std::make_unique<TelemetrySummary>(
-          configuration.hcs_count(), configuration.daemon.limits.p_max_kpa, configuration.daemon.loop.period_ns,
-          static_cast<double>(configuration.daemon.loop.period_ns) * 1e-9);
-      const RunDescription run{options.protocol ? nullptr : &spec, options.protocol ? &*options.protocol : nullptr,
-                               options.virtual_time, options.duration_s};
+      rt.summary =
+          std::make_unique<TelemetrySummary>(configuration.hcs_count(), configuration.daemon.limits.p_max_kpa,
+                                             configuration.daemon.loop.period_ns,
+                                             static_cast<double>(configuration.daemon.loop.period_ns) * 1e-9);
+      const RunDescription run{options.protocol ? nullptr : &spec,
+                               options.protocol ? &*options.protocol : nullptr, options.virtual_time,
+                               options.duration_s};
       rt.telemetry = std::make_unique<TelemetryWriter>(
           telemetry_path, telemetry_file_format(configuration, rt.hardware->has_truth(),
                                                 TelemetryExtras{&rt.markers, rt.summary.get()},
@@ -268,32 +284,36 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     }
   }
 
-  LoopServices services{rt.log.get(), rt.telemetry.get(), &rt.notifier, rt.timing.get(), &g_shutdown, &rt.exception};
+  LoopServices services{rt.log.get(),    rt.telemetry.get(), &rt.notifier,
+                        rt.timing.get(), &g_shutdown,        &rt.exception};
   LoopOptions loop_options;
   loop_options.duration_s = options.duration_s;
   loop_options.arm_at_start = configuration.daemon.program.arm_at_start;
   loop_options.virtual_time = options.virtual_time;
-  rt.loop = std::make_unique<ControlLoop>(configuration, *rt.hardware, rt.mailbox, rt.status, services, loop_options,
-                                          std::move(program));
+  rt.loop = std::make_unique<ControlLoop>(configuration, *rt.hardware, rt.mailbox, rt.status, services,
+                                          loop_options, std::move(program));
   set_last_resort_hardware(rt.hardware.get());
 
   std::thread thread(control_thread, std::ref(rt));
-  while (!rt.rt_done.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  while (!rt.rt_done.load(std::memory_order_acquire))
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   if (rt.rt_report.all_ok()) {
     log_line(rt.rt_report.summary());  // "real-time set-up ok: ..."
   } else {
     const bool refuse = configuration.daemon.rt.on_failure == RtFailurePolicy::refuse;
-    log_line(std::string(refuse ? "error" : "warning") + ": real-time set-up failed (" + rt.rt_report.summary() +
-             (refuse ? "): refusing to arm" : "): running degraded"));
+    log_line(std::string(refuse ? "error" : "warning") + ": real-time set-up failed (" +
+             rt.rt_report.summary() + (refuse ? "): refusing to arm" : "): running degraded"));
   }
 
   std::unique_ptr<service::CommandServer> server;
   try {
     service::CommandServerOptions server_options;
-    server_options.socket_path = options.socket_path.empty() ? configuration.daemon.socket.path : options.socket_path;
+    server_options.socket_path =
+        options.socket_path.empty() ? configuration.daemon.socket.path : options.socket_path;
     server_options.socket_path = service::resolve_socket_path(server_options.socket_path);  // runtime_dir.hpp
     server_options.mode = static_cast<mode_t>(configuration.daemon.socket.mode);
-    server_options.max_request_bytes = static_cast<std::size_t>(configuration.daemon.socket.max_request_bytes);
+    server_options.max_request_bytes =
+        static_cast<std::size_t>(configuration.daemon.socket.max_request_bytes);
     server_options.idle_timeout = std::chrono::seconds(configuration.daemon.socket.idle_timeout_s);
     server = std::make_unique<service::CommandServer>(server_options, commands);
   } catch (const std::exception& error) {

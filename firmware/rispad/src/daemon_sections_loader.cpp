@@ -28,23 +28,26 @@ std::string periods_text(int64_t periods, double period_ms) {
 }
 
 // A count of periods whose duration must lie in [min_ms, max_ms] (the bounds of daemon_config.hpp).
-void require_window(SectionReader& section, std::string_view key, int64_t periods, double period_ms, double min_ms,
-                    double max_ms, const std::string& why) {
+void require_window(SectionReader& section, std::string_view key, int64_t periods, double period_ms,
+                    double min_ms, double max_ms, const std::string& why) {
   const double window_ms = static_cast<double>(periods) * period_ms;
   if (window_ms >= min_ms && window_ms <= max_ms) return;
-  section.fail(key, periods_text(periods, period_ms) + " at the " + number(period_ms) + " ms loop period is " +
-                        (window_ms < min_ms ? "shorter than " + number(min_ms) : "longer than " + number(max_ms)) +
-                        " ms: " + why);
+  section.fail(key,
+               periods_text(periods, period_ms) + " at the " + number(period_ms) + " ms loop period is " +
+                   (window_ms < min_ms ? "shorter than " + number(min_ms) : "longer than " + number(max_ms)) +
+                   " ms: " + why);
 }
 
 // The checks between a sensor and the loop, the limits: each names the sensor's key.
-void check_sensor(SectionReader& table, const drivers::vcnl4040::SensorConfig& sensor, const DaemonSections& sections) {
+void check_sensor(SectionReader& table, const drivers::vcnl4040::SensorConfig& sensor,
+                  const DaemonSections& sections) {
   const double period_ms = static_cast<double>(sections.loop.period_ns) * 1e-6;
   const double sample_ms = drivers::vcnl4040::sample_period_ms(sensor.integration_time, sensor.duty);
   if (sample_ms > period_ms * (1.0 + 1e-9)) {
     table.fail(table.has("integration_time") || !table.has("duty") ? "integration_time" : "duty",
-               "the sensor samples every " + number(sample_ms) + " ms (integration time x duty), slower than the " +
-                   number(period_ms) + " ms loop period: positions would be stale and read as a stuck sensor");
+               "the sensor samples every " + number(sample_ms) +
+                   " ms (integration time x duty), slower than the " + number(period_ms) +
+                   " ms loop period: positions would be stale and read as a stuck sensor");
   }
   require_window(table, "stuck_periods", sensor.stuck_periods, period_ms, 0.0, kMaxStuckWindowMs,
                  "a frozen position hides the ring from the controller and the stroke guard for that long");
@@ -52,14 +55,16 @@ void check_sensor(SectionReader& table, const drivers::vcnl4040::SensorConfig& s
   if (recovery_s > sections.limits.self_test_timeout_s / 2.0) {
     table.fail("recovery_periods", periods_text(sensor.recovery_periods, period_ms) +
                                        " do not fit in half of [limits] self_test_timeout_s (" +
-                                       number(sections.limits.self_test_timeout_s) + " s): the self-test could never pass");
+                                       number(sections.limits.self_test_timeout_s) +
+                                       " s): the self-test could never pass");
   }
   const double table_end_mm = sensor.calibration.back().distance_mm;
   if (table_end_mm < sections.limits.stroke_max_mm) {
-    table.fail("calibration_mm", "ends at " + number(table_end_mm) + " mm, short of [limits] stroke_max_mm (" +
-                                     number(sections.limits.stroke_max_mm) +
-                                     " mm): a position past the table reads as its end, so the stroke guard could "
-                                     "never see it");
+    table.fail("calibration_mm",
+               "ends at " + number(table_end_mm) + " mm, short of [limits] stroke_max_mm (" +
+                   number(sections.limits.stroke_max_mm) +
+                   " mm): a position past the table reads as its end, so the stroke guard could "
+                   "never see it");
   }
 }
 
@@ -70,13 +75,15 @@ void check_valve_node(SectionReader& node, const DaemonSections& sections) {
     node.fail("feedback_timeout_ms", "must be at least two loop periods (" + number(2.0 * period_ms) +
                                          " ms): pressure feedback comes once per period");
   }
-  require_window(node, "stuck_open_window_periods", valve.stuck_open_window_periods, period_ms, kMinStuckOpenWindowMs,
-                 kMaxStuckOpenWindowMs, "it must outlast the regulator's lag and flag a stuck valve within 1 s");
-  const double p_max_kpa = *std::max_element(sections.limits.p_max_kpa.begin(), sections.limits.p_max_kpa.end());
+  require_window(node, "stuck_open_window_periods", valve.stuck_open_window_periods, period_ms,
+                 kMinStuckOpenWindowMs, kMaxStuckOpenWindowMs,
+                 "it must outlast the regulator's lag and flag a stuck valve within 1 s");
+  const double p_max_kpa =
+      *std::max_element(sections.limits.p_max_kpa.begin(), sections.limits.p_max_kpa.end());
   const double max_margin_kpa = kMaxStuckOpenMarginFraction * p_max_kpa;
   if (valve.stuck_open_margin_kpa > max_margin_kpa) {
-    node.fail("stuck_open_margin_kpa", number(valve.stuck_open_margin_kpa) + " kPa is more than a quarter of p_max (" +
-                                           number(max_margin_kpa) +
+    node.fail("stuck_open_margin_kpa", number(valve.stuck_open_margin_kpa) +
+                                           " kPa is more than a quarter of p_max (" + number(max_margin_kpa) +
                                            " kPa): a valve stuck open while vented would go unnoticed");
   }
 }
@@ -86,15 +93,17 @@ void check_limits(SectionReader& section, const DaemonSections& sections) {
   const LimitsConfig& limits = sections.limits;
   const double full_scale_kpa = sections.valve_node.full_scale_kpa;
   if (!(limits.p_trip_kpa < full_scale_kpa)) {
-    section.fail("p_trip_kpa", "must be below [valve_node] full_scale_kpa (" + number(full_scale_kpa) +
-                                   " kPa): the node's pressure feedback saturates there, so the guard could never trip");
+    section.fail("p_trip_kpa",
+                 "must be below [valve_node] full_scale_kpa (" + number(full_scale_kpa) +
+                     " kPa): the node's pressure feedback saturates there, so the guard could never trip");
   }
-  require_window(section, "persistence_periods", limits.persistence_periods, period_ms, 0.0, kMaxGuardWindowMs,
-                 "the guard must vent within the valve node's own 100 ms RPDO timeout");
+  require_window(section, "persistence_periods", limits.persistence_periods, period_ms, 0.0,
+                 kMaxGuardWindowMs, "the guard must vent within the valve node's own 100 ms RPDO timeout");
   const double p_max_kpa = *std::max_element(limits.p_max_kpa.begin(), limits.p_max_kpa.end());
   const double full_swing_kpa_per_s = p_max_kpa / (period_ms * 1e-3);
   if (p_max_kpa > 0.0 && limits.rate_limit_kpa_per_s > full_swing_kpa_per_s) {
-    section.fail("rate_limit_kpa_per_s", "must be at most p_max per loop period (" + number(full_swing_kpa_per_s) +
+    section.fail("rate_limit_kpa_per_s", "must be at most p_max per loop period (" +
+                                             number(full_swing_kpa_per_s) +
                                              " kPa/s): a larger limit can never act");
   }
 }
@@ -118,7 +127,8 @@ DaemonSections read_daemon_sections(SectionReader& root, std::optional<std::size
   if (sensor_tables.empty()) {
     throw config::ConfigError(root.file(), root.line(), "sensor", "required section [[sensor]] is missing");
   }
-  for (std::size_t i = 0; i < sensor_tables.size(); ++i) sections.sensors.push_back(parse_sensor(sensor_tables[i], i));
+  for (std::size_t i = 0; i < sensor_tables.size(); ++i)
+    sections.sensors.push_back(parse_sensor(sensor_tables[i], i));
   const std::size_t channels = sections.sensors.size();
   if (hcs_count && *hcs_count != channels) {
     throw config::ConfigError(root.file(), root.line_of("sensor"), "sensor",
@@ -129,9 +139,10 @@ DaemonSections read_daemon_sections(SectionReader& root, std::optional<std::size
       const auto& a = sections.sensors[i];
       const auto& b = sections.sensors[j];
       // Every VCNL4040 answers at 0x60: two on the same bus need distinct mux channels.
-      if (a.bus_path == b.bus_path && (!a.mux || !b.mux || (a.mux->address == b.mux->address &&
-                                                            a.mux->channel == b.mux->channel))) {
-        throw config::ConfigError(root.file(), sensor_tables[i].line(), "sensor[" + std::to_string(i + 1) + "]",
+      if (a.bus_path == b.bus_path &&
+          (!a.mux || !b.mux || (a.mux->address == b.mux->address && a.mux->channel == b.mux->channel))) {
+        throw config::ConfigError(root.file(), sensor_tables[i].line(),
+                                  "sensor[" + std::to_string(i + 1) + "]",
                                   "shares bus " + a.bus_path + " and mux channel with sensor[" +
                                       std::to_string(j + 1) + "] (both answer at address 0x60)");
       }
@@ -148,12 +159,14 @@ DaemonSections read_daemon_sections(SectionReader& root, std::optional<std::size
   }
   auto limits = root.table("limits");
   sections.limits = parse_limits(limits);
-  if (sections.limits.p_max_kpa.size() == 1) sections.limits.p_max_kpa.assign(channels, sections.limits.p_max_kpa[0]);
+  if (sections.limits.p_max_kpa.size() == 1)
+    sections.limits.p_max_kpa.assign(channels, sections.limits.p_max_kpa[0]);
   if (sections.limits.p_max_kpa.size() != channels) {
     limits.fail("p_max_kpa", count_mismatch(sections.limits.p_max_kpa.size(), "HCS", channels));
   }
   for (const double p_max : sections.limits.p_max_kpa) {
-    if (p_max > sections.valve_node.full_scale_kpa) limits.fail("p_max_kpa", "is above the valve node's full_scale_kpa");
+    if (p_max > sections.valve_node.full_scale_kpa)
+      limits.fail("p_max_kpa", "is above the valve node's full_scale_kpa");
   }
   // Values each fine alone that together would keep a safety check from acting (daemon_config.hpp bounds).
   check_limits(limits, sections);
@@ -169,13 +182,15 @@ DaemonSections read_daemon_sections(SectionReader& root, std::optional<std::size
     ProgramSpec& spec = sections.program.spec;
     if (spec.kind == ProgramKind::trajectory && std::filesystem::path(spec.trajectory_file).is_relative()) {
       // Relative to the configuration file, so a configuration and its trajectory travel together.
-      spec.trajectory_file = (std::filesystem::path(root.file()).parent_path() / spec.trajectory_file).string();
+      spec.trajectory_file =
+          (std::filesystem::path(root.file()).parent_path() / spec.trajectory_file).string();
     }
   }
   if (auto protocol = root.table_if("protocol")) {
     sections.protocol = parse_protocol_section(*protocol);
     if (std::filesystem::path(sections.protocol.file).is_relative()) {
-      sections.protocol.file = (std::filesystem::path(root.file()).parent_path() / sections.protocol.file).string();
+      sections.protocol.file =
+          (std::filesystem::path(root.file()).parent_path() / sections.protocol.file).string();
     }
   }
   return sections;

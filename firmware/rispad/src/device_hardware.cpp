@@ -1,6 +1,5 @@
 #include "rispa/daemon/device_hardware.hpp"
 
-
 namespace rispa::daemon {
 
 DeviceHardware::DeviceHardware(const Configuration& configuration, std::unique_ptr<Transports> transports)
@@ -13,11 +12,13 @@ DeviceHardware::DeviceHardware(const Configuration& configuration, std::unique_p
 
 std::vector<std::string> DeviceHardware::initialise(std::chrono::nanoseconds now) {
   std::vector<std::string> problems;
-  if (lines_.set_valve_enable(false) != drivers::IoStatus::ok) problems.emplace_back("valve_enable: cannot drive the line low");
+  if (lines_.set_valve_enable(false) != drivers::IoStatus::ok)
+    problems.emplace_back("valve_enable: cannot drive the line low");
   const auto statuses = sensors_.init();
   for (std::size_t i = 0; i < statuses.size(); ++i) {
     if (statuses[i] != drivers::SensorStatus::ok && statuses[i] != drivers::SensorStatus::recovering) {
-      problems.push_back("sensor hcs" + std::to_string(i + 1) + ": " + std::string(drivers::to_string(statuses[i])));
+      problems.push_back("sensor hcs" + std::to_string(i + 1) + ": " +
+                         std::string(drivers::to_string(statuses[i])));
     }
   }
   const drivers::IoStatus start = valves_.start(now);
@@ -65,7 +66,8 @@ void DeviceHardware::vent_now(std::chrono::nanoseconds now) noexcept {
 void DeviceHardware::stop() noexcept { (void)valves_.stop(); }
 
 std::string DeviceHardware::status() const {
-  return "sensors: " + sensors_.status() + "\nvalve node: " + valves_.status() + "\nlines: " + lines_.status();
+  return "sensors: " + sensors_.status() + "\nvalve node: " + valves_.status() +
+         "\nlines: " + lines_.status();
 }
 
 }  // namespace rispa::daemon

@@ -18,12 +18,14 @@ bool EnvelopeGuard::count(std::vector<int>& counter, std::size_t channel, bool o
   return tripped_;
 }
 
-bool EnvelopeGuard::check(std::span<const double> pressure_kpa, std::span<const double> position_mm) noexcept {
+bool EnvelopeGuard::check(std::span<const double> pressure_kpa,
+                          std::span<const double> position_mm) noexcept {
   const std::size_t n = std::min({pressure_count_.size(), pressure_kpa.size(), position_mm.size()});
   for (std::size_t i = 0; i < n; ++i) {
     // A NaN reading is outside the envelope: the comparison below must not let it pass.
     const bool pressure_out = !(pressure_kpa[i] <= limits_.p_trip_kpa);
-    const bool stroke_out = !(position_mm[i] >= limits_.stroke_min_mm && position_mm[i] <= limits_.stroke_max_mm);
+    const bool stroke_out =
+        !(position_mm[i] >= limits_.stroke_min_mm && position_mm[i] <= limits_.stroke_max_mm);
     count(pressure_count_, i, pressure_out, Fault::envelope_pressure, pressure_kpa[i]);
     count(stroke_count_, i, stroke_out, Fault::envelope_stroke, position_mm[i]);
   }

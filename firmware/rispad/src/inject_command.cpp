@@ -28,12 +28,14 @@ nlohmann::json inject_command(const nlohmann::json& request, SimFaultRequests* r
                               const Configuration& configuration, const PublishedStatus& status,
                               std::chrono::milliseconds answer_timeout) {
   if (requests == nullptr) {
-    return service::error_reply(std::string("inject works only with the simulated rig ([hardware] backend = \"sim\"); "
-                                            "this rispad drives the board (backend ") +
-                                to_string(configuration.daemon.backend) + ")");
+    return service::error_reply(
+        std::string("inject works only with the simulated rig ([hardware] backend = \"sim\"); "
+                    "this rispad drives the board (backend ") +
+        to_string(configuration.daemon.backend) + ")");
   }
   for (const auto& [key, value] : request.items()) {
-    if (key != "cmd" && key != "fault" && key != "hcs") return service::error_reply("inject: unknown key (keys: fault, hcs)");
+    if (key != "cmd" && key != "fault" && key != "hcs")
+      return service::error_reply("inject: unknown key (keys: fault, hcs)");
   }
   const auto fault_field = request.find("fault");
   if (fault_field == request.end() || !fault_field->is_string()) {
@@ -42,13 +44,15 @@ nlohmann::json inject_command(const nlohmann::json& request, SimFaultRequests* r
   const std::string name = fault_field->get<std::string>();
   if (name == "list") return fault_list();
   const SimFaultInfo* info = find_sim_fault(name);
-  if (info == nullptr) return service::error_reply("inject: unknown fault name; valid: list, " + valid_names());
+  if (info == nullptr)
+    return service::error_reply("inject: unknown fault name; valid: list, " + valid_names());
 
   const std::size_t hcs_count = configuration.hcs_count();
   int64_t hcs = 1;
   if (const auto field = request.find("hcs"); field != request.end()) {
     if (!info->per_hcs) return service::error_reply("inject " + name + " takes no hcs (it is not per HCS)");
-    if (!field->is_number_integer() || field->get<int64_t>() < 1 || field->get<int64_t>() > static_cast<int64_t>(hcs_count)) {
+    if (!field->is_number_integer() || field->get<int64_t>() < 1 ||
+        field->get<int64_t>() > static_cast<int64_t>(hcs_count)) {
       return service::error_reply("inject: hcs is an integer in [1, " + std::to_string(hcs_count) + "]");
     }
     hcs = field->get<int64_t>();

@@ -7,13 +7,18 @@ namespace rispa::daemon {
 LinuxTransports::LinuxTransports(const Configuration& configuration) {
   const auto& node = configuration.daemon.valve_node;
   const auto filters = drivers::valve_node::receive_filters(node.node_id);
-  can_ = std::make_unique<drivers::linux_backend::LinuxCanSocket>(node.interface, filters, drivers::valve_node::kErrorMask);
+  can_ = std::make_unique<drivers::linux_backend::LinuxCanSocket>(node.interface, filters,
+                                                                  drivers::valve_node::kErrorMask);
   const auto& gpio = configuration.daemon.gpio;
   chip_ = std::make_unique<drivers::linux_backend::LinuxGpioChip>(gpio.chip);
   // valve_enable is requested inactive: the regulators stay unpowered (vented) until armed.
-  valve_enable_ = drivers::linux_backend::LinuxGpioLine::output(*chip_, gpio.valve_enable, gpio.consumer, false);
-  estop_ = drivers::linux_backend::LinuxGpioLine::edge_input(*chip_, gpio.estop, gpio.consumer, gpio.estop_pull_up);
-  if (gpio.status_led) status_led_ = drivers::linux_backend::LinuxGpioLine::output(*chip_, *gpio.status_led, gpio.consumer, false);
+  valve_enable_ =
+      drivers::linux_backend::LinuxGpioLine::output(*chip_, gpio.valve_enable, gpio.consumer, false);
+  estop_ = drivers::linux_backend::LinuxGpioLine::edge_input(*chip_, gpio.estop, gpio.consumer,
+                                                             gpio.estop_pull_up);
+  if (gpio.status_led)
+    status_led_ =
+        drivers::linux_backend::LinuxGpioLine::output(*chip_, *gpio.status_led, gpio.consumer, false);
 }
 
 drivers::vcnl4040::Vcnl4040Array::BusProvider LinuxTransports::bus_provider() {

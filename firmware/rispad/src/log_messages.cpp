@@ -22,7 +22,8 @@ struct FaultTexts {
         for (const char* c = part; *c != '\0' && k + 1 < text[i].size(); ++c) text[i][k++] = *c;
       }
       text[i][k] = '\0';
-      message[i] = service::LogMessage{service::Severity::error, text[i].data(), {"hcs", "value", "t_s", nullptr}, false};
+      message[i] = service::LogMessage{
+          service::Severity::error, text[i].data(), {"hcs", "value", "t_s", nullptr}, false};
     }
   }
 };
@@ -30,9 +31,9 @@ struct FaultTexts {
 struct StateTexts {
   std::array<service::LogMessage, kStates> message{};
   StateTexts() noexcept {
-    static constexpr const char* kTexts[kStates] = {"state boot",    "state self_test: checking devices",
-                                                    "state idle (vented)", "state running",
-                                                    "state hold",    "state safe (vented, latched until reset)"};
+    static constexpr const char* kTexts[kStates] = {
+        "state boot", "state self_test: checking devices",       "state idle (vented)", "state running",
+        "state hold", "state safe (vented, latched until reset)"};
     for (std::size_t i = 0; i < kStates; ++i) {
       const auto severity = i == kStates - 1 ? service::Severity::error : service::Severity::notice;
       message[i] = service::LogMessage{severity, kTexts[i], {"t_s", nullptr, nullptr, nullptr}, false};

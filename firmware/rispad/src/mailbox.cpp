@@ -6,11 +6,16 @@ namespace rispa::daemon {
 
 const char* to_string(Refusal refusal) noexcept {
   switch (refusal) {
-    case Refusal::none: return "";
-    case Refusal::wrong_state: return "not allowed in the current state";
-    case Refusal::no_program: return "no program loaded";
-    case Refusal::faults_active: return "a fault is still active";
-    case Refusal::busy: return "the control loop did not answer";
+    case Refusal::none:
+      return "";
+    case Refusal::wrong_state:
+      return "not allowed in the current state";
+    case Refusal::no_program:
+      return "no program loaded";
+    case Refusal::faults_active:
+      return "a fault is still active";
+    case Refusal::busy:
+      return "the control loop did not answer";
   }
   return "?";
 }
@@ -34,7 +39,8 @@ void Mailbox::collect_retired() {
   const std::thread::id self = std::this_thread::get_id();
   std::thread::id owner{};
   if (!retired_consumer_.compare_exchange_strong(owner, self) && owner != self) {
-    throw std::logic_error("Mailbox::collect_retired called from a second thread: the retire ring has one consumer");
+    throw std::logic_error(
+        "Mailbox::collect_retired called from a second thread: the retire ring has one consumer");
   }
   free_retired();
 }
@@ -69,7 +75,8 @@ Program* Mailbox::take_program(int64_t period) noexcept {
 }
 
 bool Mailbox::successor_missing() const noexcept {
-  return successors_expected_.load(std::memory_order_acquire) && pending_.load(std::memory_order_acquire) == nullptr;
+  return successors_expected_.load(std::memory_order_acquire) &&
+         pending_.load(std::memory_order_acquire) == nullptr;
 }
 
 }  // namespace rispa::daemon

@@ -1,19 +1,20 @@
 // rispad: the RiSPA controller daemon. See firmware/rispad/README.md.
-//   rispad --config FILE [--virtual-time] [--duration S] [--telemetry FILE] [--program JSON | --protocol FILE]
+//   rispad --config FILE [--virtual-time] [--duration S] [--telemetry FILE] [--program JSON | --protocol
+//   FILE]
 //          [--socket PATH] [--set SECTION.KEY=VALUE ...]
 //   rispad --check-config FILE [--protocol FILE] [--set SECTION.KEY=VALUE ...]
 //   rispad --check-rt[=SECONDS] [--config FILE]
-// Exit codes: 0 normal end, 1 fault or refused start, 2 usage or configuration error, 3 telemetry records lost.
+// Exit codes: 0 normal end, 1 fault or refused start, 2 usage or configuration error, 3 telemetry records
+// lost.
 
 #include <pthread.h>
 
+#include <CLI/CLI.hpp>
 #include <cstddef>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include "rispa/config/section_reader.hpp"
 #include "rispa/daemon/check_rt.hpp"
@@ -39,7 +40,8 @@ std::optional<rispa::daemon::Protocol> protocol_of(const rispa::daemon::Configur
   return rispa::daemon::load_protocol(path, configuration);
 }
 
-int check_config(const std::string& path, const std::string& protocol_path, const std::vector<std::string>& overrides) {
+int check_config(const std::string& path, const std::string& protocol_path,
+                 const std::vector<std::string>& overrides) {
   const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(path, overrides);
   const auto& spec = configuration.daemon.program.spec;
   if (spec.kind != rispa::daemon::ProgramKind::none) {
@@ -50,8 +52,9 @@ int check_config(const std::string& path, const std::string& protocol_path, cons
   std::cout << path << ": ok (" << configuration.hcs_count() << " HCS, backend "
             << rispa::daemon::to_string(configuration.daemon.backend) << ", program "
             << rispa::daemon::to_string(spec.kind);
-  if (protocol) std::cout << ", protocol " << protocol->file << ": " << protocol->phases.size() << " phases, "
-                          << protocol->total_s() << " s";
+  if (protocol)
+    std::cout << ", protocol " << protocol->file << ": " << protocol->phases.size() << " phases, "
+              << protocol->total_s() << " s";
   std::cout << ")\n";
   return kExitOk;
 }
@@ -97,7 +100,8 @@ constexpr std::size_t kThreadStackBytes = std::size_t{1} << 20;
 static void set_default_thread_stack() {
   pthread_attr_t attributes;
   if (pthread_attr_init(&attributes) != 0) return;
-  if (pthread_attr_setstacksize(&attributes, kThreadStackBytes) == 0) (void)pthread_setattr_default_np(&attributes);
+  if (pthread_attr_setstacksize(&attributes, kThreadStackBytes) == 0)
+    (void)pthread_setattr_default_np(&attributes);
   pthread_attr_destroy(&attributes);
 }
 
@@ -112,22 +116,27 @@ int main(int argc, char** argv) {
   rispa::daemon::DaemonOptions options;
   bool virtual_time = false;
   auto* config_option = app.add_option("--config", config_path, "configuration file (TOML)");
-  app.add_option("--check-config", check_path, "validate a configuration file and exit")->excludes(config_option);
+  app.add_option("--check-config", check_path, "validate a configuration file and exit")
+      ->excludes(config_option);
   app.add_flag("--virtual-time", virtual_time, "run on a virtual clock, as fast as the machine allows");
   app.add_option("--duration", options.duration_s, "end the run after this many seconds (virtual or real)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--telemetry", options.telemetry_path, "write per-period telemetry CSV to this file");
-  app.add_option("--program", program_json, "program replacing [program], as JSON, e.g. '{\"type\":\"preset\",\"name\":\"normal\"}'");
+  app.add_option("--program", program_json,
+                 "program replacing [program], as JSON, e.g. '{\"type\":\"preset\",\"name\":\"normal\"}'");
   auto* program_option = app.get_option("--program");
-  app.add_option("--protocol", protocol_path, "protocol file (TOML [[phase]] entries) replacing [protocol] file")
+  app.add_option("--protocol", protocol_path,
+                 "protocol file (TOML [[phase]] entries) replacing [protocol] file")
       ->excludes(program_option);
   app.add_option("--socket", options.socket_path, "command socket path replacing [socket] path");
-  app.add_option("--set", overrides, "override one configuration value, e.g. controller.mode=sdre (repeatable)")
+  app.add_option("--set", overrides,
+                 "override one configuration value, e.g. controller.mode=sdre (repeatable)")
       ->allow_extra_args(false);  // one assignment per --set
   std::string check_rt_seconds;
   auto* check_rt_option =
-      app.add_option("--check-rt", check_rt_seconds,
-                     "report the machine's real-time readiness and measure wake-up latency for SECONDS (default 30)")
+      app.add_option(
+             "--check-rt", check_rt_seconds,
+             "report the machine's real-time readiness and measure wake-up latency for SECONDS (default 30)")
           ->expected(0, 1)
           ->excludes(app.get_option("--check-config"));
   try {
@@ -143,7 +152,8 @@ int main(int argc, char** argv) {
       std::cerr << "rispad: --config FILE or --check-config FILE is required\n";
       return kExitUsage;
     }
-    const rispa::daemon::Configuration configuration = rispa::daemon::load_configuration(config_path, overrides);
+    const rispa::daemon::Configuration configuration =
+        rispa::daemon::load_configuration(config_path, overrides);
     options.virtual_time = virtual_time || configuration.daemon.loop.virtual_time;
     if (options.duration_s == 0.0) options.duration_s = configuration.daemon.loop.duration_s;
     if (!program_json.empty()) {
@@ -152,9 +162,11 @@ int main(int argc, char** argv) {
         std::cerr << "rispad: --program: not valid JSON\n";
         return kExitUsage;
       }
-      options.program = rispa::daemon::program_spec_from_json(request, configuration.hcs_count(), "--program");
+      options.program =
+          rispa::daemon::program_spec_from_json(request, configuration.hcs_count(), "--program");
       try {
-        rispa::daemon::ProgramBuilder(configuration).validate(*options.program);  // the stroke, the plan's size
+        rispa::daemon::ProgramBuilder(configuration)
+            .validate(*options.program);  // the stroke, the plan's size
       } catch (const std::exception& error) {
         std::cerr << "rispad: --program: " << error.what() << '\n';
         return kExitUsage;

@@ -34,14 +34,19 @@ std::vector<double> stroke_m(const model::RingParameters& model) {
 // The [program] key that sets how long the plan of a program is.
 const char* plan_length_key(ProgramKind kind) {
   switch (kind) {
-    case ProgramKind::regulation: return "time_s";
-    case ProgramKind::peristalsis: return "frequency_hz";
-    case ProgramKind::preset: return "name";
-    case ProgramKind::trajectory: return "file";
+    case ProgramKind::regulation:
+      return "time_s";
+    case ProgramKind::peristalsis:
+      return "frequency_hz";
+    case ProgramKind::preset:
+      return "name";
+    case ProgramKind::trajectory:
+      return "file";
     case ProgramKind::stream:
     case ProgramKind::rest:
     case ProgramKind::hold:
-    case ProgramKind::none: break;
+    case ProgramKind::none:
+      break;
   }
   return "type";
 }
@@ -59,7 +64,8 @@ std::optional<std::string> outside_stroke(std::span<const double> z_mm, const mo
     if (model::within_stroke(position_m(i), stroke_m)) continue;
     bool same_everywhere = true;
     for (std::size_t j = 0; j < model.hcs.size(); ++j) {
-      same_everywhere = same_everywhere && model.hcs[j].stroke_m == stroke_m && position_m(j) == position_m(i);
+      same_everywhere =
+          same_everywhere && model.hcs[j].stroke_m == stroke_m && position_m(j) == position_m(i);
     }
     return (same_everywhere ? "" : "HCS " + std::to_string(i + 1) + ": ") +
            model::outside_stroke_message(position_m(i), stroke_m);
@@ -76,7 +82,8 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
   switch (spec.kind) {
     case ProgramKind::regulation: {
       if (spec.target_mm.size() != model.hcs.size()) return std::nullopt;  // the parser sized them
-      if (auto problem = outside_stroke(spec.target_mm, model)) return ProgramKeyProblem{"target_mm", *problem};
+      if (auto problem = outside_stroke(spec.target_mm, model))
+        return ProgramKeyProblem{"target_mm", *problem};
       return std::nullopt;
     }
     case ProgramKind::peristalsis: {
@@ -92,12 +99,14 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
           message << "the peak " << peak_mm[0] << " mm is below offset_mm = " << spec.offset_mm << " mm";
           return ProgramKeyProblem{"occlusion_pct", message.str()};
         }
-        if (auto problem = outside_stroke(peak_mm, model)) return ProgramKeyProblem{"occlusion_pct", message.str() + *problem};
+        if (auto problem = outside_stroke(peak_mm, model))
+          return ProgramKeyProblem{"occlusion_pct", message.str() + *problem};
         return std::nullopt;
       }
       const double peak_mm[] = {spec.offset_mm + spec.amplitude_mm};
       if (auto problem = outside_stroke(peak_mm, model)) {
-        return ProgramKeyProblem{"amplitude_mm", spec.offset_mm > 0.0 ? "offset_mm + amplitude_mm = " + *problem : *problem};
+        return ProgramKeyProblem{"amplitude_mm",
+                                 spec.offset_mm > 0.0 ? "offset_mm + amplitude_mm = " + *problem : *problem};
       }
       return std::nullopt;
     }
@@ -114,15 +123,16 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
     case ProgramKind::stream:
     case ProgramKind::rest:
     case ProgramKind::hold:
-    case ProgramKind::none: break;
+    case ProgramKind::none:
+      break;
   }
   return std::nullopt;
 }
 
 ProgramBuilder::ProgramBuilder(const Configuration& configuration) : configuration_(&configuration) {}
 
-std::shared_ptr<const model::Reference> ProgramBuilder::make_reference(const ProgramSpec& spec,
-                                                                       std::span<const double> start_mm) const {
+std::shared_ptr<const model::Reference> ProgramBuilder::make_reference(
+    const ProgramSpec& spec, std::span<const double> start_mm) const {
   const std::size_t n = configuration_->hcs_count();
   switch (spec.kind) {
     case ProgramKind::regulation:
@@ -139,7 +149,8 @@ std::shared_ptr<const model::Reference> ProgramBuilder::make_reference(const Pro
       return std::make_shared<model::PeristalsisReference>(n, wave);
     }
     case ProgramKind::preset:
-      return model::make_preset(preset_of(spec.preset), n, configuration_->plant ? configuration_->plant->realism.seed : 1);
+      return model::make_preset(preset_of(spec.preset), n,
+                                configuration_->plant ? configuration_->plant->realism.seed : 1);
     case ProgramKind::stream:  // hold where the ring is; streamed set-points then move it (transition())
     case ProgramKind::hold:
       return std::make_shared<model::RegulationReference>(to_metres(start_mm), to_metres(start_mm), 0.5);
@@ -155,7 +166,8 @@ std::shared_ptr<const model::Reference> ProgramBuilder::make_reference(const Pro
 }
 
 std::unique_ptr<model::TrajectoryStream> ProgramBuilder::open_trajectory(const ProgramSpec& spec) const {
-  return model::TrajectoryStream::open(spec.trajectory_file, stroke_m(configuration_->model), trajectory_limits());
+  return model::TrajectoryStream::open(spec.trajectory_file, stroke_m(configuration_->model),
+                                       trajectory_limits());
 }
 
 model::FileLimits ProgramBuilder::trajectory_limits() const {
@@ -196,13 +208,15 @@ std::shared_ptr<const control::ProgramPlan> ProgramBuilder::make_plan(
 std::optional<std::string> ProgramBuilder::plan_size_problem(const model::Reference& reference) const {
   const control::ControllerConfig& controller = configuration_->controller;
   const std::int64_t samples = control::ProgramPlan::table_samples_for(controller, reference);
-  const std::int64_t limit = control::ProgramPlan::max_samples(configuration_->hcs_count(), controller.grid_points);
+  const std::int64_t limit =
+      control::ProgramPlan::max_samples(configuration_->hcs_count(), controller.grid_points);
   if (samples <= limit) return std::nullopt;
   std::ostringstream text;
   text << "the controller's plan needs " << samples << " samples ("
-       << static_cast<double>(samples) * controller.sample_period_s << " s at " << controller.sample_period_s * 1e3
-       << " ms), above the limit of " << limit << " samples for " << configuration_->hcs_count() << " HCS x "
-       << controller.grid_points << " grid points (" << control::ProgramPlan::kMaxTableEntries
+       << static_cast<double>(samples) * controller.sample_period_s << " s at "
+       << controller.sample_period_s * 1e3 << " ms), above the limit of " << limit << " samples for "
+       << configuration_->hcs_count() << " HCS x " << controller.grid_points << " grid points ("
+       << control::ProgramPlan::kMaxTableEntries
        << " table entries): shorten the program or lengthen [loop] period_ms";
   return text.str();
 }
@@ -216,15 +230,16 @@ std::optional<ProgramKeyProblem> ProgramBuilder::plan_size_problem(const Program
   return std::nullopt;
 }
 
-std::shared_ptr<const model::Reference> ProgramBuilder::checked_reference(const ProgramSpec& spec,
-                                                                          std::span<const double> start_mm) const {
+std::shared_ptr<const model::Reference> ProgramBuilder::checked_reference(
+    const ProgramSpec& spec, std::span<const double> start_mm) const {
   if (auto problem = stroke_problem(spec, configuration_->model)) throw_problem(*problem);
   auto reference = make_reference(spec, start_mm);
   if (auto problem = plan_size_problem(*reference)) throw_problem({plan_length_key(spec.kind), *problem});
   return reference;
 }
 
-std::unique_ptr<Program> ProgramBuilder::build(const ProgramSpec& spec, std::span<const double> start_mm) const {
+std::unique_ptr<Program> ProgramBuilder::build(const ProgramSpec& spec,
+                                               std::span<const double> start_mm) const {
   auto program = std::make_unique<Program>();
   program->spec = spec;
   // Regulation ends at its prescribed time, a trajectory with its file; the periodic programs run
@@ -273,14 +288,16 @@ std::vector<double> ProgramBuilder::reference_mm_at(const Program& program, doub
   return z_mm;
 }
 
-std::unique_ptr<Program> ProgramBuilder::transition(std::span<const double> from_mm, std::span<const double> to_mm,
-                                                    double time_s, ProgramKind kind) const {
+std::unique_ptr<Program> ProgramBuilder::transition(std::span<const double> from_mm,
+                                                    std::span<const double> to_mm, double time_s,
+                                                    ProgramKind kind) const {
   auto program = std::make_unique<Program>();
   program->spec.kind = kind;
   program->spec.on_end = ProgramEnd::hold;
   program->spec.target_mm.assign(to_mm.begin(), to_mm.end());
   program->spec.time_s = time_s;
-  program->reference = std::make_shared<model::RegulationReference>(to_metres(from_mm), to_metres(to_mm), time_s);
+  program->reference =
+      std::make_shared<model::RegulationReference>(to_metres(from_mm), to_metres(to_mm), time_s);
   program->plan = make_plan(program->reference);
   // Never "ends": it holds its target until the next program or set-point.
   return program;

@@ -15,7 +15,8 @@ bool fits_int64(const nlohmann::json& value) {
          (!value.is_number_unsigned() || value.get<uint64_t>() <= static_cast<uint64_t>(INT64_MAX));
 }
 
-void insert(toml::table& table, const std::string& key, const nlohmann::json& value, const std::string& source);
+void insert(toml::table& table, const std::string& key, const nlohmann::json& value,
+            const std::string& source);
 
 toml::array to_array(const std::string& key, const nlohmann::json& values, const std::string& source) {
   toml::array array;
@@ -35,7 +36,8 @@ toml::array to_array(const std::string& key, const nlohmann::json& values, const
   return array;
 }
 
-void insert(toml::table& table, const std::string& key, const nlohmann::json& value, const std::string& source) {
+void insert(toml::table& table, const std::string& key, const nlohmann::json& value,
+            const std::string& source) {
   if (fits_int64(value)) {
     table.insert(key, value.get<int64_t>());
   } else if (value.is_number()) {
@@ -53,7 +55,8 @@ void insert(toml::table& table, const std::string& key, const nlohmann::json& va
 
 }  // namespace
 
-ProgramSpec program_spec_from_json(const nlohmann::json& request, std::size_t hcs_count, const std::string& source) {
+ProgramSpec program_spec_from_json(const nlohmann::json& request, std::size_t hcs_count,
+                                   const std::string& source) {
   if (!request.is_object()) throw config::ConfigError(source, 1, "program", "expected a JSON object");
   toml::table table;
   for (const auto& [key, value] : request.items()) {

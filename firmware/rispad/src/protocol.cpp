@@ -65,7 +65,8 @@ ProtocolPhase read_phase(SectionReader& section, toml::table& table, const Confi
   if (std::find(kPhaseTypes.begin(), kPhaseTypes.end(), type) == kPhaseTypes.end()) {
     section.fail("type", "unknown phase type (one of " + type_list() + ")");
   }
-  if (section.has("on_end")) section.fail("on_end", "is not a phase key: a protocol ends as [program] on_end says");
+  if (section.has("on_end"))
+    section.fail("on_end", "is not a phase key: a protocol ends as [program] on_end says");
   if (section.has("until")) {
     if (section.string("until") != "end") section.fail("until", "must be \"end\" (the program's own end)");
     if (section.has("duration_s")) section.fail("until", "give duration_s or until = \"end\", not both");
@@ -88,7 +89,8 @@ ProtocolPhase read_phase(SectionReader& section, toml::table& table, const Confi
   if (type == "preset") move_preset_name(section, table);
   phase.spec = parse_phase_program(section, configuration.hcs_count(), type == "preset");
   section.reject_unknown_keys();
-  if (phase.spec.kind == ProgramKind::trajectory && std::filesystem::path(phase.spec.trajectory_file).is_relative()) {
+  if (phase.spec.kind == ProgramKind::trajectory &&
+      std::filesystem::path(phase.spec.trajectory_file).is_relative()) {
     phase.spec.trajectory_file = (std::filesystem::path(directory) / phase.spec.trajectory_file).string();
   }
   phase.spec.duration_s = 0.0;  // the runner sets it: the phase's end
@@ -120,7 +122,8 @@ Protocol load_protocol(const std::string& path, const Configuration& configurati
   // A FIFO or a device would block the reader (the socket's worker thread): regular files only, and small.
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
-    throw config::ConfigError(path, 0, "", std::filesystem::exists(path, error) ? "not a regular file" : "no such file");
+    throw config::ConfigError(path, 0, "",
+                              std::filesystem::exists(path, error) ? "not a regular file" : "no such file");
   }
   if (std::filesystem::file_size(path, error) > kMaxProtocolBytes) {
     throw config::ConfigError(path, 0, "", "larger than " + std::to_string(kMaxProtocolBytes >> 10) + " KiB");

@@ -19,8 +19,9 @@ const char* to_string_stage(int stage) {
 
 }  // namespace
 
-ProtocolRunner::ProtocolRunner(const Configuration& configuration, Mailbox& mailbox, const PublishedStatus& status,
-                               std::mutex& mailbox_mutex, const std::atomic<uint64_t>& operator_stops, Hooks hooks)
+ProtocolRunner::ProtocolRunner(const Configuration& configuration, Mailbox& mailbox,
+                               const PublishedStatus& status, std::mutex& mailbox_mutex,
+                               const std::atomic<uint64_t>& operator_stops, Hooks hooks)
     : configuration_(configuration),
       mailbox_(mailbox),
       status_(status),
@@ -85,11 +86,16 @@ void ProtocolRunner::run() {
 nlohmann::json ProtocolRunner::execute(Job& job) {
   (void)follow_loop();
   switch (job.command) {
-    case ProtocolCommand::start: return start(std::move(*job.protocol), job.stops_seen);
-    case ProtocolCommand::pause: return pause();
-    case ProtocolCommand::resume: return resume();
-    case ProtocolCommand::skip: return skip();
-    case ProtocolCommand::abort: return abort("aborted by the operator");
+    case ProtocolCommand::start:
+      return start(std::move(*job.protocol), job.stops_seen);
+    case ProtocolCommand::pause:
+      return pause();
+    case ProtocolCommand::resume:
+      return resume();
+    case ProtocolCommand::skip:
+      return skip();
+    case ProtocolCommand::abort:
+      return abort("aborted by the operator");
     case ProtocolCommand::operator_stopped:
       if (stage_ != Stage::none && stage_ != Stage::ended) end("stopped by the operator (stop or disarm)");
       return {{"ok", true}};
@@ -138,16 +144,19 @@ std::unique_ptr<Program> ProtocolRunner::build(Slot& slot, bool rearm) const {
   spec.duration_s = phase.duration_s;
   // Between phases the end only matters when the next one is late: then hold. The last one ends as
   // [program] on_end says (a rest at the end stays vented: idle).
-  spec.on_end = !last ? ProgramEnd::hold
-                      : (spec.kind == ProgramKind::rest ? ProgramEnd::idle : configuration_.daemon.program.spec.on_end);
+  spec.on_end =
+      !last ? ProgramEnd::hold
+            : (spec.kind == ProgramKind::rest ? ProgramEnd::idle : configuration_.daemon.program.spec.on_end);
   if (phase.from_rest) slot.start_mm.assign(configuration_.hcs_count(), 0.0);
-  if (slot.start_mm.size() != configuration_.hcs_count()) slot.start_mm.assign(configuration_.hcs_count(), 0.0);
+  if (slot.start_mm.size() != configuration_.hcs_count())
+    slot.start_mm.assign(configuration_.hcs_count(), 0.0);
   auto program = builder_.build(spec, slot.start_mm);
   program->phase = static_cast<uint16_t>(slot.phase + 1);
   program->vented = spec.kind == ProgramKind::rest;
   program->rearm = rearm || phase.from_rest;
   program->start_t_s = slot.offset_s;
-  if (following(slot)) program->successor_after_periods = std::llround((phase.duration_s - slot.offset_s) / period_s_);
+  if (following(slot))
+    program->successor_after_periods = std::llround((phase.duration_s - slot.offset_s) / period_s_);
   uint32_t id = next_id_.fetch_add(1);
   if (id > kMaxProgramId) {  // wraps long after the older ids are gone
     next_id_.store(2);
@@ -158,7 +167,7 @@ std::unique_ptr<Program> ProtocolRunner::build(Slot& slot, bool rearm) const {
   slot.vented = program->vented;
   slot.started = false;
   slot.end_mm = program->vented ? std::vector<double>(configuration_.hcs_count(), 0.0)
-                                 : builder_.reference_mm_at(*program, phase.duration_s);
+                                : builder_.reference_mm_at(*program, phase.duration_s);
   return program;
 }
 
@@ -180,8 +189,9 @@ bool ProtocolRunner::post(std::unique_ptr<Program> program) {
 
 void ProtocolRunner::end(const std::string& reason) {
   mailbox_.expect_successors(false);
-    const std::lock_guard lock(mutex_);
-  if (stage_ != Stage::none && stage_ != Stage::ended && hooks_.log) hooks_.log("protocol " + protocol_.file + ": " + reason);
+  const std::lock_guard lock(mutex_);
+  if (stage_ != Stage::none && stage_ != Stage::ended && hooks_.log)
+    hooks_.log("protocol " + protocol_.file + ": " + reason);
   stage_ = Stage::ended;
   end_reason_ = reason;
   next_.reset();
@@ -211,7 +221,8 @@ nlohmann::json ProtocolRunner::start(Protocol protocol, uint64_t stops_seen) {
   if (state != State::idle && state != State::hold && state != State::running) {
     return error("not allowed in the current state");
   }
-  if (stage_ == Stage::running || stage_ == Stage::paused) return error("a protocol is running: abort it first");
+  if (stage_ == Stage::running || stage_ == Stage::paused)
+    return error("a protocol is running: abort it first");
   {
     const std::lock_guard lock(mutex_);
     protocol_ = std::move(protocol);
@@ -223,7 +234,7 @@ nlohmann::json ProtocolRunner::start(Protocol protocol, uint64_t stops_seen) {
   if (operator_stops_.load(std::memory_order_relaxed) != stops_seen) {
     return error("cancelled: a stop or disarm arrived while it was being built");
   }
-    mailbox_.post_program(std::move(program));
+  mailbox_.post_program(std::move(program));
   mailbox_.expect_successors(true);
   {
     const std::lock_guard lock(mutex_);
@@ -246,8 +257,11 @@ nlohmann::json ProtocolRunner::start(Protocol protocol, uint64_t stops_seen) {
       return armed;
     }
   }
-  return {{"ok", true}, {"protocol", protocol_.file}, {"phases", protocol_.phases.size()},
-          {"duration_s", protocol_.total_s()}, {"state", to_string(status_.state.get())}};
+  return {{"ok", true},
+          {"protocol", protocol_.file},
+          {"phases", protocol_.phases.size()},
+          {"duration_s", protocol_.total_s()},
+          {"state", to_string(status_.state.get())}};
 }
 
 bool ProtocolRunner::follow_loop() {
@@ -301,10 +315,11 @@ void ProtocolRunner::step() {
 }
 
 nlohmann::json ProtocolRunner::pause() {
-  if (stage_ != Stage::running) return error(stage_ == Stage::paused ? "the protocol is paused already" : "no protocol is running");
+  if (stage_ != Stage::running)
+    return error(stage_ == Stage::paused ? "the protocol is paused already" : "no protocol is running");
   if (!current_.started) return error("the phase has not started yet");
   const double program_t_s = status_.program_time_s.get();
-    if (!post(hold_here(current_.vented, true))) {
+  if (!post(hold_here(current_.vented, true))) {
     end("stopped by the operator (stop or disarm)");
     return error("cancelled: a stop or disarm arrived");
   }
@@ -337,7 +352,7 @@ nlohmann::json ProtocolRunner::skip() {
   std::optional<Slot> next = following(current_);
   if (!next) return abort("the last phase was skipped");
   next->start_mm = here_mm();
-    auto program = build(*next, current_.vented || !status_.valve_enable.get());
+  auto program = build(*next, current_.vented || !status_.valve_enable.get());
   if (!post(std::move(program))) {
     end("stopped by the operator (stop or disarm)");
     return error("cancelled: a stop or disarm arrived");
@@ -355,9 +370,9 @@ nlohmann::json ProtocolRunner::abort(const std::string& reason) {
   const bool actuating = is_actuating(status_.state.get());
   nlohmann::json reply = {{"ok", true}};
   if (actuating && configuration_.daemon.program.spec.on_end == ProgramEnd::hold) {
-        if (!post(hold_here(current_.vented, false))) reply = error("cancelled: a stop or disarm arrived");
+    if (!post(hold_here(current_.vented, false))) reply = error("cancelled: a stop or disarm arrived");
   } else if (actuating) {
-        const std::lock_guard lock(mailbox_mutex_);
+    const std::lock_guard lock(mailbox_mutex_);
     reply = hooks_.request(Request::disarm);
   }
   end(reason);
@@ -389,25 +404,26 @@ nlohmann::json ProtocolRunner::status() const {
   repetition_s = std::clamp(repetition_s, 0.0, phase.duration_s);
   const double phase_elapsed_s = current_.iteration * phase.duration_s + repetition_s;
   double later_s = 0.0;
-  for (std::size_t i = current_.phase + 1; i < protocol_.phases.size(); ++i) later_s += protocol_.phases[i].total_s();
+  for (std::size_t i = current_.phase + 1; i < protocol_.phases.size(); ++i)
+    later_s += protocol_.phases[i].total_s();
   double protocol_elapsed_s = 0.0;
   if (stage_ != Stage::waiting) {
     const int64_t paused = paused_periods_ + (stage_ == Stage::paused ? now - pause_started_period_ : 0);
     protocol_elapsed_s = static_cast<double>(now - protocol_start_period_ - paused) * period_s_;
   }
   const bool ended = stage_ == Stage::ended;
-  nlohmann::json out = {{"file", protocol_.file},
-                        {"stage", to_string_stage(static_cast<int>(stage_))},
-                        {"paused", stage_ == Stage::paused},
-                        {"phase", {{"index", current_.phase + 1}, {"name", phase.name},
-                                   {"type", to_string(phase.spec.kind)}}},
-                        {"phase_count", protocol_.phases.size()},
-                        {"repeat", {{"iteration", current_.iteration + 1}, {"of", phase.repeat}}},
-                        {"phase_elapsed_s", phase_elapsed_s},
-                        {"phase_remaining_s", ended ? 0.0 : phase.total_s() - phase_elapsed_s},
-                        {"protocol_elapsed_s", protocol_elapsed_s},
-                        {"protocol_remaining_s", ended ? 0.0 : phase.total_s() - phase_elapsed_s + later_s},
-                        {"duration_s", protocol_.total_s()}};
+  nlohmann::json out = {
+      {"file", protocol_.file},
+      {"stage", to_string_stage(static_cast<int>(stage_))},
+      {"paused", stage_ == Stage::paused},
+      {"phase", {{"index", current_.phase + 1}, {"name", phase.name}, {"type", to_string(phase.spec.kind)}}},
+      {"phase_count", protocol_.phases.size()},
+      {"repeat", {{"iteration", current_.iteration + 1}, {"of", phase.repeat}}},
+      {"phase_elapsed_s", phase_elapsed_s},
+      {"phase_remaining_s", ended ? 0.0 : phase.total_s() - phase_elapsed_s},
+      {"protocol_elapsed_s", protocol_elapsed_s},
+      {"protocol_remaining_s", ended ? 0.0 : phase.total_s() - phase_elapsed_s + later_s},
+      {"duration_s", protocol_.total_s()}};
   if (ended) out["ended"] = end_reason_;
   return out;
 }

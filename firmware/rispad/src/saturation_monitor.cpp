@@ -5,7 +5,8 @@
 
 namespace rispa::daemon {
 namespace {
-// The saturation stage clamps to the limit exactly; a command given in Pa and shown in kPa may miss it by an ulp.
+// The saturation stage clamps to the limit exactly; a command given in Pa and shown in kPa may miss it by an
+// ulp.
 constexpr double kAtLimitKpa = 1e-6;
 
 // The periods a threshold takes (at least one; 0 stays 0, never).

@@ -16,7 +16,8 @@ int to_int(int64_t value) { return static_cast<int>(value); }
 uint32_t to_u32(int64_t value) { return static_cast<uint32_t>(value); }
 unsigned to_unsigned(int64_t value) { return static_cast<unsigned>(value); }
 
-int integer_in_set(SectionReader& section, std::string_view key, int64_t fallback, const std::vector<int64_t>& allowed) {
+int integer_in_set(SectionReader& section, std::string_view key, int64_t fallback,
+                   const std::vector<int64_t>& allowed) {
   const int64_t value = section.integer_or(key, fallback, allowed.front(), allowed.back());
   for (const int64_t candidate : allowed) {
     if (candidate == value) return to_int(value);
@@ -26,12 +27,14 @@ int integer_in_set(SectionReader& section, std::string_view key, int64_t fallbac
   section.fail(key, "value " + std::to_string(value) + " is not one of: " + list);
 }
 
-// A register field given by the physical value of one of its `codes` codes (50 .. 200 for the LED current in mA):
-// the code. `value_of` is the driver's table of the field.
+// A register field given by the physical value of one of its `codes` codes (50 .. 200 for the LED current in
+// mA): the code. `value_of` is the driver's table of the field.
 template <typename Code, typename ValueOf>
-Code code_by_value(SectionReader& section, std::string_view key, Code fallback, unsigned codes, ValueOf value_of) {
+Code code_by_value(SectionReader& section, std::string_view key, Code fallback, unsigned codes,
+                   ValueOf value_of) {
   std::vector<int64_t> allowed;
-  for (unsigned code = 0; code < codes; ++code) allowed.push_back(static_cast<int64_t>(value_of(static_cast<Code>(code))));
+  for (unsigned code = 0; code < codes; ++code)
+    allowed.push_back(static_cast<int64_t>(value_of(static_cast<Code>(code))));
   const int value = integer_in_set(section, key, static_cast<int64_t>(value_of(fallback)), allowed);
   for (unsigned code = 0; code < codes; ++code) {
     if (allowed[code] == value) return static_cast<Code>(code);
@@ -41,7 +44,8 @@ Code code_by_value(SectionReader& section, std::string_view key, Code fallback, 
 
 // The same for a field given by name ("1.5T"): `name_of` is the driver's table of the field, as text.
 template <typename Code, typename NameOf>
-Code code_by_name(SectionReader& section, std::string_view key, Code fallback, unsigned codes, NameOf name_of) {
+Code code_by_name(SectionReader& section, std::string_view key, Code fallback, unsigned codes,
+                  NameOf name_of) {
   std::vector<std::string> names;
   for (unsigned code = 0; code < codes; ++code) names.push_back(name_of(static_cast<Code>(code)));
   const std::string name = section.choice_or(key, name_of(fallback), names);
@@ -51,7 +55,8 @@ Code code_by_name(SectionReader& section, std::string_view key, Code fallback, u
   return fallback;  // not reached: choice_or accepts only the listed names
 }
 
-void require_strictly_increasing(SectionReader& section, std::string_view key, const std::vector<double>& values) {
+void require_strictly_increasing(SectionReader& section, std::string_view key,
+                                 const std::vector<double>& values) {
   for (std::size_t i = 1; i < values.size(); ++i) {
     if (!(values[i] > values[i - 1])) {
       section.fail(key, "must be strictly increasing (element " + std::to_string(i + 1) + ")");
@@ -59,7 +64,8 @@ void require_strictly_increasing(SectionReader& section, std::string_view key, c
   }
 }
 
-void require_strictly_decreasing(SectionReader& section, std::string_view key, const std::vector<double>& values) {
+void require_strictly_decreasing(SectionReader& section, std::string_view key,
+                                 const std::vector<double>& values) {
   for (std::size_t i = 1; i < values.size(); ++i) {
     if (!(values[i] < values[i - 1])) {
       section.fail(key, "must fall strictly as the position grows (element " + std::to_string(i + 1) +
@@ -68,7 +74,8 @@ void require_strictly_decreasing(SectionReader& section, std::string_view key, c
   }
 }
 
-std::string required_choice(SectionReader& section, std::string_view key, const std::vector<std::string>& choices) {
+std::string required_choice(SectionReader& section, std::string_view key,
+                            const std::vector<std::string>& choices) {
   const std::string value = section.string(key);
   return section.choice_or(key, value, choices);
 }
@@ -117,11 +124,12 @@ drivers::vcnl4040::SensorConfig parse_sensor(SectionReader& section, std::size_t
     section.fail("mux_channel", "needs mux_address (the TCA9548A the channel belongs to)");
   }
   // Each register field by the physical value of its codes (registers.hpp's tables, nothing repeated here).
-  sensor.integration_time = code_by_name(section, "integration_time", sensor.integration_time, 8, [](auto code) {
-    std::ostringstream name;
-    name << vcnl::integration_time_factor(code) << "T";
-    return name.str();
-  });
+  sensor.integration_time =
+      code_by_name(section, "integration_time", sensor.integration_time, 8, [](auto code) {
+        std::ostringstream name;
+        name << vcnl::integration_time_factor(code) << "T";
+        return name.str();
+      });
   sensor.led_current = code_by_value(section, "led_current_ma", sensor.led_current, 8, vcnl::led_current_ma);
   sensor.duty = code_by_value(section, "duty", sensor.duty, 4, vcnl::duty_divisor);
   sensor.multi_pulse = code_by_value(section, "multipulse", sensor.multi_pulse, 4, vcnl::pulse_count);
@@ -130,18 +138,22 @@ drivers::vcnl4040::SensorConfig parse_sensor(SectionReader& section, std::size_t
   sensor.smart_persistence = section.boolean_or("smart_persistence", sensor.smart_persistence);
   sensor.output_16bit = section.boolean_or("output_16bit", sensor.output_16bit);
 
-  sensor.stuck_periods = to_u32(section.integer_or("stuck_periods", sensor.stuck_periods, kMinStuckPeriods, 100000));
-  sensor.recovery_periods = to_u32(section.integer_or("recovery_periods", sensor.recovery_periods, 1, 100000));
+  sensor.stuck_periods =
+      to_u32(section.integer_or("stuck_periods", sensor.stuck_periods, kMinStuckPeriods, 100000));
+  sensor.recovery_periods =
+      to_u32(section.integer_or("recovery_periods", sensor.recovery_periods, 1, 100000));
   const std::vector<double> position_mm = section.number_array("calibration_mm", -50.0, 100.0);
   const std::vector<double> counts =
       section.number_array("calibration_counts", 0.0, vcnl::full_scale_counts(sensor.output_16bit));
   if (position_mm.size() < 2) section.fail("calibration_mm", "needs at least two points");
   if (position_mm.size() > vcnl::kMaxCalibrationPoints) {
-    section.fail("calibration_mm", "has " + std::to_string(position_mm.size()) + " points, more than the limit of " +
+    section.fail("calibration_mm", "has " + std::to_string(position_mm.size()) +
+                                       " points, more than the limit of " +
                                        std::to_string(vcnl::kMaxCalibrationPoints));
   }
   if (counts.size() != position_mm.size()) {
-    section.fail("calibration_counts", "has " + std::to_string(counts.size()) + " points, calibration_mm has " +
+    section.fail("calibration_counts", "has " + std::to_string(counts.size()) +
+                                           " points, calibration_mm has " +
                                            std::to_string(position_mm.size()));
   }
   require_strictly_increasing(section, "calibration_mm", position_mm);
@@ -159,13 +171,13 @@ drivers::valve_node::ValveNodeConfig parse_valve_node(SectionReader& section) {
   }
   node.node_id = static_cast<uint8_t>(section.integer_or("node_id", node.node_id, 1, 127));
   node.full_scale_kpa = section.number_or("full_scale_kpa", node.full_scale_kpa, 1.0, 1000.0);
-  node.heartbeat_timeout_ms = to_u32(
-      section.integer_or("heartbeat_timeout_ms", node.heartbeat_timeout_ms, kMinHeartbeatTimeoutMs, kMaxHeartbeatTimeoutMs));
+  node.heartbeat_timeout_ms = to_u32(section.integer_or("heartbeat_timeout_ms", node.heartbeat_timeout_ms,
+                                                        kMinHeartbeatTimeoutMs, kMaxHeartbeatTimeoutMs));
   node.feedback_timeout_ms =
       to_u32(section.integer_or("feedback_timeout_ms", node.feedback_timeout_ms, 10, kMaxFeedbackTimeoutMs));
   node.recovery_periods = to_u32(section.integer_or("recovery_periods", node.recovery_periods, 1, 100000));
-  node.node_rpdo_timeout_ms =
-      to_u32(section.integer_or("node_rpdo_timeout_ms", node.node_rpdo_timeout_ms, 10, kMaxNodeRpdoTimeoutMs));
+  node.node_rpdo_timeout_ms = to_u32(
+      section.integer_or("node_rpdo_timeout_ms", node.node_rpdo_timeout_ms, 10, kMaxNodeRpdoTimeoutMs));
   node.stuck_open_margin_kpa =
       section.number_or("stuck_open_margin_kpa", node.stuck_open_margin_kpa, kMinStuckOpenMarginKpa, 1000.0);
   node.stuck_open_window_periods =
@@ -179,7 +191,8 @@ drivers::gpio::GpioConfig parse_gpio(SectionReader& section) {
   gpio.chip = section.string_or("chip", gpio.chip);
   if (gpio.chip.empty()) section.fail("chip", "must name a GPIO chip (name, number or /dev/gpiochipN path)");
   gpio.consumer = section.string_or("consumer", gpio.consumer);
-  if (gpio.consumer.empty() || gpio.consumer.size() > 31) section.fail("consumer", "must be 1 to 31 characters");
+  if (gpio.consumer.empty() || gpio.consumer.size() > 31)
+    section.fail("consumer", "must be 1 to 31 characters");
   gpio.valve_enable.offset = to_unsigned(section.integer("valve_enable_line", 0, 1023));
   gpio.estop.offset = to_unsigned(section.integer("estop_line", 0, 1023));
   if (section.has("status_line")) {
@@ -188,7 +201,8 @@ drivers::gpio::GpioConfig parse_gpio(SectionReader& section) {
   gpio.valve_enable.active_low = section.boolean_or("valve_enable_active_low", gpio.valve_enable.active_low);
   gpio.estop.active_low = section.boolean_or("estop_active_low", gpio.estop.active_low);
   gpio.estop_pull_up = section.boolean_or("estop_pull_up", gpio.estop_pull_up);
-  if (gpio.estop.offset == gpio.valve_enable.offset) section.fail("estop_line", "is the same line as valve_enable_line");
+  if (gpio.estop.offset == gpio.valve_enable.offset)
+    section.fail("estop_line", "is the same line as valve_enable_line");
   if (gpio.status_led &&
       (gpio.status_led->offset == gpio.valve_enable.offset || gpio.status_led->offset == gpio.estop.offset)) {
     section.fail("status_line", "is already used by valve_enable_line or estop_line");
@@ -210,7 +224,8 @@ LimitsConfig parse_limits(SectionReader& section) {
   limits.saturation_fault_s = section.number_or("saturation_fault_s", 0.0, 0.0, 86400.0);
   for (const double p_max : limits.p_max_kpa) {
     if (limits.p_trip_kpa <= p_max) {
-      section.fail("p_trip_kpa", "must be above every p_max_kpa (the guard would trip on a saturated command)");
+      section.fail("p_trip_kpa",
+                   "must be above every p_max_kpa (the guard would trip on a saturated command)");
     }
   }
   section.reject_unknown_keys();
@@ -223,7 +238,8 @@ TelemetryConfig parse_telemetry(SectionReader& section) {
   telemetry.every = to_int(section.integer_or("every", 1, 1, 10000));
   telemetry.rotate_mib = to_int(section.integer_or("rotate_mib", 0, 0, 1 << 20));
   telemetry.rotate_s = section.number_or("rotate_s", 0.0, 0.0, 366.0 * 86400.0);
-  if (telemetry.rotate_mib != 0 && telemetry.rotate_s != 0.0) section.fail("rotate_s", "give rotate_mib or rotate_s, not both");
+  if (telemetry.rotate_mib != 0 && telemetry.rotate_s != 0.0)
+    section.fail("rotate_s", "give rotate_mib or rotate_s, not both");
   telemetry.zstd = section.choice_or("compress", "none", {"none", "zstd"}) == "zstd";
   section.reject_unknown_keys();
   return telemetry;
@@ -237,7 +253,8 @@ SocketConfig parse_socket(SectionReader& section) {
   socket.mode = to_int(section.integer_or("mode", 0660, 0, 0777));
   // Group `rispa` is the operators (full control of the rig); nobody else may connect.
   if ((socket.mode & 0007) != 0) section.fail("mode", "must give \"other\" no access (at most 0o770)");
-  if ((socket.mode & 0600) != 0600) section.fail("mode", "must let the owner read and write (at least 0o600)");
+  if ((socket.mode & 0600) != 0600)
+    section.fail("mode", "must let the owner read and write (at least 0o600)");
   socket.max_request_bytes = section.integer_or("max_request_bytes", 65536, 64, kMaxRequestBytes);
   socket.idle_timeout_s = to_int(section.integer_or("idle_timeout_s", 60, 1, 86400));
   section.reject_unknown_keys();
@@ -246,15 +263,16 @@ SocketConfig parse_socket(SectionReader& section) {
 
 ProgramSpec parse_program_spec(SectionReader& section, std::size_t channel_count) {
   ProgramSpec spec;
-  const std::string type =
-      section.choice_or("type", "none", {"none", "regulation", "peristalsis", "preset", "trajectory", "stream"});
-  spec.on_end = section.choice_or("on_end", "hold", {"hold", "idle"}) == "hold" ? ProgramEnd::hold : ProgramEnd::idle;
+  const std::string type = section.choice_or(
+      "type", "none", {"none", "regulation", "peristalsis", "preset", "trajectory", "stream"});
+  spec.on_end =
+      section.choice_or("on_end", "hold", {"hold", "idle"}) == "hold" ? ProgramEnd::hold : ProgramEnd::idle;
   spec.duration_s = section.number_or("duration_s", 0.0, 0.0, 1e7);
   const auto per_channel = [&](std::string_view key, std::vector<double> values) {
     if (values.size() == 1) values.assign(channel_count, values.front());
     if (values.size() != channel_count) {
-      section.fail(key, "has " + std::to_string(values.size()) + " values for " + std::to_string(channel_count) +
-                            " HCS (give one value or one per HCS)");
+      section.fail(key, "has " + std::to_string(values.size()) + " values for " +
+                            std::to_string(channel_count) + " HCS (give one value or one per HCS)");
     }
     return values;
   };
@@ -318,14 +336,22 @@ ProtocolConfig parse_protocol_section(SectionReader& section) {
 
 const char* to_string(ProgramKind kind) noexcept {
   switch (kind) {
-    case ProgramKind::none: return "none";
-    case ProgramKind::regulation: return "regulation";
-    case ProgramKind::peristalsis: return "peristalsis";
-    case ProgramKind::preset: return "preset";
-    case ProgramKind::trajectory: return "trajectory";
-    case ProgramKind::stream: return "stream";
-    case ProgramKind::rest: return "rest";
-    case ProgramKind::hold: return "hold";
+    case ProgramKind::none:
+      return "none";
+    case ProgramKind::regulation:
+      return "regulation";
+    case ProgramKind::peristalsis:
+      return "peristalsis";
+    case ProgramKind::preset:
+      return "preset";
+    case ProgramKind::trajectory:
+      return "trajectory";
+    case ProgramKind::stream:
+      return "stream";
+    case ProgramKind::rest:
+      return "rest";
+    case ProgramKind::hold:
+      return "hold";
   }
   return "?";
 }

@@ -20,20 +20,24 @@ SignalPolicy signal_policy(int signal) noexcept {
     case SIGXCPU:  // also RLIMIT_RTTIME: the real-time thread ran too long without sleeping
     case SIGIO:    // = SIGPOLL
     case SIGPWR:
-    case SIGSTKFLT: return SignalPolicy::stop;
+    case SIGSTKFLT:
+      return SignalPolicy::stop;
     case SIGPIPE:
     case SIGXFSZ:
     case SIGTSTP:
     case SIGTTIN:
-    case SIGTTOU: return SignalPolicy::ignore;
+    case SIGTTOU:
+      return SignalPolicy::ignore;
     case SIGSEGV:
     case SIGBUS:
     case SIGFPE:
     case SIGILL:
     case SIGABRT:
     case SIGTRAP:
-    case SIGSYS: return SignalPolicy::crash;
-    default: return SignalPolicy::keep;
+    case SIGSYS:
+      return SignalPolicy::crash;
+    default:
+      return SignalPolicy::keep;
   }
 }
 

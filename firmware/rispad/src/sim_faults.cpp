@@ -37,7 +37,8 @@ const SimFaultInfo* find_sim_fault(std::string_view name) noexcept {
 
 uint64_t SimFaultRequests::post(SimFault fault, std::size_t hcs_index) noexcept {
   const uint64_t sequence = next_sequence_++;
-  word_.store(sequence << 16 | static_cast<uint64_t>(fault) << 8 | (hcs_index & 0xFFU), std::memory_order_release);
+  word_.store(sequence << 16 | static_cast<uint64_t>(fault) << 8 | (hcs_index & 0xFFU),
+              std::memory_order_release);
   return sequence;
 }
 

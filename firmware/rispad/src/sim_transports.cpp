@@ -1,6 +1,5 @@
 #include "rispa/daemon/sim_transports.hpp"
 
-
 namespace rispa::daemon {
 namespace {
 
@@ -34,7 +33,9 @@ void PlantAdapter::set_pressure_setpoint_kpa(std::size_t channel, double pressur
   plant_->set_pressure_setpoints_pa(std::span<const double>(setpoints_pa_.data(), plant_->hcs_count()));
 }
 
-double PlantAdapter::outlet_pressure_kpa(std::size_t channel) { return plant_->regulator_pressure_pa(channel) * 1e-3; }
+double PlantAdapter::outlet_pressure_kpa(std::size_t channel) {
+  return plant_->regulator_pressure_pa(channel) * 1e-3;
+}
 
 SimTransports::SimTransports(const Configuration& configuration)
     : plant_(make_plant(configuration)),
@@ -65,13 +66,15 @@ void SimTransports::publish_rig() noexcept {
 
 std::vector<uint16_t> SimTransports::rig_setpoints_raw() const {
   std::vector<uint16_t> out;
-  for (std::size_t i = 0; i < routes_.size(); ++i) out.push_back(rig_setpoints_[i].load(std::memory_order_relaxed));
+  for (std::size_t i = 0; i < routes_.size(); ++i)
+    out.push_back(rig_setpoints_[i].load(std::memory_order_relaxed));
   return out;
 }
 
 std::vector<double> SimTransports::rig_outputs_kpa() const {
   std::vector<double> out;
-  for (std::size_t i = 0; i < routes_.size(); ++i) out.push_back(rig_outputs_kpa_[i].load(std::memory_order_relaxed));
+  for (std::size_t i = 0; i < routes_.size(); ++i)
+    out.push_back(rig_outputs_kpa_[i].load(std::memory_order_relaxed));
   return out;
 }
 
@@ -101,32 +104,54 @@ void SimTransports::inject(SimFault fault, std::size_t hcs_index) noexcept {
       if (estop_pressed_) board_.estop().drive(false);
       error_passive_ = emcy_raised_ = estop_pressed_ = false;
       break;
-    case SimFault::sensor_nack: route.bus->inject_nack(3); break;
-    case SimFault::sensor_disconnected: sensor.set_faults(sim::SensorFaults{false, true, false, false}); break;
-    case SimFault::sensor_stuck: sensor.set_faults(sim::SensorFaults{true, false, false, false}); break;
-    case SimFault::sensor_wrong_id: sensor.set_faults(sim::SensorFaults{false, false, true, false}); break;
-    case SimFault::sensor_saturated: sensor.set_faults(sim::SensorFaults{false, false, false, true}); break;
+    case SimFault::sensor_nack:
+      route.bus->inject_nack(3);
+      break;
+    case SimFault::sensor_disconnected:
+      sensor.set_faults(sim::SensorFaults{false, true, false, false});
+      break;
+    case SimFault::sensor_stuck:
+      sensor.set_faults(sim::SensorFaults{true, false, false, false});
+      break;
+    case SimFault::sensor_wrong_id:
+      sensor.set_faults(sim::SensorFaults{false, false, true, false});
+      break;
+    case SimFault::sensor_saturated:
+      sensor.set_faults(sim::SensorFaults{false, false, false, true});
+      break;
     case SimFault::mux_error:
       if (route.mux_address) route.bus->set_mux_failed(*route.mux_address, true);
       break;
-    case SimFault::can_bus_off: board_.can().set_bus_off(true); break;
+    case SimFault::can_bus_off:
+      board_.can().set_bus_off(true);
+      break;
     case SimFault::can_error_passive:
       board_.can().set_error_passive(true);
       error_passive_ = true;
       break;
-    case SimFault::heartbeat_lost: board_.node().set_heartbeat_lost(true); break;
-    case SimFault::node_reset: board_.node().reset(); break;
+    case SimFault::heartbeat_lost:
+      board_.node().set_heartbeat_lost(true);
+      break;
+    case SimFault::node_reset:
+      board_.node().reset();
+      break;
     case SimFault::emcy:
       board_.node().raise_emcy(0x5000, 0x01);
       emcy_raised_ = true;
       break;
-    case SimFault::missed_actuation: board_.can().inject_enobufs(2); break;
-    case SimFault::enable_line_failed: board_.valve_enable().set_failed(true); break;
+    case SimFault::missed_actuation:
+      board_.can().inject_enobufs(2);
+      break;
+    case SimFault::enable_line_failed:
+      board_.valve_enable().set_failed(true);
+      break;
     case SimFault::estop:
       board_.estop().drive(true);
       estop_pressed_ = true;
       break;
-    case SimFault::valve_stuck_open: board_.node().set_stuck_open(hcs_index, true); break;
+    case SimFault::valve_stuck_open:
+      board_.node().set_stuck_open(hcs_index, true);
+      break;
   }
 }
 

@@ -30,25 +30,38 @@ Transition next_state(State state, Event event, bool end_holds) noexcept {
 
 const char* to_string(State state) noexcept {
   switch (state) {
-    case State::boot: return "boot";
-    case State::self_test: return "self_test";
-    case State::idle: return "idle";
-    case State::running: return "running";
-    case State::hold: return "hold";
-    case State::safe: return "safe";
+    case State::boot:
+      return "boot";
+    case State::self_test:
+      return "self_test";
+    case State::idle:
+      return "idle";
+    case State::running:
+      return "running";
+    case State::hold:
+      return "hold";
+    case State::safe:
+      return "safe";
   }
   return "?";
 }
 
 const char* to_string(Event event) noexcept {
   switch (event) {
-    case Event::self_test_started: return "self_test_started";
-    case Event::self_test_passed: return "self_test_passed";
-    case Event::arm: return "arm";
-    case Event::disarm: return "disarm";
-    case Event::program_ended: return "program_ended";
-    case Event::fault: return "fault";
-    case Event::reset: return "reset";
+    case Event::self_test_started:
+      return "self_test_started";
+    case Event::self_test_passed:
+      return "self_test_passed";
+    case Event::arm:
+      return "arm";
+    case Event::disarm:
+      return "disarm";
+    case Event::program_ended:
+      return "program_ended";
+    case Event::fault:
+      return "fault";
+    case Event::reset:
+      return "reset";
   }
   return "?";
 }

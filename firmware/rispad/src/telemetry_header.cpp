@@ -40,7 +40,8 @@ class Lines {
         out += c;
       } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
         char escape[8];
-        std::snprintf(escape, sizeof(escape), "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+        std::snprintf(escape, sizeof(escape), "\\u%04x",
+                      static_cast<unsigned>(static_cast<unsigned char>(c)));
         out += escape;
       } else {
         out += c;
@@ -122,13 +123,17 @@ void program(Lines& lines, const std::string& prefix, const ProgramSpec& spec) {
       break;
     case ProgramKind::peristalsis:
       lines.number(prefix + "frequency_hz", spec.frequency_hz);
-      if (spec.occlusion_pct) lines.number(prefix + "occlusion_pct", *spec.occlusion_pct);
-      else lines.number(prefix + "amplitude_mm", spec.amplitude_mm);
+      if (spec.occlusion_pct)
+        lines.number(prefix + "occlusion_pct", *spec.occlusion_pct);
+      else
+        lines.number(prefix + "amplitude_mm", spec.amplitude_mm);
       lines.number(prefix + "offset_mm", spec.offset_mm);
       lines.text(prefix + "pattern", spec.symmetric ? "symmetric" : "travelling");
       lines.number(prefix + "ramp_s", spec.ramp_s);
       break;
-    case ProgramKind::preset: lines.text(prefix + "name", spec.preset); break;
+    case ProgramKind::preset:
+      lines.text(prefix + "name", spec.preset);
+      break;
     case ProgramKind::trajectory:
       lines.text(prefix + "file", absolute(spec.trajectory_file));
       lines.text(prefix + "file_sha256", sha256_file_hex(spec.trajectory_file));
@@ -136,7 +141,8 @@ void program(Lines& lines, const std::string& prefix, const ProgramSpec& spec) {
     case ProgramKind::none:
     case ProgramKind::stream:
     case ProgramKind::rest:
-    case ProgramKind::hold: break;
+    case ProgramKind::hold:
+      break;
   }
   if (spec.kind != ProgramKind::none) {
     lines.text(prefix + "on_end", spec.on_end == ProgramEnd::idle ? "idle" : "hold");
@@ -152,8 +158,10 @@ void protocol(Lines& lines, const Protocol& p) {
     const ProtocolPhase& phase = p.phases[i];
     const std::string prefix = "protocol.phase" + std::to_string(i + 1) + ".";
     lines.text(prefix + "name", phase.name);
-    if (phase.until_end) lines.text(prefix + "until", "end");
-    else lines.number(prefix + "duration_s", phase.duration_s);
+    if (phase.until_end)
+      lines.text(prefix + "until", "end");
+    else
+      lines.number(prefix + "duration_s", phase.duration_s);
     lines.integer(prefix + "repeat", phase.repeat);
     lines.boolean(prefix + "from_rest", phase.from_rest);
     program(lines, prefix + "program.", phase.spec);
@@ -208,8 +216,10 @@ std::string telemetry_preamble(const Configuration& configuration, const RunDesc
     plant_realism(lines, configuration.plant->realism);
   }
   controller(lines, configuration.controller);
-  if (run.protocol != nullptr) protocol(lines, *run.protocol);
-  else if (run.program != nullptr) program(lines, "program.", *run.program);
+  if (run.protocol != nullptr)
+    protocol(lines, *run.protocol);
+  else if (run.program != nullptr)
+    program(lines, "program.", *run.program);
   return lines.take();
 }
 

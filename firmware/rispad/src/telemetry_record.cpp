@@ -37,7 +37,8 @@ service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, 
   append_columns(format.header, "p", hcs_count);
   append_columns(format.header, "sat", hcs_count);
   format.header += ",faults,valve_enable,latency_us,exec_us,missed,program_t,phase,marker";
-  if (extras.summary != nullptr) format.observe = [summary = extras.summary](const TelemetryRecord& r) { summary->add(r); };
+  if (extras.summary != nullptr)
+    format.observe = [summary = extras.summary](const TelemetryRecord& r) { summary->add(r); };
   // The writer thread's own: the last marker printed.
   auto marker_printed = std::make_shared<uint64_t>(0);
   format.line = [hcs_count, with_truth, extras, marker_printed](const TelemetryRecord& r, std::string& line) {
@@ -76,13 +77,17 @@ service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, 
 service::CsvFormat<TelemetryRecord> telemetry_file_format(const Configuration& configuration, bool with_truth,
                                                           TelemetryExtras extras, std::string preamble) {
   const TelemetryConfig& settings = configuration.daemon.telemetry;
-  service::CsvFormat<TelemetryRecord> format = telemetry_csv_format(configuration.hcs_count(), with_truth, extras);
+  service::CsvFormat<TelemetryRecord> format =
+      telemetry_csv_format(configuration.hcs_count(), with_truth, extras);
   format.preamble = std::move(preamble);
   format.every = static_cast<uint64_t>(settings.every);
   format.rotate_bytes = static_cast<uint64_t>(settings.rotate_mib) << 20;
   // rotate_s in rows: loop time, so virtual-time runs rotate at the same simulated times as real ones.
-  const double row_interval_s = static_cast<double>(configuration.daemon.loop.period_ns) * 1e-9 * settings.every;
-  format.rotate_rows = settings.rotate_s > 0.0 ? static_cast<uint64_t>(std::ceil(settings.rotate_s / row_interval_s - 1e-9)) : 0;
+  const double row_interval_s =
+      static_cast<double>(configuration.daemon.loop.period_ns) * 1e-9 * settings.every;
+  format.rotate_rows = settings.rotate_s > 0.0
+                           ? static_cast<uint64_t>(std::ceil(settings.rotate_s / row_interval_s - 1e-9))
+                           : 0;
   format.zstd = settings.zstd;
   return format;
 }

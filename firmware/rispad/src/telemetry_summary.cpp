@@ -14,7 +14,10 @@ double rmse_mm(const SummaryStats& stats, std::size_t hcs_count) {
 
 TelemetrySummary::TelemetrySummary(std::size_t hcs_count, std::vector<double> p_max_kpa, int64_t period_ns,
                                    double record_interval_s)
-    : hcs_count_(hcs_count), p_max_kpa_(std::move(p_max_kpa)), period_ns_(period_ns), record_interval_s_(record_interval_s) {}
+    : hcs_count_(hcs_count),
+      p_max_kpa_(std::move(p_max_kpa)),
+      period_ns_(period_ns),
+      record_interval_s_(record_interval_s) {}
 
 void TelemetrySummary::set_phase_names(std::vector<std::string> names) {
   const std::lock_guard lock(mutex_);
@@ -34,7 +37,8 @@ void TelemetrySummary::add_to(SummaryStats& stats, const TelemetryRecord& record
     }
   }
   bool saturated = false;
-  for (std::size_t i = 0; i < hcs_count_; ++i) saturated = saturated || record.command_kpa[i] >= p_max_kpa_[i];
+  for (std::size_t i = 0; i < hcs_count_; ++i)
+    saturated = saturated || record.command_kpa[i] >= p_max_kpa_[i];
   if (saturated) ++stats.saturated_records;
   if ((record.faults & ~last_faults_) != 0) ++stats.faults;
   if (record.latency_ns + record.exec_ns > period_ns_) ++stats.overruns;
@@ -69,15 +73,16 @@ void TelemetrySummary::finish() {
 std::string TelemetrySummary::line(const SummaryStats& stats) const {
   char text[320];
   const double saturated_s = static_cast<double>(stats.saturated_records) * record_interval_s_;
-  const std::string error =
-      stats.actuated_records == 0
-          ? std::string("not actuated")
-          : "RMSE " + std::to_string(rmse_mm(stats, hcs_count_)) + " mm, max |error| " +
-                std::to_string(stats.max_abs_error_mm) + " mm";
-  std::snprintf(text, sizeof(text), "t %.2f..%.2f s, %llu records: %s, saturated %.2f s, %llu faults, %llu overruns, %llu missed periods",
-                stats.start_t_s, stats.end_t_s, static_cast<unsigned long long>(stats.records), error.c_str(),
-                saturated_s, static_cast<unsigned long long>(stats.faults),
-                static_cast<unsigned long long>(stats.overruns), static_cast<unsigned long long>(stats.missed_periods));
+  const std::string error = stats.actuated_records == 0
+                                ? std::string("not actuated")
+                                : "RMSE " + std::to_string(rmse_mm(stats, hcs_count_)) + " mm, max |error| " +
+                                      std::to_string(stats.max_abs_error_mm) + " mm";
+  std::snprintf(
+      text, sizeof(text),
+      "t %.2f..%.2f s, %llu records: %s, saturated %.2f s, %llu faults, %llu overruns, %llu missed periods",
+      stats.start_t_s, stats.end_t_s, static_cast<unsigned long long>(stats.records), error.c_str(),
+      saturated_s, static_cast<unsigned long long>(stats.faults),
+      static_cast<unsigned long long>(stats.overruns), static_cast<unsigned long long>(stats.missed_periods));
   return text;
 }
 
@@ -86,7 +91,8 @@ std::vector<std::string> TelemetrySummary::take_log_lines() {
   std::vector<std::string> lines;
   for (; logged_ < phases_.size(); ++logged_) {
     const SummaryStats& stats = phases_[logged_];
-    lines.push_back("summary: phase " + std::to_string(stats.phase) + " '" + stats.name + "': " + line(stats));
+    lines.push_back("summary: phase " + std::to_string(stats.phase) + " '" + stats.name +
+                    "': " + line(stats));
   }
   return lines;
 }

@@ -9,9 +9,9 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <new>
 #include <cerrno>
 #include <cstring>
+#include <new>
 #include <stdexcept>
 #include <system_error>
 
@@ -20,12 +20,12 @@ namespace rispa::service {
 struct CommandServer::Client {
   int fd = -1;
   uint64_t id = 0;
-  bool reserve = false;      // taken beyond max_clients: reserve_commands only, one reply
+  bool reserve = false;  // taken beyond max_clients: reserve_commands only, one reply
   std::string in;
   std::string out;
-  bool awaiting = false;     // its reply is being worked out on the worker thread
-  bool closing = false;      // send `out`, then hang up (oversized request, reserve reply)
-  bool peer_done = false;    // the peer shut down its sending side: answer what it sent, then close
+  bool awaiting = false;   // its reply is being worked out on the worker thread
+  bool closing = false;    // send `out`, then hang up (oversized request, reserve reply)
+  bool peer_done = false;  // the peer shut down its sending side: answer what it sent, then close
   std::chrono::steady_clock::time_point last_activity;  // a request received or a reply taken
 };
 
@@ -53,7 +53,8 @@ void remove_stale_socket(const std::string& path, const sockaddr_un& address) {
     if (errno == ENOENT) return;
     throw_errno("command socket " + path);
   }
-  if (!S_ISSOCK(st.st_mode)) throw std::runtime_error("command socket " + path + " exists and is not a socket");
+  if (!S_ISSOCK(st.st_mode))
+    throw std::runtime_error("command socket " + path + " exists and is not a socket");
   const int probe = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (probe < 0) throw_errno("socket");
   const bool live = ::connect(probe, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0;
@@ -129,7 +130,8 @@ CommandServer::CommandServer(CommandServerOptions options, CommandHandler& handl
       throw_errno("bind " + options_.socket_path);
     }
     // Permissions are set before listen(): no client can connect while the file is still looser.
-    if (::chmod(options_.socket_path.c_str(), options_.mode) != 0) throw_errno("chmod " + options_.socket_path);
+    if (::chmod(options_.socket_path.c_str(), options_.mode) != 0)
+      throw_errno("chmod " + options_.socket_path);
     if (::listen(listen_fd_, 16) != 0) throw_errno("listen " + options_.socket_path);
   } catch (...) {
     ::close(listen_fd_);
@@ -193,8 +195,8 @@ CommandServer::Clock::time_point CommandServer::deadline_of(const Client& client
 }
 
 bool CommandServer::wants_input(const Client& client) const {
-  return !client.closing && !client.peer_done && !client.awaiting && client.out.size() < options_.max_output_bytes &&
-         client.in.find('\n') == std::string::npos;
+  return !client.closing && !client.peer_done && !client.awaiting &&
+         client.out.size() < options_.max_output_bytes && client.in.find('\n') == std::string::npos;
 }
 
 void CommandServer::run() {
@@ -257,7 +259,8 @@ void CommandServer::deliver_finished_work() {
     finished.swap(finished_);
   }
   for (auto& [id, line] : finished) {
-    const auto client = std::find_if(clients_.begin(), clients_.end(), [id = id](const Client& c) { return c.id == id; });
+    const auto client =
+        std::find_if(clients_.begin(), clients_.end(), [id = id](const Client& c) { return c.id == id; });
     if (client == clients_.end()) continue;  // it hung up meanwhile; the work has still been done
     client->out += line;
     client->awaiting = false;
@@ -311,8 +314,8 @@ void CommandServer::serve(Client& client) {
       // No newline within the limit: it will never be a valid request, so stop buffering now.
       if (client.in.size() > options_.max_request_bytes) {
         client.in.clear();
-        client.out += line_of(error_reply("request too long (limit " + std::to_string(options_.max_request_bytes) +
-                                          " bytes)"));
+        client.out += line_of(
+            error_reply("request too long (limit " + std::to_string(options_.max_request_bytes) + " bytes)"));
         client.closing = true;
       }
       return;
@@ -343,9 +346,8 @@ void CommandServer::dispatch(Client& client, const std::string& line) {
   if (std::find(options_.commands.begin(), options_.commands.end(), name) == options_.commands.end()) {
     return answer(error_reply("unknown command " + quoted_name(name)));
   }
-  if (client.reserve &&
-      std::find(options_.reserve_commands.begin(), options_.reserve_commands.end(), name) ==
-          options_.reserve_commands.end()) {
+  if (client.reserve && std::find(options_.reserve_commands.begin(), options_.reserve_commands.end(), name) ==
+                            options_.reserve_commands.end()) {
     std::string allowed;
     for (const auto& command : options_.reserve_commands) allowed += (allowed.empty() ? "" : ", ") + command;
     return answer(error_reply("too many clients: this connection may only send " + allowed));

@@ -1,11 +1,11 @@
+#include "rispa/service/csv_file.hpp"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <system_error>
-
-#include "rispa/service/csv_file.hpp"
 
 namespace rispa::service {
 

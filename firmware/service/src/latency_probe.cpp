@@ -57,8 +57,10 @@ std::optional<LatencyFigures> parse_cyclictest_histogram(const std::string& text
     unsigned long bin = 0;
     unsigned long long count = 0;
     double value = 0;
-    if (std::sscanf(line.c_str(), "# Min Latencies: %lf", &value) == 1) min_us = value;
-    else if (std::sscanf(line.c_str(), "# Max Latencies: %lf", &value) == 1) max_us = value;
+    if (std::sscanf(line.c_str(), "# Min Latencies: %lf", &value) == 1)
+      min_us = value;
+    else if (std::sscanf(line.c_str(), "# Max Latencies: %lf", &value) == 1)
+      max_us = value;
     else if (line[0] != '#' && std::sscanf(line.c_str(), "%lu %llu", &bin, &count) == 2 && bin < 1'000'000) {
       if (bins.size() <= bin) bins.resize(bin + 1, 0);
       bins[bin] += count;
@@ -68,7 +70,8 @@ std::optional<LatencyFigures> parse_cyclictest_histogram(const std::string& text
   for (const auto count : bins) total += count;
   if (!min_us || !max_us || total == 0) return std::nullopt;
   auto quantile = [&](double q) {
-    const auto rank = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(total))));
+    const auto rank =
+        std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(total))));
     std::uint64_t cumulative = 0;
     for (std::size_t i = 0; i < bins.size(); ++i) {
       cumulative += bins[i];
@@ -84,8 +87,9 @@ std::optional<LatencyFigures> run_cyclictest(double seconds, std::int64_t period
   const auto interval_us = period_ns / 1000;
   const auto loops = static_cast<long long>(std::ceil(seconds * 1e9 / static_cast<double>(period_ns)));
   // Arguments are numbers only: nothing from a file or a client reaches the shell.
-  std::string command = "cyclictest -m -q -t 1 -p " + std::to_string(priority) + " -i " + std::to_string(interval_us) +
-                        " -l " + std::to_string(loops) + " -h " + std::to_string(kCyclictestHistogramUs);
+  std::string command = "cyclictest -m -q -t 1 -p " + std::to_string(priority) + " -i " +
+                        std::to_string(interval_us) + " -l " + std::to_string(loops) + " -h " +
+                        std::to_string(kCyclictestHistogramUs);
   if (cpu >= 0) command += " -a " + std::to_string(cpu);
   command += " 2>/dev/null";
   if (std::system("command -v cyclictest >/dev/null 2>&1") != 0) {
@@ -101,7 +105,8 @@ std::optional<LatencyFigures> run_cyclictest(double seconds, std::int64_t period
   char buffer[4096];
   for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe.get())) > 0;) text.append(buffer, n);
   auto figures = parse_cyclictest_histogram(text);
-  if (!figures) why = "cyclictest printed no histogram (it needs SCHED_FIFO priority " + std::to_string(priority) + ")";
+  if (!figures)
+    why = "cyclictest printed no histogram (it needs SCHED_FIFO priority " + std::to_string(priority) + ")";
   return figures;
 }
 
@@ -116,10 +121,12 @@ ReadinessLine judge_latency(const OwnLatency& own, double seconds) {
     return false;
   }();
   const std::string priority_note = fifo ? "" : " (SCHED_FIFO refused: measured at normal priority)";
-  const char* fix = "a PREEMPT_RT kernel, an isolated CPU for [rt] cpu, the performance governor (the lines above)";
+  const char* fix =
+      "a PREEMPT_RT kernel, an isolated CPU for [rt] cpu, the performance governor (the lines above)";
   if (f.samples == 0) return {"wakeup_latency", Verdict::fail, "no sample measured", fix};
   if (f.max_us > kLatencyWarnMaxUs) {
-    return {"wakeup_latency", Verdict::fail, measured + priority_note + ": max above 5 ms, periods run late", fix};
+    return {"wakeup_latency", Verdict::fail, measured + priority_note + ": max above 5 ms, periods run late",
+            fix};
   }
   if (f.p99_us > kLatencyPassP99Us || f.max_us > kLatencyPassMaxUs || !fifo) {
     return {"wakeup_latency", Verdict::warn,
@@ -129,8 +136,8 @@ ReadinessLine judge_latency(const OwnLatency& own, double seconds) {
 }
 
 std::string figures_text(const LatencyFigures& f) {
-  return "n " + std::to_string(f.samples) + ": min " + number(f.min_us) + " / p50 " + number(f.p50_us) + " / p99 " +
-         number(f.p99_us) + " / max " + number(f.max_us) + " us";
+  return "n " + std::to_string(f.samples) + ": min " + number(f.min_us) + " / p50 " + number(f.p50_us) +
+         " / p99 " + number(f.p99_us) + " / max " + number(f.max_us) + " us";
 }
 
 std::string histogram_text(const HistogramSnapshot<kLatencyBins>& latency) {
@@ -140,7 +147,8 @@ std::string histogram_text(const HistogramSnapshot<kLatencyBins>& latency) {
   auto row = [&](const std::string& label, std::uint64_t count) {
     const auto bar = latency.count == 0 ? 0 : static_cast<std::size_t>(40 * count / latency.count);
     char line[96];
-    std::snprintf(line, sizeof line, "  %-10s %8llu  ", label.c_str(), static_cast<unsigned long long>(count));
+    std::snprintf(line, sizeof line, "  %-10s %8llu  ", label.c_str(),
+                  static_cast<unsigned long long>(count));
     text += line + std::string(bar, '#') + "\n";
   };
   for (const auto edge : edges_us) {

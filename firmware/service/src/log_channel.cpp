@@ -27,11 +27,16 @@ bool stderr_is_journal() {
 
 const char* severity_name(Severity severity) noexcept {
   switch (severity) {
-    case Severity::error: return "error";
-    case Severity::warning: return "warning";
-    case Severity::notice: return "notice";
-    case Severity::info: return "info";
-    case Severity::debug: return "debug";
+    case Severity::error:
+      return "error";
+    case Severity::warning:
+      return "warning";
+    case Severity::notice:
+      return "notice";
+    case Severity::info:
+      return "info";
+    case Severity::debug:
+      return "debug";
   }
   return "unknown";
 }

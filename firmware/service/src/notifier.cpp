@@ -1,7 +1,6 @@
 #include "rispa/service/notifier.hpp"
 
 #include <systemd/sd-daemon.h>
-
 #include <unistd.h>
 
 #include <algorithm>

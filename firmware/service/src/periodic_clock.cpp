@@ -21,7 +21,8 @@ timespec to_timespec(int64_t ns) noexcept {
 
 // Builds the tick for a wake-up at wake_ns (>= next_deadline_ns) and advances the schedule. If
 // whole periods went by, the tick takes the newest slot that has begun and the others are skipped.
-TickInfo take_tick(int64_t& next_deadline_ns, uint64_t& next_index, int64_t wake_ns, int64_t period_ns) noexcept {
+TickInfo take_tick(int64_t& next_deadline_ns, uint64_t& next_index, int64_t wake_ns,
+                   int64_t period_ns) noexcept {
   const NextDeadline next = advance_deadline(next_deadline_ns, wake_ns, period_ns);
   TickInfo tick;
   tick.missed_periods = next.missed_periods;

@@ -75,7 +75,9 @@ std::string cmdline_value(const SystemView& system, const std::string& name) {
   return "";
 }
 
-ReadinessLine pass(std::string check, std::string finding) { return {std::move(check), Verdict::pass, std::move(finding), ""}; }
+ReadinessLine pass(std::string check, std::string finding) {
+  return {std::move(check), Verdict::pass, std::move(finding), ""};
+}
 ReadinessLine warn(std::string check, std::string finding, std::string fix) {
   return {std::move(check), Verdict::warn, std::move(finding), std::move(fix)};
 }
@@ -90,8 +92,9 @@ ReadinessLine check_preemption(const SystemView& system) {
   if (system.kernel_version.find("PREEMPT_RT") != std::string::npos) {
     return pass("preemption", "PREEMPT_RT kernel (uname -v: " + shown(system.kernel_version) + ")");
   }
-  return warn("preemption", "not a PREEMPT_RT kernel (uname -v: " + shown(system.kernel_version) +
-                                "): worst-case wake-ups reach milliseconds under load",
+  return warn("preemption",
+              "not a PREEMPT_RT kernel (uname -v: " + shown(system.kernel_version) +
+                  "): worst-case wake-ups reach milliseconds under load",
               "install the real-time kernel (Debian: apt install linux-image-rt-arm64) and reboot into it");
 }
 
@@ -108,8 +111,10 @@ ReadinessLine check_rt_throttling(const SystemView& system) {
     return warn("rt_throttling", "cannot read /proc/sys/kernel/sched_rt_runtime_us", fix);
   }
   if (runtime_us < 0) return pass("rt_throttling", "off (sched_rt_runtime_us = -1)");
-  if (runtime_us == 0) return fail("rt_throttling", "sched_rt_runtime_us = 0: SCHED_FIFO threads get no CPU time", fix);
-  const std::string finding = std::to_string(runtime_us) + " of " + std::to_string(period_us) + " us per period";
+  if (runtime_us == 0)
+    return fail("rt_throttling", "sched_rt_runtime_us = 0: SCHED_FIFO threads get no CPU time", fix);
+  const std::string finding =
+      std::to_string(runtime_us) + " of " + std::to_string(period_us) + " us per period";
   if (period_us > 0 && runtime_us * 2 < period_us) {
     return warn("rt_throttling", finding + ": real-time threads are stopped for most of each period", fix);
   }
@@ -118,54 +123,65 @@ ReadinessLine check_rt_throttling(const SystemView& system) {
 
 ReadinessLine check_cpu_isolation(const SystemView& system, const RtTarget& target) {
   if (target.cpu < 0) {
-    return warn("cpu_isolation", "no CPU configured ([rt] cpu = -1): the control thread competes on every CPU",
-                "set [rt] cpu (e.g. 3 on a 4-core board) and isolate it: isolcpus=3 nohz_full=3 rcu_nocbs=3 on the "
-                "kernel command line (/boot/firmware/cmdline.txt on a Raspberry Pi)");
+    return warn(
+        "cpu_isolation", "no CPU configured ([rt] cpu = -1): the control thread competes on every CPU",
+        "set [rt] cpu (e.g. 3 on a 4-core board) and isolate it: isolcpus=3 nohz_full=3 rcu_nocbs=3 on the "
+        "kernel command line (/boot/firmware/cmdline.txt on a Raspberry Pi)");
   }
   const std::string cpu = std::to_string(target.cpu);
   const auto allowed = status_field(system, "Cpus_allowed_list");
   if (allowed && !cpu_in_list(*allowed, target.cpu)) {
-    return fail("cpu_isolation", "cpu " + cpu + " is outside this process's cpuset (allowed: " + shown(*allowed) + ")",
+    return fail("cpu_isolation",
+                "cpu " + cpu + " is outside this process's cpuset (allowed: " + shown(*allowed) + ")",
                 "choose [rt] cpu among the allowed CPUs, or widen the cpuset (the unit's AllowedCPUs=)");
   }
-  const bool isolated = cpu_in_list(first_line(system.sys_root / "devices/system/cpu/isolated").value_or(""), target.cpu) ||
-                        cpu_in_list(cmdline_value(system, "isolcpus"), target.cpu);
+  const bool isolated =
+      cpu_in_list(first_line(system.sys_root / "devices/system/cpu/isolated").value_or(""), target.cpu) ||
+      cpu_in_list(cmdline_value(system, "isolcpus"), target.cpu);
   const bool tickless = cpu_in_list(cmdline_value(system, "nohz_full"), target.cpu);
-  const std::string fix = "isolcpus=" + cpu + " nohz_full=" + cpu + " rcu_nocbs=" + cpu + " on the kernel command line";
-  if (!isolated) return warn("cpu_isolation", "cpu " + cpu + " is not isolated: other tasks are scheduled on it", fix);
+  const std::string fix =
+      "isolcpus=" + cpu + " nohz_full=" + cpu + " rcu_nocbs=" + cpu + " on the kernel command line";
+  if (!isolated)
+    return warn("cpu_isolation", "cpu " + cpu + " is not isolated: other tasks are scheduled on it", fix);
   if (!tickless) return pass("cpu_isolation", "cpu " + cpu + " isolated (isolcpus), not nohz_full");
   return pass("cpu_isolation", "cpu " + cpu + " isolated (isolcpus, nohz_full)");
 }
 
 ReadinessLine check_governor(const SystemView& system, const RtTarget& target) {
   const std::string cpu = std::to_string(target.cpu < 0 ? 0 : target.cpu);
-  const auto governor = first_line(system.sys_root / ("devices/system/cpu/cpu" + cpu + "/cpufreq/scaling_governor"));
+  const auto governor =
+      first_line(system.sys_root / ("devices/system/cpu/cpu" + cpu + "/cpufreq/scaling_governor"));
   if (!governor) return pass("cpu_governor", "no cpufreq on cpu " + cpu + " (fixed clock)");
   if (*governor == "performance") return pass("cpu_governor", "performance on cpu " + cpu);
-  return warn("cpu_governor", "governor '" + shown(*governor) + "' on cpu " + cpu + ": clock changes add wake-up latency",
+  return warn("cpu_governor",
+              "governor '" + shown(*governor) + "' on cpu " + cpu + ": clock changes add wake-up latency",
               "echo performance | tee /sys/devices/system/cpu/cpu*/cpufreq/scaling_governor (persistent: "
               "cpufrequtils' GOVERNOR=performance)");
 }
 
-// Limits are this process's: run the check as the service runs (systemd-run -p LimitRTPRIO=90 ...) to see its.
+// Limits are this process's: run the check as the service runs (systemd-run -p LimitRTPRIO=90 ...) to see
+// its.
 ReadinessLine check_rtprio(const SystemView& system, const RtTarget& target) {
   if (has_capability(system, kCapSysNice)) return pass("rlimit_rtprio", "CAP_SYS_NICE: any priority");
   const std::string finding = "RLIMIT_RTPRIO " + std::to_string(system.rtprio_limit);
   if (system.rtprio_limit >= static_cast<std::uint64_t>(target.priority)) {
     return pass("rlimit_rtprio", finding + " >= [rt] priority " + std::to_string(target.priority));
   }
-  return fail("rlimit_rtprio",
-              finding + " < [rt] priority " + std::to_string(target.priority) + ": SCHED_FIFO is refused (EPERM)",
-              "LimitRTPRIO= in the unit (the shipped rispad.service sets 90); for a shell, "
-              "'rispa - rtprio 90' in /etc/security/limits.d/rispa.conf");
+  return fail(
+      "rlimit_rtprio",
+      finding + " < [rt] priority " + std::to_string(target.priority) + ": SCHED_FIFO is refused (EPERM)",
+      "LimitRTPRIO= in the unit (the shipped rispad.service sets 90); for a shell, "
+      "'rispa - rtprio 90' in /etc/security/limits.d/rispa.conf");
 }
 
 ReadinessLine check_memlock(const SystemView& system) {
   if (has_capability(system, kCapIpcLock)) return pass("rlimit_memlock", "CAP_IPC_LOCK: no limit");
-  if (system.memlock_limit_bytes == SystemView::kUnlimited) return pass("rlimit_memlock", "RLIMIT_MEMLOCK unlimited");
+  if (system.memlock_limit_bytes == SystemView::kUnlimited)
+    return pass("rlimit_memlock", "RLIMIT_MEMLOCK unlimited");
   const std::string finding = "RLIMIT_MEMLOCK " + std::to_string(system.memlock_limit_bytes >> 10) + " KiB";
-  const char* fix = "LimitMEMLOCK=infinity in the unit (the shipped rispad.service sets it); for a shell, "
-                    "'rispa - memlock unlimited' in /etc/security/limits.d/rispa.conf";
+  const char* fix =
+      "LimitMEMLOCK=infinity in the unit (the shipped rispad.service sets it); for a shell, "
+      "'rispa - memlock unlimited' in /etc/security/limits.d/rispa.conf";
   if (system.memlock_limit_bytes < kMemlockNeededBytes) {
     return fail("rlimit_memlock", finding + " < 64 MiB: mlockall leaves rispad unable to allocate", fix);
   }
@@ -189,27 +205,34 @@ ReadinessLine check_rt_group_budget(const SystemView& system) {
     bool cpu_hierarchy = controllers.empty();  // cgroup v2: one hierarchy for every controller
     while (std::getline(names, name, ',')) cpu_hierarchy = cpu_hierarchy || name == "cpu";
     if (!cpu_hierarchy) continue;
-    const auto directory = system.sys_root / "fs/cgroup" / controllers / std::filesystem::path(path).relative_path();
+    const auto directory =
+        system.sys_root / "fs/cgroup" / controllers / std::filesystem::path(path).relative_path();
     const auto budget = first_line(directory / "cpu.rt_runtime_us");
     if (!budget) continue;
     if (budget == "0" && path != "/") {
-      return fail("rt_group_budget",
-                  "cgroup " + shown(path) + " has cpu.rt_runtime_us = 0 (RT_GROUP_SCHED): SCHED_FIFO fails with EPERM",
-                  "give the cgroup and each parent a budget (echo 950000 > .../cpu.rt_runtime_us, parents first), "
-                  "or use a kernel without CONFIG_RT_GROUP_SCHED (Debian's)");
+      return fail(
+          "rt_group_budget",
+          "cgroup " + shown(path) +
+              " has cpu.rt_runtime_us = 0 (RT_GROUP_SCHED): SCHED_FIFO fails with EPERM",
+          "give the cgroup and each parent a budget (echo 950000 > .../cpu.rt_runtime_us, parents first), "
+          "or use a kernel without CONFIG_RT_GROUP_SCHED (Debian's)");
     }
     return pass("rt_group_budget", "cgroup " + shown(path) + ": cpu.rt_runtime_us = " + shown(*budget));
   }
-  return pass("rt_group_budget", "no real-time group budget applies (no cpu.rt_runtime_us: RT_GROUP_SCHED off)");
+  return pass("rt_group_budget",
+              "no real-time group budget applies (no cpu.rt_runtime_us: RT_GROUP_SCHED off)");
 }
 
 }  // namespace
 
 const char* to_string(Verdict verdict) noexcept {
   switch (verdict) {
-    case Verdict::pass: return "pass";
-    case Verdict::warn: return "warn";
-    case Verdict::fail: return "fail";
+    case Verdict::pass:
+      return "pass";
+    case Verdict::warn:
+      return "warn";
+    case Verdict::fail:
+      return "fail";
   }
   return "fail";
 }
@@ -227,8 +250,8 @@ SystemView live_system() {
 }
 
 std::vector<ReadinessLine> check_rt_readiness(const SystemView& system, const RtTarget& target) {
-  return {check_preemption(system),        check_rt_throttling(system), check_cpu_isolation(system, target),
-          check_governor(system, target),  check_rtprio(system, target), check_memlock(system),
+  return {check_preemption(system),       check_rt_throttling(system),  check_cpu_isolation(system, target),
+          check_governor(system, target), check_rtprio(system, target), check_memlock(system),
           check_rt_group_budget(system)};
 }
 
@@ -250,7 +273,10 @@ std::string format_line(const ReadinessLine& line) {
 nlohmann::json to_json(const std::vector<ReadinessLine>& lines) {
   nlohmann::json list = nlohmann::json::array();
   for (const auto& line : lines) {
-    list.push_back({{"check", line.check}, {"verdict", to_string(line.verdict)}, {"finding", line.finding}, {"fix", line.fix}});
+    list.push_back({{"check", line.check},
+                    {"verdict", to_string(line.verdict)},
+                    {"finding", line.finding},
+                    {"fix", line.fix}});
   }
   return {{"verdict", to_string(worst(lines))}, {"checks", list}};
 }

@@ -98,7 +98,8 @@ std::string RtReport::summary() const {
 nlohmann::json RtReport::to_json() const {
   nlohmann::json list = nlohmann::json::array();
   for (const auto& step : steps) {
-    list.push_back({{"name", step.name}, {"ok", step.ok}, {"errno", step.error_number}, {"detail", step.detail}});
+    list.push_back(
+        {{"name", step.name}, {"ok", step.ok}, {"errno", step.error_number}, {"detail", step.detail}});
   }
   return {{"ok", all_ok()}, {"steps", list}};
 }

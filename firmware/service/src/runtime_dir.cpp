@@ -55,7 +55,8 @@ RuntimeBase runtime_base_directory(const char* xdg_runtime_dir, uid_t uid) {
 void check_socket_directory(const std::string& directory) {
   struct stat st {};
   if (::lstat(directory.c_str(), &st) != 0) {
-    if (errno == ENOENT) throw std::runtime_error("command socket directory " + directory + " does not exist");
+    if (errno == ENOENT)
+      throw std::runtime_error("command socket directory " + directory + " does not exist");
     throw std::system_error(errno, std::generic_category(), "command socket directory " + directory);
   }
   const std::string refused = "command socket directory " + directory + " refused: ";
@@ -63,8 +64,9 @@ void check_socket_directory(const std::string& directory) {
   if (!S_ISDIR(st.st_mode)) throw std::runtime_error(refused + "it is not a directory");
   const uid_t self = ::geteuid();
   if (st.st_uid != self && st.st_uid != 0) {
-    throw std::runtime_error(refused + "owned by uid " + std::to_string(st.st_uid) + ", not by rispad's uid " +
-                             std::to_string(self) + " or root (another user may have created it to take the "
+    throw std::runtime_error(refused + "owned by uid " + std::to_string(st.st_uid) +
+                             ", not by rispad's uid " + std::to_string(self) +
+                             " or root (another user may have created it to take the "
                              "socket's name: remove it or configure another path)");
   }
   if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0) {

@@ -74,13 +74,16 @@ TelemetryOutput::TelemetryOutput(std::string path, TelemetryFileOptions options)
 // The preamble, with rotation the file's sequence number, the column names.
 std::string TelemetryOutput::file_header() const {
   const bool rotating = options_.rotate_bytes != 0 || options_.rotate_rows != 0;
-  return options_.preamble + (rotating ? "# file.sequence = " + std::to_string(sequence_) + '\n' : std::string()) +
+  return options_.preamble +
+         (rotating ? "# file.sequence = " + std::to_string(sequence_) + '\n' : std::string()) +
          options_.header + '\n';
 }
 
 TelemetryOutput::~TelemetryOutput() { close(); }
 
-void TelemetryOutput::fail(int error) { last_error_.store(error != 0 ? error : EIO, std::memory_order_relaxed); }
+void TelemetryOutput::fail(int error) {
+  last_error_.store(error != 0 ? error : EIO, std::memory_order_relaxed);
+}
 
 bool TelemetryOutput::put(std::string_view bytes, bool flush) {
   if (!compressor_) {

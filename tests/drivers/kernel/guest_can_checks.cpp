@@ -1,14 +1,13 @@
 // The SocketCAN backend and the valve-node driver on vcan0 against valve_node_peer, a separate
 // process playing the node (boot-up, heartbeat, NMT, RPDO -> TPDO, RPDO timeout). A third socket
 // sniffs the bus like candump and sends the peer its harness commands (id 0x7F0).
-#include <catch2/catch.hpp>
-
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -42,7 +41,9 @@ constexpr double kLsbKpa = 100.0 / 65535.0;
 std::chrono::nanoseconds now() { return Clock::now().time_since_epoch(); }
 
 // valve_node_peer is built next to this executable (and copied next to it into the guest).
-std::string peer_path() { return (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "valve_node_peer").string(); }
+std::string peer_path() {
+  return (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "valve_node_peer").string();
+}
 
 class PeerProcess {
  public:
@@ -106,7 +107,8 @@ struct Rig {
   }
 
   // The next frame on the bus that matches, within the timeout.
-  std::optional<CanFrame> sniff(const std::function<bool(const CanFrame&)>& match, std::chrono::milliseconds timeout) {
+  std::optional<CanFrame> sniff(const std::function<bool(const CanFrame&)>& match,
+                                std::chrono::milliseconds timeout) {
     const auto deadline = Clock::now() + timeout;
     CanFrame f;
     while (Clock::now() < deadline) {
@@ -178,7 +180,6 @@ std::optional<CanFrame> last_with_id(const std::vector<CanFrame>& frames, std::u
   return std::nullopt;
 }
 
-
 void check_data(const std::optional<CanFrame>& f, std::uint8_t length, std::array<std::uint8_t, 8> data) {
   REQUIRE(f);
   CHECK(int{f->length} == int{length});
@@ -225,7 +226,8 @@ TEST_CASE("can: RPDO set-points go out little-endian on 0x210 and 0x310 scaled 0
   check_data(last_with_id(frames, 0x290), 8, {0x01, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00});
 }
 
-TEST_CASE("can: feedback words from the node decode exactly (0xFFFF is 100 kPa; 0x8000 and 0x0001 their share)") {
+TEST_CASE(
+    "can: feedback words from the node decode exactly (0xFFFF is 100 kPa; 0x8000 and 0x0001 their share)") {
   rispa::kernel_checks::require_can();
   Rig rig;
   rig.bring_up();
@@ -269,7 +271,8 @@ TEST_CASE("can: feedback TPDO1 and TPDO2 are read per channel and the node vents
   const auto start = Clock::now();
   while (Clock::now() - start < 400ms) {
     (void)rig.node.poll(now());
-    saw_vented = saw_vented || (rig.node.feedback(0).status == ChannelStatus::ok && rig.node.feedback(0).pressure_kpa == 0.0);
+    saw_vented = saw_vented || (rig.node.feedback(0).status == ChannelStatus::ok &&
+                                rig.node.feedback(0).pressure_kpa == 0.0);
     std::this_thread::sleep_for(kPeriod);
   }
   CHECK(saw_vented);
@@ -292,7 +295,8 @@ TEST_CASE("can: a heartbeat timeout is detected when the node goes quiet and the
   REQUIRE(lost);
   // heartbeat_timeout_ms 250 after that beat, reported by the first poll after it (20 ms periods).
   const auto after_ms = std::chrono::duration_cast<std::chrono::milliseconds>(*lost - last_beat).count();
-  std::printf("heartbeat loss detected %lld ms after the last beat (timeout 250 ms)\n", static_cast<long long>(after_ms));
+  std::printf("heartbeat loss detected %lld ms after the last beat (timeout 250 ms)\n",
+              static_cast<long long>(after_ms));
   std::fflush(stdout);
   CHECK(after_ms >= 240);
   CHECK(after_ms <= 600);

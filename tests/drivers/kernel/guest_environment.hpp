@@ -4,14 +4,13 @@
 // Run anywhere else (a machine with vcan0 and i2c-stub loaded by hand), a missing device skips.
 //   RISPA_I2C_BUS  default /dev/i2c-0   (i2c-stub chip_addr=0x60,0x70)
 //   RISPA_CAN_IF   default vcan0
+#include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 
-#include <catch2/catch.hpp>
-
-#include "drivers/linux/linux_can_socket.hpp"
 #include "../../support/skip.hpp"
+#include "drivers/linux/linux_can_socket.hpp"
 
 namespace rispa::kernel_checks {
 

@@ -4,9 +4,8 @@
 // leave register 0x0C alone, and a check that changes it restores it. Every other check sets the
 // registers it relies on. Expected register values are literals from the datasheet, not the driver's
 // own tables, so a wrong bit in the driver cannot agree with itself.
-#include <catch2/catch.hpp>
-
 #include <array>
+#include <catch2/catch.hpp>
 #include <string>
 #include <vector>
 
@@ -41,7 +40,8 @@ v::SensorConfig sensor_config() {
 // back as itself, like the real mux's control register, and a second raw read gives it plus one.
 void make_stub_answer_like_a_mux(linux_backend::LinuxI2cBus& bus) {
   for (unsigned r = 0; r < 256; ++r) {
-    REQUIRE(bus.write_word(kMux, static_cast<std::uint8_t>(r), static_cast<std::uint16_t>(r)) == IoStatus::ok);
+    REQUIRE(bus.write_word(kMux, static_cast<std::uint8_t>(r), static_cast<std::uint16_t>(r)) ==
+            IoStatus::ok);
   }
 }
 }  // namespace
@@ -69,7 +69,8 @@ TEST_CASE("i2c: VCNL4040 init checks the ID and writes and reads back every regi
     REQUIRE(bus.read_word(kSensor, v::reg::kId).value == v::kDeviceId);
   }
   // Power-up values that the init must overwrite whole.
-  for (const auto& w : v::init_table(sensor_config())) REQUIRE(bus.write_word(kSensor, w.reg, 0xA5A5) == IoStatus::ok);
+  for (const auto& w : v::init_table(sensor_config()))
+    REQUIRE(bus.write_word(kSensor, w.reg, 0xA5A5) == IoStatus::ok);
   v::Vcnl4040 sensor(sensor_config(), bus, nullptr);
   const std::uint64_t before = bus.transfers();
   REQUIRE(sensor.init() == SensorStatus::ok);
@@ -153,7 +154,7 @@ TEST_CASE("i2c: TCA9548A channel writes are read back and a differing read-back 
   }
   CHECK(mux.select_writes() == 8);
   CHECK(mux.select(7) == IoStatus::ok);
-  CHECK(mux.select_writes() == 8);  // already selected: no bus traffic
+  CHECK(mux.select_writes() == 8);                            // already selected: no bus traffic
   REQUIRE(bus.write_word(kMux, 0x40, 0x00) == IoStatus::ok);  // channel 6 reads back 0
   CHECK(mux.select(6) == IoStatus::mismatch);
   CHECK(mux.errors() == 1);

@@ -57,7 +57,8 @@ std::uint16_t to_raw(double kpa) {
   return static_cast<std::uint16_t>(scaled < 0.0 ? 0.0 : scaled > 65535.0 ? 65535.0 : scaled);
 }
 double to_kpa(std::uint8_t low, std::uint8_t high) {
-  return static_cast<double>(static_cast<unsigned>(low) | (static_cast<unsigned>(high) << 8U)) * kFullScaleKpa / 65535.0;
+  return static_cast<double>(static_cast<unsigned>(low) | (static_cast<unsigned>(high) << 8U)) *
+         kFullScaleKpa / 65535.0;
 }
 
 class Peer {
@@ -123,7 +124,8 @@ class Peer {
         std::fprintf(stderr, "peer: NMT reset\n");
         boot();
         break;
-      default: std::fprintf(stderr, "peer: unknown NMT command 0x%02x\n", command);
+      default:
+        std::fprintf(stderr, "peer: unknown NMT command 0x%02x\n", command);
     }
   }
 
@@ -168,9 +170,14 @@ class Peer {
         std::fprintf(stderr, "peer: TPDO1 with chosen words sent\n");
         break;
       }
-      case 'O': other_traffic(); break;
-      case 'X': g_stop = 1; break;
-      default: std::fprintf(stderr, "peer: unknown harness command 0x%02x\n", f.data[0]);
+      case 'O':
+        other_traffic();
+        break;
+      case 'X':
+        g_stop = 1;
+        break;
+      default:
+        std::fprintf(stderr, "peer: unknown harness command 0x%02x\n", f.data[0]);
     }
   }
 

@@ -103,8 +103,9 @@ class Process {
 };
 
 // Runs to completion and returns the exit code.
-inline int run(const std::vector<std::string>& args, const std::string& output_prefix, std::string* out = nullptr,
-               std::string* err = nullptr, std::chrono::milliseconds timeout = std::chrono::milliseconds(120000)) {
+inline int run(const std::vector<std::string>& args, const std::string& output_prefix,
+               std::string* out = nullptr, std::string* err = nullptr,
+               std::chrono::milliseconds timeout = std::chrono::milliseconds(120000)) {
   Process process(args, output_prefix);
   const int code = process.wait_for(timeout);
   if (out != nullptr) *out = process.out();

@@ -17,8 +17,8 @@ struct Ctl {
 };
 
 inline Ctl rispactl(const std::string& socket, const std::string& args, const std::string& out_path) {
-  const int status = std::system((std::string(RISPACTL_PATH) + " --socket " + socket + " " + args + " > " + out_path +
-                                  " 2>&1").c_str());
+  const int status = std::system(
+      (std::string(RISPACTL_PATH) + " --socket " + socket + " " + args + " > " + out_path + " 2>&1").c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(out_path)};
 }
 

@@ -2,6 +2,7 @@
 // A rispad child process on config/sim.toml (real time, its program armed at start) with its own
 // socket in a scratch directory, and a client connected to it.
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -9,8 +10,6 @@
 #include <system_error>
 #include <thread>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "process.hpp"
 #include "rispa/service/command_client.hpp"
@@ -20,8 +19,8 @@ namespace rispa::testing {
 class RispadInstance {
  public:
   // `name` names the socket and the captured output; `extra_args` follow --config and --socket.
-  RispadInstance(const ScratchDir& scratch, const std::string& name, const std::vector<std::string>& extra_args = {},
-                 const std::vector<std::string>& prefix = {})
+  RispadInstance(const ScratchDir& scratch, const std::string& name,
+                 const std::vector<std::string>& extra_args = {}, const std::vector<std::string>& prefix = {})
       : socket_(scratch.file(name + ".sock")), process_(arguments(prefix, extra_args), scratch.file(name)) {}
 
   // Connects (the socket file appears at bind(), a moment before listen(): retried; a generous
@@ -40,7 +39,8 @@ class RispadInstance {
   nlohmann::json request(const nlohmann::json& request) { return client().request(request); }
   // Polls status until `predicate` holds (false after `timeout`); returns the last status.
   template <typename Predicate>
-  nlohmann::json wait_status(Predicate predicate, std::chrono::milliseconds timeout = std::chrono::milliseconds(15000)) {
+  nlohmann::json wait_status(Predicate predicate,
+                             std::chrono::milliseconds timeout = std::chrono::milliseconds(15000)) {
     const auto end = std::chrono::steady_clock::now() + timeout;
     nlohmann::json status;
     do {
@@ -50,16 +50,19 @@ class RispadInstance {
     } while (std::chrono::steady_clock::now() < end);
     return status;
   }
-  nlohmann::json wait_state(const std::string& state, std::chrono::milliseconds timeout = std::chrono::milliseconds(15000)) {
+  nlohmann::json wait_state(const std::string& state,
+                            std::chrono::milliseconds timeout = std::chrono::milliseconds(15000)) {
     return wait_status([&](const nlohmann::json& s) { return s.value("state", "") == state; }, timeout);
   }
   Process& process() noexcept { return process_; }
   [[nodiscard]] const std::string& socket() const noexcept { return socket_; }
 
  private:
-  std::vector<std::string> arguments(const std::vector<std::string>& prefix, const std::vector<std::string>& extra) const {
+  std::vector<std::string> arguments(const std::vector<std::string>& prefix,
+                                     const std::vector<std::string>& extra) const {
     std::vector<std::string> args = prefix;
-    args.insert(args.end(), {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml", "--socket", socket_});
+    args.insert(args.end(), {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
+                             "--socket", socket_});
     args.insert(args.end(), extra.begin(), extra.end());
     return args;
   }

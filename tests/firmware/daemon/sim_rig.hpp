@@ -42,8 +42,8 @@ class SimRig {
             },
             extra, true) {}
 
-  // `virtual_time` false: the loop behaves as in real time (never waits for the plan's builder), the clock still
-  // stepped by the test.
+  // `virtual_time` false: the loop behaves as in real time (never waits for the plan's builder), the clock
+  // still stepped by the test.
   SimRig(const ProgramMaker& make_program, daemon::LoopServices extra, bool virtual_time)
       : configuration_(sim_configuration()),
         hardware_(daemon::make_hardware(configuration_)),
@@ -57,8 +57,8 @@ class SimRig {
     daemon::LoopOptions options;
     options.arm_at_start = true;
     options.virtual_time = virtual_time;
-    loop_ = std::make_unique<daemon::ControlLoop>(configuration_, *hardware_, mailbox_, status_, extra, options,
-                                                  std::move(program));
+    loop_ = std::make_unique<daemon::ControlLoop>(configuration_, *hardware_, mailbox_, status_, extra,
+                                                  options, std::move(program));
     clock_.restart();
     loop_->begin(clock_.now_ns());
   }

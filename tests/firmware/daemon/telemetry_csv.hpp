@@ -44,7 +44,9 @@ class TelemetryCsv {
   [[nodiscard]] const std::string& text(std::size_t row, const std::string& column) const {
     return rows_.at(row).at(columns_.at(column));
   }
-  [[nodiscard]] double number(std::size_t row, const std::string& column) const { return std::stod(text(row, column)); }
+  [[nodiscard]] double number(std::size_t row, const std::string& column) const {
+    return std::stod(text(row, column));
+  }
 
  private:
   std::map<std::string, std::string> comments_;
@@ -52,8 +54,8 @@ class TelemetryCsv {
   std::vector<std::vector<std::string>> rows_;
 };
 
-// Per-HCS RMSE of true - reference over the running rows with program_t >= from_s; `reference` is "ref" (what the
-// controller tracks) or "ref_requested" (the program's reference).
+// Per-HCS RMSE of true - reference over the running rows with program_t >= from_s; `reference` is "ref" (what
+// the controller tracks) or "ref_requested" (the program's reference).
 inline std::vector<double> tracking_rmse(const TelemetryCsv& csv, std::size_t hcs_count, double from_s,
                                          const std::string& reference = "ref") {
   std::vector<double> sum(hcs_count, 0.0);
@@ -67,7 +69,8 @@ inline std::vector<double> tracking_rmse(const TelemetryCsv& csv, std::size_t hc
       sum[i] += e * e;
     }
   }
-  for (double& s : sum) s = n > 0 ? std::sqrt(s / static_cast<double>(n)) : std::numeric_limits<double>::infinity();
+  for (double& s : sum)
+    s = n > 0 ? std::sqrt(s / static_cast<double>(n)) : std::numeric_limits<double>::infinity();
   return sum;
 }
 

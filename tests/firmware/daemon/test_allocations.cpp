@@ -1,12 +1,11 @@
 // After arming, the control thread never allocates: 10 000 virtual-time periods of the whole loop
 // (mock drivers, simulated plant, controller, guard, telemetry push, log posts, watchdog kick),
-// with a program switch, a stop into hold, faults and every run-time fault injection along the way, count zero
-// heap allocations.
-
-#include <cmath>
-#include <memory>
+// with a program switch, a stop into hold, faults and every run-time fault injection along the way, count
+// zero heap allocations.
 
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <memory>
 
 #include "alloc_counter.hpp"
 #include "process.hpp"
@@ -20,7 +19,8 @@ using rispa::daemon::State;
 
 TEST_CASE("the control loop does not allocate after arming", "[daemon][alloc]") {
   rispa::testing::ScratchDir scratch;
-  rispa::daemon::TelemetryWriter telemetry(scratch.file("t.csv"), rispa::daemon::telemetry_csv_format(5, true));
+  rispa::daemon::TelemetryWriter telemetry(scratch.file("t.csv"),
+                                           rispa::daemon::telemetry_csv_format(5, true));
   rispa::service::Notifier notifier;
   rispa::daemon::LoopServices services;
   services.telemetry = &telemetry;
@@ -67,13 +67,15 @@ TEST_CASE("the control loop does not allocate after arming", "[daemon][alloc]") 
   CHECK(allocations == 0);
 }
 
-TEST_CASE("protocol phases switch at their period, vented and re-armed, without allocating", "[daemon][alloc][protocol]") {
+TEST_CASE("protocol phases switch at their period, vented and re-armed, without allocating",
+          "[daemon][alloc][protocol]") {
   rispa::testing::ScratchDir scratch;
   rispa::daemon::MarkerBook markers;
   const auto configuration = rispa::testing::sim_configuration();
-  rispa::daemon::TelemetrySummary summary(5, configuration.daemon.limits.p_max_kpa, configuration.daemon.loop.period_ns, 0.02);
-  rispa::daemon::TelemetryWriter telemetry(scratch.file("t.csv"),
-                                           rispa::daemon::telemetry_csv_format(5, true, {&markers, &summary}));
+  rispa::daemon::TelemetrySummary summary(5, configuration.daemon.limits.p_max_kpa,
+                                          configuration.daemon.loop.period_ns, 0.02);
+  rispa::daemon::TelemetryWriter telemetry(
+      scratch.file("t.csv"), rispa::daemon::telemetry_csv_format(5, true, {&markers, &summary}));
   rispa::daemon::LoopServices services;
   services.telemetry = &telemetry;
   rispa::testing::SimRig rig(R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":10})", services);
@@ -134,6 +136,7 @@ TEST_CASE("protocol phases switch at their period, vented and re-armed, without 
   const auto json = summary.to_json();
   REQUIRE(json["phases"].size() == 3);
   CHECK(json["phases"][1]["actuated_records"] == 0);  // the rest phase
-  CHECK(json["phases"][2]["actuated_records"] == 100);  // the regulation ends at its time_s: the phase with it
+  CHECK(json["phases"][2]["actuated_records"] ==
+        100);  // the regulation ends at its time_s: the phase with it
   CHECK_THAT(rispa::testing::read_text(scratch.file("t.csv")), Catch::Contains(",3,meal\n"));
 }

@@ -2,9 +2,8 @@
 // lines give. The build and CI machines run a non-RT kernel, which must show as a warning with its fix.
 #include <sys/utsname.h>
 
-#include <string>
-
 #include <catch2/catch.hpp>
+#include <string>
 
 #include "process.hpp"
 
@@ -17,13 +16,14 @@ bool running_preempt_rt() {
 
 }  // namespace
 
-TEST_CASE("rispad --check-rt reports each readiness line and measures wake-up latency", "[daemon][check_rt][e2e]") {
+TEST_CASE("rispad --check-rt reports each readiness line and measures wake-up latency",
+          "[daemon][check_rt][e2e]") {
   rispa::testing::ScratchDir scratch;
   std::string out;
   std::string err;
-  const int code = rispa::testing::run({RISPAD_PATH, "--check-rt=1", "--config",
-                                        std::string(RISPA_SOURCE_DIR) + "/config/sim.toml"},
-                                       scratch.file("check-rt"), &out, &err);
+  const int code = rispa::testing::run(
+      {RISPAD_PATH, "--check-rt=1", "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml"},
+      scratch.file("check-rt"), &out, &err);
   INFO(out << err);
   for (const char* check : {"preemption", "rt_throttling", "cpu_isolation", "cpu_governor", "rlimit_rtprio",
                             "rlimit_memlock", "rt_group_budget", "wakeup_latency"}) {
@@ -34,7 +34,8 @@ TEST_CASE("rispad --check-rt reports each readiness line and measures wake-up la
   CHECK(out.find("  cyclictest: ") != std::string::npos);
   if (!running_preempt_rt()) {
     CHECK(out.find("warn  preemption: not a PREEMPT_RT kernel") != std::string::npos);
-    CHECK(out.find("fix: install the real-time kernel (Debian: apt install linux-image-rt-arm64)") != std::string::npos);
+    CHECK(out.find("fix: install the real-time kernel (Debian: apt install linux-image-rt-arm64)") !=
+          std::string::npos);
   }
   const bool failed_line = out.find("\nfail  ") != std::string::npos;
   CHECK(code == (failed_line ? 1 : 0));

@@ -5,19 +5,19 @@
 // control threads ends rispad with a report (halt_on_error=1), which fails the exit-code check.
 
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <csignal>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "rispad_instance.hpp"
 
 using namespace std::chrono_literals;
 using nlohmann::json;
 
-TEST_CASE("program and stream churn from several clients: no race, no lost reply, clean exit", "[daemon][socket][e2e]") {
+TEST_CASE("program and stream churn from several clients: no race, no lost reply, clean exit",
+          "[daemon][socket][e2e]") {
   rispa::testing::ScratchDir scratch;
   rispa::testing::RispadInstance rispad(scratch, "churn");
   REQUIRE(rispad.wait_state("running")["state"] == "running");

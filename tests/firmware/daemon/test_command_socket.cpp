@@ -5,17 +5,16 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
-#include <fstream>
-#include <future>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <future>
 #include <memory>
 #include <system_error>
 #include <thread>
-
-#include <catch2/catch.hpp>
 
 #include "adversary_clients.hpp"
 #include "process.hpp"
@@ -41,7 +40,7 @@ json wait_for_state(rispa::service::CommandClient& client, const std::string& st
 
 // Connects, retrying while rispad is still starting.
 std::unique_ptr<rispa::service::CommandClient> connect_when_up(const std::string& socket,
-                                                              std::chrono::milliseconds timeout = 5000ms) {
+                                                               std::chrono::milliseconds timeout = 5000ms) {
   for (int i = 0; i < 500; ++i) {
     try {
       return std::make_unique<rispa::service::CommandClient>(socket, timeout);
@@ -71,10 +70,12 @@ struct CtlResult {
 // The real rispactl, as the operator runs it.
 CtlResult rispactl(const std::string& socket, const std::string& command, const std::string& out_path) {
   const auto start = std::chrono::steady_clock::now();
-  const int status = std::system((std::string(RISPACTL_PATH) + " --socket " + socket + " --timeout-ms 3000 " + command +
-                                  " > " + out_path + " 2>&1").c_str());
+  const int status = std::system((std::string(RISPACTL_PATH) + " --socket " + socket + " --timeout-ms 3000 " +
+                                  command + " > " + out_path + " 2>&1")
+                                     .c_str());
   CtlResult result;
-  result.took = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
+  result.took =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
   result.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   result.out = rispa::testing::read_text(out_path);
   return result;
@@ -94,12 +95,13 @@ std::string write_long_trajectory(const std::string& path, double duration_s) {
 
 }  // namespace
 
-TEST_CASE("command socket: status, programs, stream, stop, arm, disarm, reset, bad requests", "[daemon][socket][e2e]") {
+TEST_CASE("command socket: status, programs, stream, stop, arm, disarm, reset, bad requests",
+          "[daemon][socket][e2e]") {
   rispa::testing::ScratchDir scratch;
   const std::string socket = scratch.file("rispad.sock");
-  rispa::testing::Process rispad({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
-                                  "--socket", socket},
-                                 scratch.file("rispad"));
+  rispa::testing::Process rispad(
+      {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml", "--socket", socket},
+      scratch.file("rispad"));
   for (int i = 0; i < 300 && !std::filesystem::exists(socket); ++i) std::this_thread::sleep_for(10ms);
   REQUIRE(std::filesystem::exists(socket));
   struct stat info {};
@@ -135,7 +137,8 @@ TEST_CASE("command socket: status, programs, stream, stop, arm, disarm, reset, b
   const json bad = json::parse(client.request_line("{not json"));
   CHECK(bad["ok"] == false);
   CHECK(client.request({{"cmd", "launch"}})["ok"] == false);
-  CHECK(client.request({{"cmd", "program"}, {"type", "peristalsis"}, {"frequency_hz", "fast"}})["ok"] == false);
+  CHECK(client.request({{"cmd", "program"}, {"type", "peristalsis"}, {"frequency_hz", "fast"}})["ok"] ==
+        false);
   CHECK(client.request({{"cmd", "stream"}, {"z_mm", {1, 2}}})["ok"] == false);
   std::this_thread::sleep_for(100ms);
   status = client.request({{"cmd", "status"}});
@@ -143,7 +146,8 @@ TEST_CASE("command socket: status, programs, stream, stop, arm, disarm, reset, b
   CHECK(status["ticks"].get<uint64_t>() > ticks);
 
   // A program switch while running: no restart, no state change.
-  json reply = client.request({{"cmd", "program"}, {"type", "regulation"}, {"target_mm", {10}}, {"time_s", 1.0}});
+  json reply =
+      client.request({{"cmd", "program"}, {"type", "regulation"}, {"target_mm", {10}}, {"time_s", 1.0}});
   INFO(reply.dump());
   CHECK(reply["ok"] == true);
   CHECK(reply["switched"] == true);
@@ -206,12 +210,13 @@ TEST_CASE("command socket: status, programs, stream, stop, arm, disarm, reset, b
   CHECK(err.find("ended in state safe") != std::string::npos);
 }
 
-TEST_CASE("command socket: the operator's stop and disarm get through adversarial clients", "[daemon][socket][e2e]") {
+TEST_CASE("command socket: the operator's stop and disarm get through adversarial clients",
+          "[daemon][socket][e2e]") {
   rispa::testing::ScratchDir scratch;
   const std::string socket = scratch.file("rispad.sock");
-  rispa::testing::Process rispad({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
-                                  "--socket", socket},
-                                 scratch.file("rispad"));
+  rispa::testing::Process rispad(
+      {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml", "--socket", socket},
+      scratch.file("rispad"));
   auto client = connect_when_up(socket);
   REQUIRE(client);
   wait_for_state(*client, "running");
@@ -220,9 +225,10 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
   // are /dev/zero (read without bound) and a directory.
   const std::string fifo = scratch.file("trajectory.fifo");
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
-  for (const auto& [file, why] : {std::pair{fifo, "is a FIFO, not a regular file"},
-                                  std::pair{std::string("/dev/zero"), "is a character device, not a regular file"},
-                                  std::pair{scratch.path(), "is a directory, not a regular file"}}) {
+  for (const auto& [file, why] :
+       {std::pair{fifo, "is a FIFO, not a regular file"},
+        std::pair{std::string("/dev/zero"), "is a character device, not a regular file"},
+        std::pair{scratch.path(), "is a directory, not a regular file"}}) {
     const json reply = client->request({{"cmd", "program"}, {"type", "trajectory"}, {"file", file}});
     INFO(reply.dump());
     CHECK(reply["ok"] == false);
@@ -230,7 +236,8 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
   }
 
   // A long build in flight, a client flooding requests without reading, 16 idle clients.
-  const std::string long_csv = write_long_trajectory(scratch.file("long.csv"), 4 * 3600.0);  // checked whole before it is built: about 1 s
+  const std::string long_csv = write_long_trajectory(
+      scratch.file("long.csv"), 4 * 3600.0);  // checked whole before it is built: about 1 s
   rispa::service::CommandClient builder(socket, 60000ms);
   rispa::testing::RawConnection flooder(socket);
   std::vector<std::unique_ptr<rispa::testing::RawConnection>> idle;
@@ -239,8 +246,8 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
   const std::size_t flooded = flooder.flood(std::size_t{1} << 20);
   std::this_thread::sleep_for(200ms);
   const long rss_after_kib = resident_kib(rispad.pid());
-  WARN("1 MB unread flood: " << flooded << " bytes taken, rispad RSS " << rss_before_kib << " -> " << rss_after_kib
-                              << " KiB");
+  WARN("1 MB unread flood: " << flooded << " bytes taken, rispad RSS " << rss_before_kib << " -> "
+                             << rss_after_kib << " KiB");
   CHECK(rss_after_kib - rss_before_kib < 20 * 1024);
 
   auto build = std::async(std::launch::async, [&] {
@@ -266,20 +273,21 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
   INFO("rispactl disarm: " << disarm.out);
   CHECK(disarm.code == 0);
   CHECK(disarm.took < 1000ms);
-  WARN("with the adversaries connected: rispactl stop " << stop.took.count() << " ms (during a build), status "
-                                                        << status.took.count() << " ms, disarm " << disarm.took.count()
-                                                        << " ms");
+  WARN("with the adversaries connected: rispactl stop "
+       << stop.took.count() << " ms (during a build), status " << status.took.count() << " ms, disarm "
+       << disarm.took.count() << " ms");
 
   rispad.signal(SIGTERM);
   CHECK(rispad.wait_for(5000ms) == 0);
 }
 
-TEST_CASE("command socket: error replies name what and where, bounded, never quoting a file", "[daemon][socket][e2e]") {
+TEST_CASE("command socket: error replies name what and where, bounded, never quoting a file",
+          "[daemon][socket][e2e]") {
   rispa::testing::ScratchDir scratch;
   const std::string socket = scratch.file("rispad.sock");
-  rispa::testing::Process rispad({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
-                                  "--socket", socket},
-                                 scratch.file("rispad"));
+  rispa::testing::Process rispad(
+      {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml", "--socket", socket},
+      scratch.file("rispad"));
   auto client = connect_when_up(socket);
   REQUIRE(client);
   const auto error_of = [&](const json& request) {
@@ -308,15 +316,17 @@ TEST_CASE("command socket: error replies name what and where, bounded, never quo
   // A long path, a long key: quoted bounded.
   CHECK_THAT(error_of(trajectory("/nonexistent/" + std::string(30000, 'p'))),
              Catch::StartsWith("/nonexistent/ppp") && Catch::Contains("\u2026: cannot open"));
-  CHECK_THAT(error_of({{"cmd", "program"}, {"type", "preset"}, {"name", "normal"}, {std::string(60000, 'k'), 1}}),
-             Catch::Contains("key 'program.kkk") && Catch::EndsWith("\u2026': unknown key"));
+  CHECK_THAT(
+      error_of({{"cmd", "program"}, {"type", "preset"}, {"name", "normal"}, {std::string(60000, 'k'), 1}}),
+      Catch::Contains("key 'program.kkk") && Catch::EndsWith("\u2026': unknown key"));
   CHECK(error_of({{"cmd", "stream"}, {"z_mm", {5}}, {std::string(60000, 'k'), 1}}).size() < 100);
   // nlohmann's "[json.exception.type_error.302] type must be number, but is string".
   CHECK(error_of({{"cmd", "stream"}, {"z_mm", {5}}, {"time_s", "soon"}}) == "time_s is a number (s)");
   // 2^64 - 1 was "value -1".
-  CHECK_THAT(error_of(json::parse(R"({"cmd":"program","type":"peristalsis","frequency_hz":18446744073709551615,
+  CHECK_THAT(
+      error_of(json::parse(R"({"cmd":"program","type":"peristalsis","frequency_hz":18446744073709551615,
                                       "amplitude_mm":5})")),
-             Catch::Contains("key 'program.frequency_hz': value 1.84467e+19 is out of range"));
+      Catch::Contains("key 'program.frequency_hz': value 1.84467e+19 is out of range"));
   rispad.signal(SIGTERM);
   CHECK(rispad.wait_for(5000ms) == 0);
 }

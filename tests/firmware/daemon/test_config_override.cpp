@@ -1,13 +1,13 @@
-// rispad --set SECTION.KEY=VALUE: one configuration value overridden on the command line and read by the file's own
-// parser (an error names the --set and the key), and what it is for: config/fh_vs_sdre.toml run with both laws.
+// rispad --set SECTION.KEY=VALUE: one configuration value overridden on the command line and read by the
+// file's own parser (an error names the --set and the key), and what it is for: config/fh_vs_sdre.toml run
+// with both laws.
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "process.hpp"
 #include "telemetry_csv.hpp"
@@ -36,7 +36,8 @@ double time_within(const rispa::testing::TelemetryCsv& csv, double target_mm, do
 
 }  // namespace
 
-TEST_CASE("rispad --set overrides a configuration value; a bad one names the --set and the key", "[daemon][config][e2e]") {
+TEST_CASE("rispad --set overrides a configuration value; a bad one names the --set and the key",
+          "[daemon][config][e2e]") {
   rispa::testing::ScratchDir scratch;
   std::string out, err;
   CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", kSim, "--set", "controller.mode=sdre", "--set",
@@ -76,8 +77,9 @@ TEST_CASE("config/fh_vs_sdre.toml: the FH law within 0.3 mm of 15 mm in <= 0.6 x
   double final_offset_mm[2] = {0.0, 0.0};
   for (int law = 0; law < 2; ++law) {
     const std::string telemetry = scratch.file("t" + std::to_string(law) + ".csv");
-    std::vector<std::string> args{RISPAD_PATH, "--config", kFhVsSdre, "--virtual-time", "--duration", "4.2",
-                                  "--telemetry", telemetry, "--socket", scratch.file("s.sock")};
+    std::vector<std::string> args{
+        RISPAD_PATH, "--config",    kFhVsSdre, "--virtual-time", "--duration",
+        "4.2",       "--telemetry", telemetry, "--socket",       scratch.file("s.sock")};
     if (law == 1) args.insert(args.end(), {"--set", "controller.mode=sdre"});
     std::string err;
     const int code = rispa::testing::run(args, scratch.file("run"), nullptr, &err);
@@ -86,11 +88,12 @@ TEST_CASE("config/fh_vs_sdre.toml: the FH law within 0.3 mm of 15 mm in <= 0.6 x
     const rispa::testing::TelemetryCsv csv(telemetry);
     within[law] = time_within(csv, 15.0, 0.3);
     for (std::size_t i = 1; i <= 5; ++i) {
-      final_offset_mm[law] = std::max(final_offset_mm[law], std::abs(csv.number(csv.size() - 1, "true" + std::to_string(i)) - 15.0));
+      final_offset_mm[law] = std::max(
+          final_offset_mm[law], std::abs(csv.number(csv.size() - 1, "true" + std::to_string(i)) - 15.0));
     }
   }
-  INFO("within 0.3 mm: FH " << within[0] << " s, SDRE " << within[1] << " s; final offsets " << final_offset_mm[0]
-                            << " / " << final_offset_mm[1] << " mm");
+  INFO("within 0.3 mm: FH " << within[0] << " s, SDRE " << within[1] << " s; final offsets "
+                            << final_offset_mm[0] << " / " << final_offset_mm[1] << " mm");
   CHECK(within[0] <= 0.6 * within[1]);
   CHECK(final_offset_mm[0] < 0.05);
   CHECK(final_offset_mm[1] < 0.05);

@@ -1,18 +1,22 @@
-// Every command README.md and firmware/rispad/README.md show is run, so the documentation cannot drift (issue 14):
-// the commands are taken from the Markdown itself (code spans and lines of fenced blocks that start with
-// `rispactl ` or `rispad `), expanded (`a | b | c` and `start|check` are alternatives, `[...]` optional parts:
-// each alternative, with and without the optional parts), their placeholders given values (FILE after each option,
-// S, JSON, PATH, `z_mm=...`, FAULT, N, /path/wave.csv, SECTION.KEY=VALUE, SECONDS, the installed
-// /etc/rispa/rispa.toml), and run as the operator would type them (through sh): rispactl against one rispad on the
-// simulated rig, each rispad invocation on its own (virtual time, 1 s, unless it says otherwise; --check-rt
-// measures 1 s). Each must exit 0 (--check-rt: 0 or 1, its verdict on this machine, with the report printed). A code span that is the beginning of another documented
-// command (`rispactl mark` beside `rispactl mark "text"`) is a mention, not a command of its own.
+// Every command README.md and firmware/rispad/README.md show is run, so the documentation cannot drift (issue
+// 14): the commands are taken from the Markdown itself (code spans and lines of fenced blocks that start with
+// `rispactl ` or `rispad `), expanded (`a | b | c` and `start|check` are alternatives, `[...]` optional
+// parts: each alternative, with and without the optional parts), their placeholders given values (FILE after
+// each option, S, JSON, PATH, `z_mm=...`, FAULT, N, /path/wave.csv, SECTION.KEY=VALUE, SECONDS, the installed
+// /etc/rispa/rispa.toml), and run as the operator would type them (through sh): rispactl against one rispad
+// on the simulated rig, each rispad invocation on its own (virtual time, 1 s, unless it says otherwise;
+// --check-rt measures 1 s). Each must exit 0 (--check-rt: 0 or 1, its verdict on this machine, with the
+// report printed). A code span that is the beginning of another documented command (`rispactl mark` beside
+// `rispactl mark "text"`) is a mention, not a command of its own.
 
 // GCC 12 warns of a maybe-uninitialized std::function inside std::regex's compiler under -O2 with the
 // sanitizers (GCC bug 105562, a false positive in libstdc++'s own code): not this file's to fix.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -23,10 +27,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <sys/wait.h>
-
-#include <catch2/catch.hpp>
 
 #include "process.hpp"
 #include "rispad_instance.hpp"
@@ -50,7 +50,9 @@ std::string collapse_spaces(const std::string& text) {
   return out;
 }
 
-bool is_command(const std::string& text) { return text.starts_with("rispactl ") || text.starts_with("rispad "); }
+bool is_command(const std::string& text) {
+  return text.starts_with("rispactl ") || text.starts_with("rispad ");
+}
 
 // The commands a Markdown file shows: code spans (which may wrap a line) and fenced lines.
 std::vector<std::string> commands_in(const std::string& markdown) {
@@ -154,7 +156,8 @@ std::string substitute(std::string command, const Values& v) {
   const std::pair<const char*, std::string> replacements[] = {
       {"--set SECTION.KEY=VALUE ...", "--set controller.mode=sdre"},
       {"--check-rt =SECONDS", "--check-rt=1"},  // `--check-rt[=SECONDS]` with its optional part
-      {"/etc/rispa/rispa.toml", kSource + "/config/rispa.toml"},  // the bring-up guide's installed configuration
+      {"/etc/rispa/rispa.toml",
+       kSource + "/config/rispa.toml"},  // the bring-up guide's installed configuration
       {"--config FILE", "--config " + kSimConfig},
       {"--check-config FILE", "--check-config " + kSimConfig},
       {"--protocol FILE", "--protocol " + kProtocol},
@@ -170,7 +173,8 @@ std::string substitute(std::string command, const Values& v) {
       {"hcs=N", "hcs=1"},
   };
   for (const auto& [from, to] : replacements) {
-    for (std::size_t at = command.find(from); at != std::string::npos; at = command.find(from, at + to.size())) {
+    for (std::size_t at = command.find(from); at != std::string::npos;
+         at = command.find(from, at + to.size())) {
       command.replace(at, std::string(from).size(), to);
     }
   }
@@ -228,7 +232,8 @@ Shell shell(const std::string& command, const std::string& output_path) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, rispa::testing::read_text(output_path)};
 }
 
-// rispactl with the test daemon's socket; rispad in virtual time for 1 s on its own socket unless it says otherwise.
+// rispactl with the test daemon's socket; rispad in virtual time for 1 s on its own socket unless it says
+// otherwise.
 std::string with_binaries(const std::string& command, const std::string& socket, const Values& values) {
   if (command.starts_with("rispad ")) {
     std::string line = RISPAD_PATH + command.substr(6);
@@ -271,9 +276,10 @@ TEST_CASE("documentation: the commands are found and expanded", "[daemon][docs]"
     INFO(expected);
     CHECK(subcommands.count(expected) == 1);
   }
-  CHECK(std::count(commands.begin(), commands.end(),
-                   "rispactl program regulation target_mm=15 time_s=3") == 1);
-  CHECK(std::count_if(commands.begin(), commands.end(), [](const std::string& c) { return c.starts_with("rispad "); }) >= 4);
+  CHECK(std::count(commands.begin(), commands.end(), "rispactl program regulation target_mm=15 time_s=3") ==
+        1);
+  CHECK(std::count_if(commands.begin(), commands.end(),
+                      [](const std::string& c) { return c.starts_with("rispad "); }) >= 4);
   for (const std::string& c : commands) {
     INFO(c);
     CHECK(c.find("FILE") == std::string::npos);
@@ -299,7 +305,8 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
   REQUIRE(rispad.wait_state("running")["state"] == "running");
   const Values values{scratch.file("own.sock"), scratch.file("own.csv"), trajectory};
 
-  // What each rispactl subcommand needs first (its results are not checked; a command is run from that state).
+  // What each rispactl subcommand needs first (its results are not checked; a command is run from that
+  // state).
   const std::vector<std::string> to_running = {"protocol abort", "inject clear", "reset", "arm"};
   const auto with = [&](std::vector<std::string> steps, const std::vector<std::string>& more) {
     steps.insert(steps.end(), more.begin(), more.end());
@@ -354,7 +361,9 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
   // meanwhile, and reset is refused while it persists): reset until the daemon leaves the safe state.
   // A fresh connection each time: the instance's own one has been idle longer than [socket] idle_timeout_s
   // when the commands above run slowly (sanitizers), and rispad has closed it.
-  const auto state = [&] { return rispa::service::CommandClient(socket).request({{"cmd", "status"}}).value("state", ""); };
+  const auto state = [&] {
+    return rispa::service::CommandClient(socket).request({{"cmd", "status"}}).value("state", "");
+  };
   for (int attempt = 0; attempt < 50 && state() == "safe"; ++attempt) {
     (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " reset", scratch.file("cleanup"));
     std::this_thread::sleep_for(100ms);

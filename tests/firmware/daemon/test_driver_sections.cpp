@@ -1,11 +1,10 @@
 // [[sensor]], [valve_node] and [gpio] are read straight into the drivers' configuration structs: a key left
 // out takes the driver's own default, and every driver setting is reachable from the file.
 
+#include <catch2/catch.hpp>
 #include <fstream>
 #include <sstream>
 #include <string>
-
-#include <catch2/catch.hpp>
 
 #include "drivers/gpio/config.hpp"
 #include "drivers/valve_node/config.hpp"
@@ -75,7 +74,8 @@ TEST_CASE("driver sections: a key left out takes the driver's default", "[daemon
 
 TEST_CASE("driver sections: every driver setting is reachable from the file", "[daemon][config]") {
   std::string text = sim_toml();
-  text = with_keys(text, "[valve_node]", "recovery_periods = 7\nnode_rpdo_timeout_ms = 80\nstuck_open_window_periods = 30\n");
+  text = with_keys(text, "[valve_node]",
+                   "recovery_periods = 7\nnode_rpdo_timeout_ms = 80\nstuck_open_window_periods = 30\n");
   text = with_keys(text, "[gpio]", "consumer = \"rig-a\"\nvalve_enable_active_low = true\n");
   text = with_keys(text, "[[sensor]]", "persistence = 3\nsmart_persistence = true\n");
   const auto configuration = load(text);
@@ -102,7 +102,8 @@ TEST_CASE("driver sections: every driver setting is reachable from the file", "[
   CHECK(configuration.daemon.sensors.at(1).persistence == vcnl::Persistence::p1);
 }
 
-TEST_CASE("driver sections: a register field outside its codes names the key and lists the codes", "[daemon][config]") {
+TEST_CASE("driver sections: a register field outside its codes names the key and lists the codes",
+          "[daemon][config]") {
   const auto fails_with = [](const std::string& text, const std::string& key, const std::string& words) {
     try {
       (void)load(text);
@@ -119,6 +120,7 @@ TEST_CASE("driver sections: a register field outside its codes names the key and
   std::string led = text;
   led.replace(led.find("led_current_ma = 50"), 19, "led_current_ma = 60");
   fails_with(led, "sensor[1].led_current_ma", "50, 75, 100, 120, 140, 160, 180, 200");
-  fails_with(with_keys(text, "[valve_node]", "node_rpdo_timeout_ms = 5000\n"), "valve_node.node_rpdo_timeout_ms", "");
+  fails_with(with_keys(text, "[valve_node]", "node_rpdo_timeout_ms = 5000\n"),
+             "valve_node.node_rpdo_timeout_ms", "");
   fails_with(with_keys(text, "[gpio]", "consumer = \"\"\n"), "gpio.consumer", "1 to 31 characters");
 }

@@ -3,10 +3,9 @@
 // whose parameters are 10 % off the model (config/sim.toml [plant]). The telemetry CSV's true*
 // columns are the plant's own state.
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
-
-#include <catch2/catch.hpp>
 
 #include "process.hpp"
 #include "telemetry_csv.hpp"
@@ -16,14 +15,14 @@ namespace {
 const std::string kSimConfig = std::string(RISPA_SOURCE_DIR) + "/config/sim.toml";
 constexpr std::size_t kHcs = 5;
 
-rispa::testing::TelemetryCsv run_program(const rispa::testing::ScratchDir& scratch, const std::string& program,
-                                         double duration_s) {
+rispa::testing::TelemetryCsv run_program(const rispa::testing::ScratchDir& scratch,
+                                         const std::string& program, double duration_s) {
   const std::string csv = scratch.file("telemetry.csv");
   std::string err;
-  const int code = rispa::testing::run({RISPAD_PATH, "--config", kSimConfig, "--virtual-time", "--duration",
-                                        std::to_string(duration_s), "--telemetry", csv, "--program", program,
-                                        "--socket", scratch.file("rispad.sock")},
-                                       scratch.file("rispad"), nullptr, &err);
+  const int code = rispa::testing::run(
+      {RISPAD_PATH, "--config", kSimConfig, "--virtual-time", "--duration", std::to_string(duration_s),
+       "--telemetry", csv, "--program", program, "--socket", scratch.file("rispad.sock")},
+      scratch.file("rispad"), nullptr, &err);
   INFO(err);
   REQUIRE(code == 0);
   return rispa::testing::TelemetryCsv(csv);
@@ -31,16 +30,16 @@ rispa::testing::TelemetryCsv run_program(const rispa::testing::ScratchDir& scrat
 
 void check_peristalsis(double frequency_hz, double duration_s, double rmse_limit_mm) {
   rispa::testing::ScratchDir scratch;
-  const std::string program = R"({"type":"peristalsis","frequency_hz":)" + std::to_string(frequency_hz) +
-                              R"(,"amplitude_mm":15})";
+  const std::string program =
+      R"({"type":"peristalsis","frequency_hz":)" + std::to_string(frequency_hz) + R"(,"amplitude_mm":15})";
   const auto csv = run_program(scratch, program, duration_s);
   const auto rmse = rispa::testing::tracking_rmse(csv, kHcs, 1.0 / frequency_hz);
   for (std::size_t i = 0; i < kHcs; ++i) {
     INFO("f = " << frequency_hz << " Hz, HCS " << i + 1 << ": RMSE " << rmse[i] << " mm");
     CHECK(rmse[i] <= rmse_limit_mm);
   }
-  WARN("peristalsis " << frequency_hz << " Hz RMSE after the first period (mm): " << rmse[0] << " " << rmse[1] << " "
-                      << rmse[2] << " " << rmse[3] << " " << rmse[4]);
+  WARN("peristalsis " << frequency_hz << " Hz RMSE after the first period (mm): " << rmse[0] << " " << rmse[1]
+                      << " " << rmse[2] << " " << rmse[3] << " " << rmse[4]);
 }
 
 }  // namespace

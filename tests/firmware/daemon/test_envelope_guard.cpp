@@ -1,8 +1,7 @@
 #include <array>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/daemon/envelope_guard.hpp"
 

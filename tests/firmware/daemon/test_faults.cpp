@@ -2,10 +2,9 @@
 // reports it ends in the safe state with every channel vented and valve_enable low; the reason is
 // in status and in the log; the safe state is latched until reset.
 
+#include <catch2/catch.hpp>
 #include <functional>
 #include <string>
-
-#include <catch2/catch.hpp>
 
 #include "sim_rig.hpp"
 
@@ -26,7 +25,8 @@ struct FaultCase {
 bool driver_reports_fault(const rispa::daemon::Measurement& m) {
   if (m.link != rispa::drivers::LinkStatus::ok || m.estop.trip()) return true;
   for (std::size_t i = 0; i < m.hcs_count; ++i) {
-    if (m.sensor[i] != rispa::drivers::SensorStatus::ok || m.channel[i] != rispa::drivers::ChannelStatus::ok) return true;
+    if (m.sensor[i] != rispa::drivers::SensorStatus::ok || m.channel[i] != rispa::drivers::ChannelStatus::ok)
+      return true;
   }
   return false;
 }
@@ -43,17 +43,27 @@ void check_vented(SimRig& rig) {
 TEST_CASE("faults during a running program end in the safe state within one period", "[daemon][faults]") {
   namespace sim = rispa::drivers::sim;
   const std::vector<FaultCase> cases = {
-      {"sensor NACK", Fault::sensor_bus, [](auto& s) { s.board().i2c("/dev/i2c-1").inject_nack(3); }, nullptr, 2},
-      {"sensor stuck", Fault::sensor_stale, [](auto& s) { s.board().sensor(2).set_faults(sim::SensorFaults{true, false, false, false}); },
+      {"sensor NACK", Fault::sensor_bus, [](auto& s) { s.board().i2c("/dev/i2c-1").inject_nack(3); }, nullptr,
+       2},
+      {"sensor stuck", Fault::sensor_stale,
+       [](auto& s) {
+         s.board().sensor(2).set_faults(sim::SensorFaults{true, false, false, false});
+       },
        [](auto& s) { s.board().sensor(2).set_faults({}); }, 60},
       {"sensor disconnected", Fault::sensor_bus,
-       [](auto& s) { s.board().sensor(1).set_faults(sim::SensorFaults{false, true, false, false}); },
+       [](auto& s) {
+         s.board().sensor(1).set_faults(sim::SensorFaults{false, true, false, false});
+       },
        [](auto& s) { s.board().sensor(1).set_faults({}); }, 2},
       {"sensor wrong ID", Fault::sensor_identity,
-       [](auto& s) { s.board().sensor(3).set_faults(sim::SensorFaults{false, false, true, false}); },
+       [](auto& s) {
+         s.board().sensor(3).set_faults(sim::SensorFaults{false, false, true, false});
+       },
        [](auto& s) { s.board().sensor(3).set_faults({}); }, 60},
       {"sensor saturated", Fault::sensor_saturated,
-       [](auto& s) { s.board().sensor(0).set_faults(sim::SensorFaults{false, false, false, true}); },
+       [](auto& s) {
+         s.board().sensor(0).set_faults(sim::SensorFaults{false, false, false, true});
+       },
        [](auto& s) { s.board().sensor(0).set_faults({}); }, 3},
       {"CAN bus-off", Fault::can_bus_off, [](auto& s) { s.board().can().set_bus_off(true); },
        [](auto& s) { s.board().can().set_bus_off(false); }, 2},
@@ -81,18 +91,20 @@ TEST_CASE("faults during a running program end in the safe state within one peri
         ++periods;
         reported = driver_reports_fault(rig.loop().measurement()) || rig.loop().state() == State::safe;
       }
-      INFO(fault.name << ": " << periods << " periods, state " << rispa::daemon::to_string(rig.loop().state()));
+      INFO(fault.name << ": " << periods << " periods, state "
+                      << rispa::daemon::to_string(rig.loop().state()));
       REQUIRE(reported);
       // The same period that saw the fault is already safe and vented.
       CHECK(rig.loop().state() == State::safe);
       check_vented(rig);
       const auto first = rig.status().first_fault.get();
-      INFO("first fault: " << rispa::daemon::first_fault_name(first) << ", all: "
-                           << rispa::daemon::describe_faults(rig.status().faults.get()));
+      INFO("first fault: " << rispa::daemon::first_fault_name(first)
+                           << ", all: " << rispa::daemon::describe_faults(rig.status().faults.get()));
       CHECK((rig.status().faults.get() & rispa::daemon::bit(fault.expected)) != 0);
       bool logged = false;
       for (const auto& line : rig.log_lines()) {
-        if (line.find(std::string("fault ") + rispa::daemon::fault_name(fault.expected)) != std::string::npos) logged = true;
+        if (line.find(std::string("fault ") + rispa::daemon::fault_name(fault.expected)) != std::string::npos)
+          logged = true;
       }
       CHECK(logged);
 

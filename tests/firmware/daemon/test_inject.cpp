@@ -4,13 +4,12 @@
 
 #include <sys/wait.h>
 
+#include <catch2/catch.hpp>
 #include <csignal>
 #include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/daemon/sim_faults.hpp"
 #include "rispad_instance.hpp"
@@ -35,7 +34,8 @@ int shell(const std::string& command_line) {
 
 }  // namespace
 
-TEST_CASE("inject: every simulated fault by name ends in safe, named, with the rig vented", "[daemon][inject][e2e]") {
+TEST_CASE("inject: every simulated fault by name ends in safe, named, with the rig vented",
+          "[daemon][inject][e2e]") {
   rispa::testing::ScratchDir scratch;
   struct Case {
     const rispa::daemon::SimFaultInfo* info;
@@ -43,7 +43,8 @@ TEST_CASE("inject: every simulated fault by name ends in safe, named, with the r
   };
   std::vector<Case> cases;
   for (const auto& info : rispa::daemon::sim_faults()) {
-    if (info.fault != rispa::daemon::SimFault::clear) cases.push_back({&info, std::make_unique<RispadInstance>(scratch, info.name)});
+    if (info.fault != rispa::daemon::SimFault::clear)
+      cases.push_back({&info, std::make_unique<RispadInstance>(scratch, info.name)});
   }
   for (Case& c : cases) REQUIRE(c.rispad->wait_state("running")["state"] == "running");
   std::this_thread::sleep_for(500ms);  // into the wave: valves pressurised
@@ -63,7 +64,8 @@ TEST_CASE("inject: every simulated fault by name ends in safe, named, with the r
     json expected = vented;
     if (c.info->fault == rispa::daemon::SimFault::valve_stuck_open) expected[1] = 100.0;
     const json status = c.rispad->wait_status([&](const json& s) {
-      return s.value("state", "") == "safe" && lists(s["faults"], trips) && s["rig"]["outputs_kpa"] == expected;
+      return s.value("state", "") == "safe" && lists(s["faults"], trips) &&
+             s["rig"]["outputs_kpa"] == expected;
     });
     INFO(c.info->name << ": " << status.dump());
     CHECK(status["state"] == "safe");

@@ -3,9 +3,8 @@
 // (a stand-in thread here), never a device touched from the socket thread.
 
 #include <atomic>
-#include <thread>
-
 #include <catch2/catch.hpp>
+#include <thread>
 
 #include "rispa/daemon/command_handler.hpp"
 #include "rispa/daemon/configuration.hpp"
@@ -28,18 +27,21 @@ TEST_CASE("inject is refused on the board backend", "[daemon][inject]") {
   rispa::daemon::DaemonCommands commands(configuration, mailbox, status, nullptr, nullptr);
   const json reply = commands.handle("inject", {{"cmd", "inject"}, {"fault", "estop"}}).reply;
   CHECK(reply["ok"] == false);
-  CHECK(reply["error"] ==
-        "inject works only with the simulated rig ([hardware] backend = \"sim\"); this rispad drives the board "
-        "(backend linux)");
+  CHECK(
+      reply["error"] ==
+      "inject works only with the simulated rig ([hardware] backend = \"sim\"); this rispad drives the board "
+      "(backend linux)");
   CHECK(commands.handle("inject", {{"cmd", "inject"}, {"fault", "list"}}).reply["ok"] == false);
 }
 
-TEST_CASE("inject on the simulated rig posts one request word that the control thread takes", "[daemon][inject]") {
+TEST_CASE("inject on the simulated rig posts one request word that the control thread takes",
+          "[daemon][inject]") {
   const auto configuration = load("sim.toml");
   rispa::daemon::Mailbox mailbox;
   rispa::daemon::PublishedStatus status;
   rispa::daemon::SimFaultRequests requests;
-  rispa::daemon::DaemonCommands commands(configuration, mailbox, status, nullptr, nullptr, std::chrono::milliseconds(200));
+  rispa::daemon::DaemonCommands commands(configuration, mailbox, status, nullptr, nullptr,
+                                         std::chrono::milliseconds(200));
   commands.set_sim_faults(&requests);
 
   // Nobody takes it: a bounded wait, then an error.
@@ -59,7 +61,8 @@ TEST_CASE("inject on the simulated rig posts one request word that the control t
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   });
-  const json reply = commands.handle("inject", {{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 4}}).reply;
+  const json reply =
+      commands.handle("inject", {{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 4}}).reply;
   done = true;
   control.join();
   INFO(reply.dump());

@@ -1,5 +1,7 @@
 // A trajectory longer than the old 1800 s plan cap, through rispad in virtual time: it tracks after 1800 s as
-// before (the plan is built ahead in chunks; it used to freeze there), in bounded memory (the file is streamed).
+// before (the plan is built ahead in chunks; it used to freeze there), in bounded memory (the file is
+// streamed).
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,8 +11,6 @@
 #include <thread>
 #include <vector>
 
-#include <catch2/catch.hpp>
-
 #include "process.hpp"
 
 namespace {
@@ -18,7 +18,8 @@ namespace {
 constexpr std::size_t kHcs = 5;
 constexpr double kHcsD = 5.0;
 
-// 40 min at 50 Hz of a wave that never repeats (incommensurate sines, 2..14 mm): scripts/make_trajectory.py's.
+// 40 min at 50 Hz of a wave that never repeats (incommensurate sines, 2..14 mm):
+// scripts/make_trajectory.py's.
 void write_wave(const std::string& path, double duration_s) {
   std::ofstream out(path);
   out << "t,z1,z2,z3,z4,z5\n";
@@ -91,7 +92,8 @@ Windows tracking(const std::string& csv_path, double split_s) {
     w.last_running_t = t;
     if (t < 300.0) continue;  // the start from rest to the wave
     double sq = 0.0;
-    for (std::size_t i = 0; i < kHcs; ++i) sq += std::pow(std::stod(f[true1 + i]) - std::stod(f[ref1 + i]), 2);
+    for (std::size_t i = 0; i < kHcs; ++i)
+      sq += std::pow(std::stod(f[true1 + i]) - std::stod(f[ref1 + i]), 2);
     (t < split_s ? w.before_sq : w.after_sq) += sq;
     ++(t < split_s ? w.before_n : w.after_n);
   }
@@ -106,9 +108,9 @@ TEST_CASE("end to end: a 40 min trajectory tracks past 1800 s in bounded memory"
   write_wave(trajectory, 2400.0);
   const std::string csv = scratch.file("telemetry.csv");
   rispa::testing::Process rispad(
-      {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml", "--virtual-time", "--duration",
-       "2420", "--telemetry", csv, "--program", R"({"type":"trajectory","file":")" + trajectory + "\"}", "--socket",
-       scratch.file("rispad.sock")},
+      {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml", "--virtual-time",
+       "--duration", "2420", "--telemetry", csv, "--program",
+       R"({"type":"trajectory","file":")" + trajectory + "\"}", "--socket", scratch.file("rispad.sock")},
       scratch.file("rispad"));
   long peak_kib = -1;
   int code = -1;
@@ -125,7 +127,8 @@ TEST_CASE("end to end: a 40 min trajectory tracks past 1800 s in bounded memory"
   REQUIRE(w.after_n > 0);
   const double before_mm = std::sqrt(w.before_sq / (static_cast<double>(w.before_n) * kHcsD));
   const double after_mm = std::sqrt(w.after_sq / (static_cast<double>(w.after_n) * kHcsD));
-  WARN("40 min trajectory: RMSE " << before_mm << " mm in [300, 1800) s, " << after_mm << " mm in [1800, 2400) s; "
+  WARN("40 min trajectory: RMSE " << before_mm << " mm in [300, 1800) s, " << after_mm
+                                  << " mm in [1800, 2400) s; "
                                   << "peak RSS " << static_cast<double>(peak_kib) / 1024.0 << " MB");
   CHECK(w.last_running_t > 2399.0);  // tracked to the end of the file, then held
   CHECK(after_mm < 1.1 * before_mm);

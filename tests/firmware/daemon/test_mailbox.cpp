@@ -2,14 +2,14 @@
 // non-RT thread frees. A second consuming thread is refused instead of racing the first (two
 // consumers of an SPSC ring double-pop, i.e. double-free a program).
 
+#include <catch2/catch.hpp>
 #include <stdexcept>
 #include <thread>
 
-#include <catch2/catch.hpp>
-
 #include "rispa/daemon/mailbox.hpp"
 
-TEST_CASE("the retire ring has one consumer: collect_retired from a second thread throws", "[daemon][mailbox]") {
+TEST_CASE("the retire ring has one consumer: collect_retired from a second thread throws",
+          "[daemon][mailbox]") {
   rispa::daemon::Mailbox mailbox;
   mailbox.collect_retired();  // this thread becomes the consumer
   mailbox.collect_retired();  // and stays one

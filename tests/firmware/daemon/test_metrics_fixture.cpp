@@ -1,16 +1,16 @@
-// The metrics of a telemetry file, as scripts/rispa_metrics.py defines them (RMSE, maximum and terminal error,
-// control norm per HCS and its mean), computed here from tests/data/telemetry_regulation.csv with the C++
-// reader and compared with the values pinned in telemetry_regulation.metrics.json, which the Python module's
-// tests (tests/python/test_rispa_metrics.py) compare with too: the two definitions cannot drift apart.
+// The metrics of a telemetry file, as scripts/rispa_metrics.py defines them (RMSE, maximum and terminal
+// error, control norm per HCS and its mean), computed here from tests/data/telemetry_regulation.csv with the
+// C++ reader and compared with the values pinned in telemetry_regulation.metrics.json, which the Python
+// module's tests (tests/python/test_rispa_metrics.py) compare with too: the two definitions cannot drift
+// apart.
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
-#include <nlohmann/json.hpp>
 
 #include "telemetry_csv.hpp"
 
@@ -45,7 +45,8 @@ TEST_CASE("metrics: the C++ definitions give the values pinned for the Python mo
   double mean_norm = 0.0;
   for (std::size_t i = 0; i < kHcs; ++i) {
     INFO("HCS " << i + 1);
-    CHECK(std::sqrt(squared[i] / static_cast<double>(scored)) == Approx(pinned["rmse_mm"][i].get<double>()).epsilon(1e-12));
+    CHECK(std::sqrt(squared[i] / static_cast<double>(scored)) ==
+          Approx(pinned["rmse_mm"][i].get<double>()).epsilon(1e-12));
     CHECK(max_error[i] == Approx(pinned["max_error_mm"][i].get<double>()).epsilon(1e-12));
     CHECK(terminal[i] == Approx(pinned["terminal_mm"][i].get<double>()).epsilon(1e-9));
     CHECK(std::sqrt(norm2[i]) == Approx(pinned["control_norm_kpa"][i].get<double>()).epsilon(1e-12));

@@ -1,7 +1,6 @@
 #include <array>
-#include <limits>
-
 #include <catch2/catch.hpp>
+#include <limits>
 
 #include "rispa/daemon/output_shaper.hpp"
 

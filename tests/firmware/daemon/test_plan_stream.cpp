@@ -1,16 +1,16 @@
-// A program's plan built ahead while it runs: a builder that falls behind in real time and a trajectory file that
-// changes under the run are named faults (vent, latched, logged, in status); in virtual time the loop waits.
+// A program's plan built ahead while it runs: a builder that falls behind in real time and a trajectory file
+// that changes under the run are named faults (vent, latched, logged, in status); in virtual time the loop
+// waits.
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
 
-#include <catch2/catch.hpp>
-
+#include "process.hpp"
 #include "rispa/control/program_plan.hpp"
 #include "sim_rig.hpp"
-#include "process.hpp"
 
 using rispa::daemon::Fault;
 using rispa::daemon::State;
@@ -28,13 +28,15 @@ SimRig::ProgramMaker slow_regulation(std::chrono::microseconds delay) {
     program->spec.target_mm.assign(n, 8.0);
     program->spec.time_s = 60.0;
     auto reference = std::make_shared<rispa::model::RegulationReference>(std::vector<double>(n, 0.0),
-                                                                          std::vector<double>(n, 0.008), 60.0);
+                                                                         std::vector<double>(n, 0.008), 60.0);
     rispa::control::PlanOptions slow;
     slow.chunk_samples = 5;
     slow.lookahead_samples = 50;
     slow.builder_delay = delay;
     program->reference = reference;
-    program->plan = rispa::control::ProgramPlan::build(configuration.model, configuration.controller, reference, slow).plan;
+    program->plan =
+        rispa::control::ProgramPlan::build(configuration.model, configuration.controller, reference, slow)
+            .plan;
     REQUIRE(program->plan);
     program->end_s = 60.0;
     return program;
@@ -81,7 +83,8 @@ TEST_CASE("virtual time: the loop waits for a slow plan builder instead", "[daem
   CHECK(rig.status().faults.get() == 0);
 }
 
-TEST_CASE("a trajectory file changed in place while it runs trips reference_file and vents", "[daemon][plan]") {
+TEST_CASE("a trajectory file changed in place while it runs trips reference_file and vents",
+          "[daemon][plan]") {
   // 30 min at 50 Hz for 5 HCS (about 4 MB): streamed by the plan's builder.
   std::string rows = "t,z1,z2,z3,z4,z5\n";
   for (int k = 0; k <= 90'000; ++k) {

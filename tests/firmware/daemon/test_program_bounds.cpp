@@ -1,11 +1,10 @@
 // The rules a program spec meets before its plan is built (program.hpp): the stroke rule per HCS and the
 // plan's size, through ProgramBuilder as every entry point calls it.
 
+#include <catch2/catch.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/program.hpp"
@@ -30,7 +29,8 @@ ProgramSpec regulation(std::vector<double> target_mm) {
 
 }  // namespace
 
-TEST_CASE("stroke rule: each HCS's target against its own stroke, the wave against every stroke", "[daemon][stroke]") {
+TEST_CASE("stroke rule: each HCS's target against its own stroke, the wave against every stroke",
+          "[daemon][stroke]") {
   rispa::daemon::Configuration configuration = base_configuration();
   configuration.model.hcs[2].stroke_m = 0.015;  // HCS 3 is shorter
   CHECK_FALSE(rispa::daemon::stroke_problem(regulation({20, 20, 15, 20, 20}), configuration.model));
@@ -55,7 +55,8 @@ TEST_CASE("stroke rule: each HCS's target against its own stroke, the wave again
                     "program.target_mm: HCS 3: 16 mm is beyond the stroke (0..15 mm)");
 }
 
-TEST_CASE("physiological units: occlusion_pct resolves against a0 and meets the stroke rule", "[daemon][stroke]") {
+TEST_CASE("physiological units: occlusion_pct resolves against a0 and meets the stroke rule",
+          "[daemon][stroke]") {
   const rispa::daemon::Configuration configuration = base_configuration();
   const double a0_mm = configuration.model.hcs.front().inner_radius_m * 1e3;
   ProgramSpec wave;
@@ -77,7 +78,8 @@ TEST_CASE("physiological units: occlusion_pct resolves against a0 and meets the 
   REQUIRE(problem);
   CHECK(problem->message == "5 % of a0 = 26 mm: the peak 1.3 mm is below offset_mm = 2 mm");
   const rispa::daemon::ProgramBuilder builder(configuration);
-  CHECK_THROWS_WITH(builder.build(wave, std::vector<double>(5, 0.0)), Catch::StartsWith("program.occlusion_pct: "));
+  CHECK_THROWS_WITH(builder.build(wave, std::vector<double>(5, 0.0)),
+                    Catch::StartsWith("program.occlusion_pct: "));
 }
 
 TEST_CASE("plan size: refused with the sample count before anything is allocated", "[daemon][plan]") {
@@ -87,12 +89,13 @@ TEST_CASE("plan size: refused with the sample count before anything is allocated
   slow.frequency_hz = 0.001;
   slow.amplitude_mm = 15.0;
   const rispa::daemon::ProgramBuilder builder(configuration);
-  CHECK_FALSE(builder.plan_size_problem(slow));  // 50,000 samples at 20 ms
+  CHECK_FALSE(builder.plan_size_problem(slow));      // 50,000 samples at 20 ms
   configuration.controller.sample_period_s = 0.001;  // a 1 ms period: 1,000,000 samples
   const auto problem = builder.plan_size_problem(slow);
   REQUIRE(problem);
   CHECK(problem->key == "frequency_hz");
   CHECK(problem->message.find("needs 1000000 samples (1000 s at 1 ms), above the limit of 100000 samples") !=
         std::string::npos);
-  CHECK_THROWS_WITH(builder.build(slow, std::vector<double>(5, 0.0)), Catch::StartsWith("program.frequency_hz: "));
+  CHECK_THROWS_WITH(builder.build(slow, std::vector<double>(5, 0.0)),
+                    Catch::StartsWith("program.frequency_hz: "));
 }

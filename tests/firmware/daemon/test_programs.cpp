@@ -2,12 +2,11 @@
 // file, and streamed set-points; programs switch without a restart.
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <utility>
-
-#include <catch2/catch.hpp>
 
 #include "process.hpp"
 #include "rispa/model/reference.hpp"
@@ -15,9 +14,11 @@
 
 using rispa::daemon::State;
 
-TEST_CASE("the presets run, each reaching its own depth, tracked closely and without a fault", "[daemon][programs]") {
-  // RMSE bounds (mm) with about 2× margin over the measured figures (0.028 / 1.05 / 0.010 / 0.020 mm): the dumping
-  // wave (0.5 Hz, 15 mm) asks more than the 50 kPa bound can give on this rig, 10 % slower than the model.
+TEST_CASE("the presets run, each reaching its own depth, tracked closely and without a fault",
+          "[daemon][programs]") {
+  // RMSE bounds (mm) with about 2× margin over the measured figures (0.028 / 1.05 / 0.010 / 0.020 mm): the
+  // dumping wave (0.5 Hz, 15 mm) asks more than the 50 kPa bound can give on this rig, 10 % slower than the
+  // model.
   const std::pair<const char*, double> presets[] = {
       {"normal", 0.06}, {"dumping", 2.0}, {"gastroparesis", 0.03}, {"dyspepsia", 0.05}};
   for (const auto& [name, max_rmse_mm] : presets) {
@@ -45,9 +46,10 @@ TEST_CASE("the presets run, each reaching its own depth, tracked closely and wit
       }
     }
     const double rmse_mm = std::sqrt(squared_error / (5.0 * periods));
-    std::printf("[preset %s] depth %.2f mm, deepest reference %.2f mm, RMSE %.3f mm over %d periods\n", name, depth_mm,
-                deepest_mm, rmse_mm, periods);
-    // The wave goes deep (an irregular preset does not reach its deepest in every 20 s), never deeper than it says.
+    std::printf("[preset %s] depth %.2f mm, deepest reference %.2f mm, RMSE %.3f mm over %d periods\n", name,
+                depth_mm, deepest_mm, rmse_mm, periods);
+    // The wave goes deep (an irregular preset does not reach its deepest in every 20 s), never deeper than it
+    // says.
     CHECK(deepest_mm > 0.7 * depth_mm);
     CHECK(deepest_mm < depth_mm + 1e-6);
     CHECK(rmse_mm < max_rmse_mm);

@@ -4,9 +4,8 @@
 
 #include <sys/stat.h>
 
-#include <fstream>
-
 #include <catch2/catch.hpp>
+#include <fstream>
 
 #include "process.hpp"
 #include "rispa/config/section_reader.hpp"
@@ -20,7 +19,8 @@ using rispa::daemon::ProgramKind;
 namespace {
 
 const rispa::daemon::Configuration& sim() {
-  static const auto configuration = rispa::daemon::load_configuration(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
+  static const auto configuration =
+      rispa::daemon::load_configuration(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
   return configuration;
 }
 
@@ -43,8 +43,9 @@ Refusal refusal_of(const rispa::testing::ScratchDir& scratch, const std::string&
   return {};
 }
 
-const char* const kGoodPhase = "[[phase]]\nname = \"healthy\"\ntype = \"peristalsis\"\nfrequency_hz = 0.05\n"
-                               "amplitude_mm = 15.0\nduration_s = 60\n\n";
+const char* const kGoodPhase =
+    "[[phase]]\nname = \"healthy\"\ntype = \"peristalsis\"\nfrequency_hz = 0.05\n"
+    "amplitude_mm = 15.0\nduration_s = 60\n\n";
 
 }  // namespace
 
@@ -65,10 +66,11 @@ TEST_CASE("protocol files: the example loads with its phases", "[daemon][protoco
 TEST_CASE("protocol files: until = \"end\", repeat and from_rest", "[daemon][protocol]") {
   rispa::testing::ScratchDir scratch;
   const std::string path = scratch.file("p.toml");
-  std::ofstream(path) << kGoodPhase
-                      << "[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [10]\ntime_s = 4\n"
-                         "until = \"end\"\nrepeat = 3\nfrom_rest = true\n\n[[phase]]\nname = \"still\"\ntype = \"hold\"\n"
-                         "duration_s = 5\n";
+  std::ofstream(path)
+      << kGoodPhase
+      << "[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [10]\ntime_s = 4\n"
+         "until = \"end\"\nrepeat = 3\nfrom_rest = true\n\n[[phase]]\nname = \"still\"\ntype = \"hold\"\n"
+         "duration_s = 5\n";
   const auto protocol = rispa::daemon::load_protocol(path, sim());
   REQUIRE(protocol.phases.size() == 3);
   CHECK(protocol.phases[1].until_end);
@@ -90,39 +92,55 @@ TEST_CASE("protocol files: each broken file names its file, line and key", "[dae
     const char* says;
   };
   const std::vector<Case> cases = {
-      {"unknown phase type", std::string(kGoodPhase) + "[[phase]]\nname = \"x\"\ntype = \"dance\"\nduration_s = 5\n", 10,
+      {"unknown phase type",
+       std::string(kGoodPhase) + "[[phase]]\nname = \"x\"\ntype = \"dance\"\nduration_s = 5\n", 10,
        "phase[2].type", "unknown phase type"},
       {"missing duration", std::string(kGoodPhase) + "[[phase]]\nname = \"x\"\ntype = \"rest\"\n", 8,
        "phase[2].duration_s", "required key is missing"},
-      {"negative duration", std::string(kGoodPhase) + "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = -3\n", 11,
+      {"negative duration",
+       std::string(kGoodPhase) + "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = -3\n", 11,
        "phase[2].duration_s", "must be positive"},
-      {"zero duration", "[[phase]]\nname = \"x\"\ntype = \"hold\"\nduration_s = 0\n", 4, "phase[1].duration_s",
-       "must be positive"},
-      {"infinite duration", "[[phase]]\nname = \"x\"\ntype = \"hold\"\nduration_s = inf\n", 4, "phase[1].duration_s",
-       "must be finite"},
-      {"an unknown key", std::string(kGoodPhase) + "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 5\ncolour = 3\n",
-       12, "phase[2].colour", "unknown key"},
+      {"zero duration", "[[phase]]\nname = \"x\"\ntype = \"hold\"\nduration_s = 0\n", 4,
+       "phase[1].duration_s", "must be positive"},
+      {"infinite duration", "[[phase]]\nname = \"x\"\ntype = \"hold\"\nduration_s = inf\n", 4,
+       "phase[1].duration_s", "must be finite"},
+      {"an unknown key",
+       std::string(kGoodPhase) + "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 5\ncolour = 3\n", 12,
+       "phase[2].colour", "unknown key"},
       {"an unknown top-level key", std::string("speed = 2\n") + kGoodPhase, 1, "speed", "unknown key"},
-      {"an unknown preset", "[[phase]]\nname = \"x\"\ntype = \"preset\"\npreset = \"hiccup\"\nduration_s = 5\n", 4,
+      {"an unknown preset",
+       "[[phase]]\nname = \"x\"\ntype = \"preset\"\npreset = \"hiccup\"\nduration_s = 5\n", 4,
        "phase[1].preset", "normal"},
-      {"a program key of another type", "[[phase]]\nname = \"x\"\ntype = \"preset\"\npreset = \"normal\"\n"
-                                        "frequency_hz = 1\nduration_s = 5\n", 5, "phase[1].frequency_hz", "unknown key"},
-      {"a regulation beyond the stroke", "[[phase]]\nname = \"x\"\ntype = \"regulation\"\ntarget_mm = [40]\n"
-                                         "time_s = 2\nduration_s = 5\n", 4, "phase[1].target_mm", "beyond the stroke"},
-      {"a peristalsis frequency out of range", "[[phase]]\nname = \"x\"\ntype = \"peristalsis\"\nfrequency_hz = 50\n"
-                                               "amplitude_mm = 5\nduration_s = 5\n", 4, "phase[1].frequency_hz", "out of range"},
-      {"a trajectory file that does not exist", "[[phase]]\nname = \"x\"\ntype = \"trajectory\"\nfile = \"nowhere.csv\"\n"
-                                                "until = \"end\"\n", 4, "phase[1].file", ""},
-      {"until = end of a periodic program", std::string(kGoodPhase) + "[[phase]]\nname = \"x\"\ntype = \"peristalsis\"\n"
-                                            "frequency_hz = 1\namplitude_mm = 5\nuntil = \"end\"\n", 13, "phase[2].until",
-       "never ends"},
-      {"duration and until", "[[phase]]\nname = \"x\"\ntype = \"regulation\"\ntarget_mm = [5]\ntime_s = 2\n"
-                             "until = \"end\"\nduration_s = 3\n", 6, "phase[1].until", "not both"},
-      {"a phase without a name", "[[phase]]\ntype = \"rest\"\nduration_s = 3\n", 1, "phase[1].name", "required key"},
+      {"a program key of another type",
+       "[[phase]]\nname = \"x\"\ntype = \"preset\"\npreset = \"normal\"\n"
+       "frequency_hz = 1\nduration_s = 5\n",
+       5, "phase[1].frequency_hz", "unknown key"},
+      {"a regulation beyond the stroke",
+       "[[phase]]\nname = \"x\"\ntype = \"regulation\"\ntarget_mm = [40]\n"
+       "time_s = 2\nduration_s = 5\n",
+       4, "phase[1].target_mm", "beyond the stroke"},
+      {"a peristalsis frequency out of range",
+       "[[phase]]\nname = \"x\"\ntype = \"peristalsis\"\nfrequency_hz = 50\n"
+       "amplitude_mm = 5\nduration_s = 5\n",
+       4, "phase[1].frequency_hz", "out of range"},
+      {"a trajectory file that does not exist",
+       "[[phase]]\nname = \"x\"\ntype = \"trajectory\"\nfile = \"nowhere.csv\"\n"
+       "until = \"end\"\n",
+       4, "phase[1].file", ""},
+      {"until = end of a periodic program",
+       std::string(kGoodPhase) + "[[phase]]\nname = \"x\"\ntype = \"peristalsis\"\n"
+                                 "frequency_hz = 1\namplitude_mm = 5\nuntil = \"end\"\n",
+       13, "phase[2].until", "never ends"},
+      {"duration and until",
+       "[[phase]]\nname = \"x\"\ntype = \"regulation\"\ntarget_mm = [5]\ntime_s = 2\n"
+       "until = \"end\"\nduration_s = 3\n",
+       6, "phase[1].until", "not both"},
+      {"a phase without a name", "[[phase]]\ntype = \"rest\"\nduration_s = 3\n", 1, "phase[1].name",
+       "required key"},
       {"a phase on_end", "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 3\non_end = \"idle\"\n", 5,
        "phase[1].on_end", "[program] on_end"},
-      {"a repeat of 0", "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 3\nrepeat = 0\n", 5, "phase[1].repeat",
-       "out of range"},
+      {"a repeat of 0", "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 3\nrepeat = 0\n", 5,
+       "phase[1].repeat", "out of range"},
       {"no phase at all", "# nothing\n", 1, "phase", "at least one"},
   };
   for (const Case& c : cases) {
@@ -132,7 +150,8 @@ TEST_CASE("protocol files: each broken file names its file, line and key", "[dae
     CHECK(refusal.line == c.line);
     CHECK(refusal.key == c.key);
     CHECK_THAT(refusal.what, Catch::Contains(c.says));
-    CHECK_THAT(refusal.what, Catch::StartsWith(file + ":" + std::to_string(c.line) + ": key '" + c.key + "'"));
+    CHECK_THAT(refusal.what,
+               Catch::StartsWith(file + ":" + std::to_string(c.line) + ": key '" + c.key + "'"));
   }
 }
 
@@ -141,7 +160,8 @@ TEST_CASE("protocol files: a FIFO or a missing file is refused without reading",
   const std::string fifo = scratch.file("fifo.toml");
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   CHECK_THROWS_WITH(rispa::daemon::load_protocol(fifo, sim()), Catch::Contains("not a regular file"));
-  CHECK_THROWS_WITH(rispa::daemon::load_protocol(scratch.file("none.toml"), sim()), Catch::Contains("no such file"));
+  CHECK_THROWS_WITH(rispa::daemon::load_protocol(scratch.file("none.toml"), sim()),
+                    Catch::Contains("no such file"));
 }
 
 TEST_CASE("markers: commas, quotes and newlines cannot break the CSV", "[daemon][protocol]") {

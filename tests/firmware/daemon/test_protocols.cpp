@@ -5,20 +5,19 @@
 
 #include <sys/wait.h>
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <thread>
 
-#include <catch2/catch.hpp>
-#include <nlohmann/json.hpp>
-
 #include "process.hpp"
-#include "rispactl_run.hpp"
 #include "rispa/daemon/program.hpp"
 #include "rispa/daemon/protocol.hpp"
+#include "rispactl_run.hpp"
 #include "rispad_instance.hpp"
 #include "telemetry_csv.hpp"
 
@@ -34,7 +33,8 @@ namespace {
 constexpr std::size_t kHcs = 5;
 constexpr double kPeriodS = 0.02;
 constexpr double kPmaxKpa = 50.0;  // config/sim.toml [limits] p_max_kpa
-const std::string kExample = std::string(RISPA_SOURCE_DIR) + "/config/protocols/healthy_then_pathological.toml";
+const std::string kExample =
+    std::string(RISPA_SOURCE_DIR) + "/config/protocols/healthy_then_pathological.toml";
 
 std::string hcs(const char* prefix, std::size_t i) { return prefix + std::to_string(i + 1); }
 
@@ -93,7 +93,8 @@ std::map<int, Recomputed> recompute(const TelemetryCsv& csv) {
       }
     }
     bool saturated = false;
-    for (std::size_t i = 0; i < kHcs; ++i) saturated = saturated || csv.number(row, hcs("cmd", i)) >= kPmaxKpa;
+    for (std::size_t i = 0; i < kHcs; ++i)
+      saturated = saturated || csv.number(row, hcs("cmd", i)) >= kPmaxKpa;
     if (saturated) ++r.saturated;
     const std::string faults = csv.text(row, "faults");
     if (!faults.empty() && faults != previous_faults) ++r.faults;
@@ -110,14 +111,16 @@ TEST_CASE("protocol: four phases switch at their set times, without a jump, summ
   rispa::testing::ScratchDir scratch;
   const std::string telemetry = scratch.file("run.csv");
   std::string err;
-  const int code = rispa::testing::run({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
-                                        "--virtual-time", "--duration", "175", "--telemetry", telemetry, "--socket",
-                                        scratch.file("s.sock"), "--protocol", kExample},
-                                       scratch.file("rispad"), nullptr, &err);
+  const int code =
+      rispa::testing::run({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
+                           "--virtual-time", "--duration", "175", "--telemetry", telemetry, "--socket",
+                           scratch.file("s.sock"), "--protocol", kExample},
+                          scratch.file("rispad"), nullptr, &err);
   INFO(err);
   REQUIRE(code == 0);
   const TelemetryCsv csv(telemetry);
-  const auto configuration = rispa::daemon::load_configuration(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
+  const auto configuration =
+      rispa::daemon::load_configuration(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
   const auto protocol = rispa::daemon::load_protocol(kExample, configuration);
   const auto first = first_rows(csv);
   REQUIRE(first.size() == 4);
@@ -200,7 +203,8 @@ TEST_CASE("protocol: four phases switch at their set times, without a jump, summ
       continue;
     }
     // The CSV rounds positions to 10 nm.
-    CHECK(phase["rmse_mm"].get<double>() == Approx(std::sqrt(r.error_sq / static_cast<double>(r.actuated * kHcs))).margin(1e-4));
+    CHECK(phase["rmse_mm"].get<double>() ==
+          Approx(std::sqrt(r.error_sq / static_cast<double>(r.actuated * kHcs))).margin(1e-4));
     CHECK(phase["max_abs_error_mm"].get<double>() == Approx(r.max_abs).margin(1e-4));
   }
   CHECK(summary["run"]["records"].get<uint64_t>() == csv.size());
@@ -208,12 +212,14 @@ TEST_CASE("protocol: four phases switch at their set times, without a jump, summ
   CHECK_THAT(err, Catch::Contains("summary: run:"));
 }
 
-TEST_CASE("protocol: start, mark, pause, resume, skip, abort and check over the socket", "[daemon][protocol][socket]") {
+TEST_CASE("protocol: start, mark, pause, resume, skip, abort and check over the socket",
+          "[daemon][protocol][socket]") {
   rispa::testing::ScratchDir scratch;
   const std::string protocol = scratch.file("three.toml");
-  std::ofstream(protocol) << "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.1\namplitude_mm = 8\n"
-                             "duration_s = 30\n\n[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\n"
-                             "time_s = 2\nduration_s = 30\n\n[[phase]]\nname = \"still\"\ntype = \"hold\"\nduration_s = 30\n";
+  std::ofstream(protocol)
+      << "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.1\namplitude_mm = 8\n"
+         "duration_s = 30\n\n[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\n"
+         "time_s = 2\nduration_s = 30\n\n[[phase]]\nname = \"still\"\ntype = \"hold\"\nduration_s = 30\n";
   const std::string broken = scratch.file("broken.toml");
   std::ofstream(broken) << "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 0\n";
   const std::string telemetry = scratch.file("rt.csv");
@@ -233,7 +239,8 @@ TEST_CASE("protocol: start, mark, pause, resume, skip, abort and check over the 
   ctl = rispactl(socket, "protocol start " + protocol, out);
   INFO(ctl.out);
   REQUIRE(ctl.code == 0);
-  json status = rispad.wait_status([](const json& s) { return s["protocol"].value("stage", "") == "running"; });
+  json status =
+      rispad.wait_status([](const json& s) { return s["protocol"].value("stage", "") == "running"; });
   CHECK(status["protocol"]["phase"]["index"] == 1);
   CHECK(status["protocol"]["phase"]["name"] == "waves");
   CHECK(status["protocol"]["phase_count"] == 3);
@@ -279,7 +286,8 @@ TEST_CASE("protocol: start, mark, pause, resume, skip, abort and check over the 
   status = rispad.wait_state("hold");  // [program] on_end = "hold" in sim.toml
   CHECK(status["protocol"]["stage"] == "ended");
   CHECK(rispactl(socket, "protocol skip", out).code == 1);
-  CHECK(rispad.request({{"cmd", "program"}, {"type", "preset"}, {"name", "normal"}})["ok"] == true);  // free again
+  CHECK(rispad.request({{"cmd", "program"}, {"type", "preset"}, {"name", "normal"}})["ok"] ==
+        true);  // free again
 
   rispad.process().signal(SIGTERM);
   CHECK(rispad.process().wait_for(10s) == 0);
@@ -302,39 +310,46 @@ TEST_CASE("protocol: start, mark, pause, resume, skip, abort and check over the 
 TEST_CASE("protocol: a broken file is refused before anything moves", "[daemon][protocol][e2e]") {
   rispa::testing::ScratchDir scratch;
   const std::string broken = scratch.file("broken.toml");
-  std::ofstream(broken) << "[[phase]]\nname = \"x\"\ntype = \"preset\"\npreset = \"hiccup\"\nduration_s = 5\n";
+  std::ofstream(broken)
+      << "[[phase]]\nname = \"x\"\ntype = \"preset\"\npreset = \"hiccup\"\nduration_s = 5\n";
   std::string err;
   const std::string config = std::string(RISPA_SOURCE_DIR) + "/config/sim.toml";
-  CHECK(rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "5", "--telemetry",
-                             scratch.file("t.csv"), "--socket", scratch.file("s.sock"), "--protocol", broken},
-                            scratch.file("run"), nullptr, &err) == 2);
+  CHECK(rispa::testing::run(
+            {RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "5", "--telemetry",
+             scratch.file("t.csv"), "--socket", scratch.file("s.sock"), "--protocol", broken},
+            scratch.file("run"), nullptr, &err) == 2);
   CHECK_THAT(err, Catch::Contains(broken + ":4: key 'phase[1].preset'"));
   CHECK_FALSE(std::ifstream(scratch.file("t.csv")));  // never started
 
   // [protocol] file in the configuration, checked by --check-config (relative to the configuration).
   const std::string with_protocol = scratch.file("with_protocol.toml");
-  std::ofstream(with_protocol) << rispa::testing::read_text(config) << "\n[protocol]\nfile = \"broken.toml\"\n";
+  std::ofstream(with_protocol) << rispa::testing::read_text(config)
+                               << "\n[protocol]\nfile = \"broken.toml\"\n";
   std::string out;
-  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", with_protocol}, scratch.file("check"), &out, &err) == 2);
+  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", with_protocol}, scratch.file("check"), &out,
+                            &err) == 2);
   CHECK_THAT(err, Catch::Contains(broken + ":4: key 'phase[1].preset'"));
   std::ofstream(broken) << "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 5\n";
-  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", with_protocol}, scratch.file("check"), &out, &err) == 0);
-  CHECK_THAT(out, Catch::Contains("protocol " + broken + ": 1 phases, 5 s"));
-  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", config, "--protocol", kExample}, scratch.file("check"), &out,
+  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", with_protocol}, scratch.file("check"), &out,
                             &err) == 0);
+  CHECK_THAT(out, Catch::Contains("protocol " + broken + ": 1 phases, 5 s"));
+  CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", config, "--protocol", kExample},
+                            scratch.file("check"), &out, &err) == 0);
   CHECK_THAT(out, Catch::Contains("4 phases, 160 s"));
 }
 
-TEST_CASE("protocol: repeat, until = \"end\", rest and from_rest keep the schedule", "[daemon][protocol][e2e]") {
+TEST_CASE("protocol: repeat, until = \"end\", rest and from_rest keep the schedule",
+          "[daemon][protocol][e2e]") {
   rispa::testing::ScratchDir scratch;
   const std::string protocol = scratch.file("repeat.toml");
-  std::ofstream(protocol) << "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.2\namplitude_mm = 8\n"
-                             "duration_s = 5\nrepeat = 2\n\n"
-                             "[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\ntime_s = 2\n"
-                             "shape = \"paced\"\nuntil = \"end\"\nrepeat = 2\n\n"
-                             "[[phase]]\nname = \"rest\"\ntype = \"rest\"\nduration_s = 3\n\n"
-                             "[[phase]]\nname = \"again\"\ntype = \"regulation\"\ntarget_mm = [4]\ntime_s = 2\n"
-                             "shape = \"paced\"\nduration_s = 4\nfrom_rest = true\n";
+  std::ofstream(protocol)
+      << "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.2\namplitude_mm = 8\n"
+         "duration_s = 5\nrepeat = 2\n\n"
+         "[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\ntime_s = 2\n"
+         "shape = \"paced\"\nuntil = \"end\"\nrepeat = 2\n\n"
+         "[[phase]]\nname = \"rest\"\ntype = \"rest\"\nduration_s = 3\n\n"
+         "[[phase]]\nname = \"again\"\ntype = \"regulation\"\ntarget_mm = [4]\ntime_s = 2\n"
+         "shape = \"paced\"\nduration_s = 4\nfrom_rest = true\n";
   const std::string telemetry = scratch.file("run.csv");
   std::string err;
   REQUIRE(rispa::testing::run({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
@@ -346,7 +361,9 @@ TEST_CASE("protocol: repeat, until = \"end\", rest and from_rest keep the schedu
   const auto first = first_rows(csv);
   REQUIRE(first.size() == 4);
   const std::size_t start = first.at(1);
-  const auto row_at = [&](double offset_s) { return start + static_cast<std::size_t>(std::llround(offset_s / kPeriodS)); };
+  const auto row_at = [&](double offset_s) {
+    return start + static_cast<std::size_t>(std::llround(offset_s / kPeriodS));
+  };
   CHECK(first.at(2) == row_at(10.0));  // 2 x 5 s
   CHECK(first.at(3) == row_at(14.0));  // 2 x the regulation's own 2 s
   CHECK(first.at(4) == row_at(17.0));
@@ -355,7 +372,8 @@ TEST_CASE("protocol: repeat, until = \"end\", rest and from_rest keep the schedu
   CHECK(csv.number(row_at(5.0) - 1, "program_t") == Approx(5.0 - kPeriodS));
   CHECK(csv.number(row_at(12.0), "program_t") == 0.0);
   CHECK(csv.text(row_at(5.0), "phase") == "1");
-  // The squeeze starts where the waves' reference ended (2 full periods: back at the wave's start) and gets there.
+  // The squeeze starts where the waves' reference ended (2 full periods: back at the wave's start) and gets
+  // there.
   CHECK(csv.number(row_at(14.0) - 1, "ref1") == Approx(6.0).margin(1e-4));
   // Rest: vented; the phase after it starts from rest and actuates again.
   CHECK(csv.text(row_at(15.0), "valve_enable") == "0");

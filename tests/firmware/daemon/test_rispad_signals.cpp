@@ -2,12 +2,11 @@
 // status and the log say what firmware/rispad/README.md "Signals" documents. One rispad per signal,
 // all started together. (What the rig holds afterwards is checked in-process: test_signals.cpp.)
 
+#include <catch2/catch.hpp>
 #include <csignal>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/daemon/signal_policy.hpp"
 #include "rispad_instance.hpp"
@@ -43,8 +42,8 @@ std::vector<Case> start_all(const rispa::testing::ScratchDir& scratch, const std
 TEST_CASE("rispad: SIGHUP, SIGQUIT, SIGUSR1/2, timers, SIGXCPU, SIGPWR, real-time signals vent and exit 0",
           "[daemon][signals][e2e]") {
   rispa::testing::ScratchDir scratch;
-  auto cases = start_all(scratch, {SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF, SIGXCPU, SIGIO,
-                                   SIGPWR, SIGSTKFLT, SIGRTMIN, SIGRTMAX});
+  auto cases = start_all(scratch, {SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF, SIGXCPU,
+                                   SIGIO, SIGPWR, SIGSTKFLT, SIGRTMIN, SIGRTMAX});
   for (Case& c : cases) c.rispad->process().signal(c.signal);
   for (Case& c : cases) {
     const int code = c.rispad->process().wait_for(5000ms);

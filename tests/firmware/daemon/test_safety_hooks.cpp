@@ -6,14 +6,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <stdexcept>
 #include <string>
 #include <thread>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/daemon/safety_hooks.hpp"
 #include "sim_rig.hpp"
@@ -46,7 +45,8 @@ void write_line(const std::string& line) { (void)!::write(g_report_fd, line.data
 
 }  // namespace
 
-TEST_CASE("an exception escaping a thread while armed vents every channel and drops valve_enable", "[daemon][safety]") {
+TEST_CASE("an exception escaping a thread while armed vents every channel and drops valve_enable",
+          "[daemon][safety]") {
   int fds[2];
   REQUIRE(::pipe(fds) == 0);
   const pid_t pid = ::fork();
@@ -58,7 +58,8 @@ TEST_CASE("an exception escaping a thread while armed vents every channel and dr
   ::close(fds[1]);
   std::string report;
   char buffer[512];
-  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) > 0;) report.append(buffer, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) > 0;)
+    report.append(buffer, static_cast<std::size_t>(n));
   ::close(fds[0]);
   int status = 0;
   REQUIRE(::waitpid(pid, &status, 0) == pid);

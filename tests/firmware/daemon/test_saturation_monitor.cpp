@@ -1,5 +1,4 @@
 #include <array>
-
 #include <catch2/catch.hpp>
 
 #include "rispa/daemon/saturation_monitor.hpp"
@@ -21,7 +20,7 @@ TEST_CASE("saturation monitor: time at the limit per channel, a warning and a fa
   CHECK(events.stretch_s == Approx(0.1));
   CHECK(events.fault_hcs == 0);
   for (int k = 0; k < 4; ++k) CHECK(monitor.update(at_limit, true).warn_hcs == 0);  // once per stretch
-  events = monitor.update(at_limit, true);  // 10 periods: 0.2 s
+  events = monitor.update(at_limit, true);                                          // 10 periods: 0.2 s
   CHECK(events.fault_hcs == 1);
   CHECK(monitor.saturated_s(0) == Approx(0.2));
   CHECK(monitor.saturated_s(1) == 0.0);  // 39 kPa is below its 40 kPa limit

@@ -8,11 +8,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <csignal>
 #include <cstdio>
 #include <string>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/daemon/daemon.hpp"
 #include "rispa/daemon/safety_hooks.hpp"
@@ -33,7 +32,8 @@ void report(const std::string& line) { (void)!::write(g_report_fd, line.data(), 
 extern "C" void report_and_die(int signal) {
   auto& board = g_rig->sim().board();
   char line[128];
-  int n = std::snprintf(line, sizeof line, "after enable=%d setpoints=", board.valve_enable().value() ? 1 : 0);
+  int n =
+      std::snprintf(line, sizeof line, "after enable=%d setpoints=", board.valve_enable().value() ? 1 : 0);
   for (std::size_t i = 0; i < 5 && n > 0 && n < static_cast<int>(sizeof line); ++i) {
     n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), i < 4 ? "%u," : "%u\n",
                        static_cast<unsigned>(board.node().setpoint_raw(i)));
@@ -71,7 +71,8 @@ Outcome send_to_child(rispa::testing::SimRig& rig, int signal) {
   ::close(fds[1]);
   Outcome outcome;
   char buffer[512];
-  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) > 0;) outcome.report.append(buffer, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) > 0;)
+    outcome.report.append(buffer, static_cast<std::size_t>(n));
   ::close(fds[0]);
   REQUIRE(::waitpid(pid, &outcome.status, 0) == pid);
   return outcome;
@@ -82,8 +83,8 @@ Outcome send_to_child(rispa::testing::SimRig& rig, int signal) {
 TEST_CASE("every signal whose default action ends the process has a policy", "[daemon][signals]") {
   // Signals whose default is to ignore, continue, or that cannot be caught: the only ones kept.
   const auto harmless_or_uncatchable = [](int signal) {
-    return signal == SIGCHLD || signal == SIGCONT || signal == SIGURG || signal == SIGWINCH || signal == SIGKILL ||
-           signal == SIGSTOP;
+    return signal == SIGCHLD || signal == SIGCONT || signal == SIGURG || signal == SIGWINCH ||
+           signal == SIGKILL || signal == SIGSTOP;
   };
   for (int signal = 1; signal <= SIGRTMAX; ++signal) {
     if (signal > SIGSYS && signal < SIGRTMIN) continue;  // glibc's internal real-time signals
@@ -94,8 +95,9 @@ TEST_CASE("every signal whose default action ends the process has a policy", "[d
   CHECK(rispa::daemon::signal_name(SIGRTMIN + 2) == "SIGRTMIN+2");
 }
 
-TEST_CASE("signals against a regulating rig: vented through the SIGTERM path, ignored, or vented before dying",
-          "[daemon][signals]") {
+TEST_CASE(
+    "signals against a regulating rig: vented through the SIGTERM path, ignored, or vented before dying",
+    "[daemon][signals]") {
   rispa::daemon::LoopServices services;
   services.shutdown = &rispa::daemon::shutdown_flag();
   rispa::testing::SimRig rig(R"({"type":"regulation","target_mm":[15],"time_s":3})", services);
@@ -124,7 +126,8 @@ TEST_CASE("signals against a regulating rig: vented through the SIGTERM path, ig
         CHECK((WIFSIGNALED(outcome.status) && WTERMSIG(outcome.status) == signal));
         CHECK(outcome.report.find(vented + "\n") != std::string::npos);
         break;
-      case SignalPolicy::keep: break;
+      case SignalPolicy::keep:
+        break;
     }
   }
 }

@@ -2,9 +2,8 @@
 // integration time, LED current and pulses (tools/calibration_table.py writes them): every point
 // on the curve, and the table's piecewise-linear inverse within 0.02 mm of the curve's inverse.
 
-#include <cmath>
-
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "drivers/vcnl4040/config.hpp"
 #include "drivers/vcnl4040/registers.hpp"
@@ -18,7 +17,8 @@ TEST_CASE("sim.toml calibration tables match the plant's sensor curve", "[daemon
   const auto& sensors = configuration.daemon.sensors;
   REQUIRE(sensors.size() == configuration.hcs_count());
   for (const vcnl::SensorConfig& sensor : sensors) {
-    const double gain = vcnl::gain_vs_reference(sensor.integration_time, sensor.led_current, sensor.multi_pulse);
+    const double gain =
+        vcnl::gain_vs_reference(sensor.integration_time, sensor.led_current, sensor.multi_pulse);
     REQUIRE(sensor.calibration.size() >= 2);
     for (const vcnl::CalibrationPoint& point : sensor.calibration) {
       INFO(sensor.name << " at " << point.distance_mm << " mm");

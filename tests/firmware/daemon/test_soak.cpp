@@ -1,20 +1,20 @@
-// The soak in CI: three simulated hours of config/protocols/soak_hour.toml (its text three times: twelve phases)
-// through rispad in virtual time with telemetry decimated (every = 50). Resident memory, sampled against the
-// simulated time, follows the plan of the phase running (and of the next, built ahead), so hours are compared at
-// their peaks: the third hour's stays within 1 MiB of the second's, the first whose plans are all built by the
-// runner thread (the first phase's is built before the start). The hours track alike (RMSE from the per-phase
-// summary, which sums every period). scripts/bench runs the same for 24 h and reports the figures.
+// The soak in CI: three simulated hours of config/protocols/soak_hour.toml (its text three times: twelve
+// phases) through rispad in virtual time with telemetry decimated (every = 50). Resident memory, sampled
+// against the simulated time, follows the plan of the phase running (and of the next, built ahead), so hours
+// are compared at their peaks: the third hour's stays within 1 MiB of the second's, the first whose plans are
+// all built by the runner thread (the first phase's is built before the start). The hours track alike (RMSE
+// from the per-phase summary, which sums every period). scripts/bench runs the same for 24 h and reports the
+// figures.
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <catch2/catch.hpp>
-#include <nlohmann/json.hpp>
 
 #include "process.hpp"
 
@@ -64,7 +64,8 @@ std::string write_text(const std::string& path, const std::string& text) {
 TEST_CASE("soak: 3 h of a four-phase protocol in virtual time, flat memory, the hours alike",
           "[daemon][telemetry][soak]") {
   ScratchDir scratch;
-  const std::string hour = rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/protocols/soak_hour.toml");
+  const std::string hour =
+      rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/protocols/soak_hour.toml");
   REQUIRE(!hour.empty());
   const std::string protocol = write_text(scratch.file("soak.toml"), hour + hour + hour);
   std::string config = rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
@@ -72,10 +73,10 @@ TEST_CASE("soak: 3 h of a four-phase protocol in virtual time, flat memory, the 
   REQUIRE(section != std::string::npos);
   config.insert(section + 12, "every = 50\n");
   const std::string csv = scratch.file("soak.csv");
-  rispa::testing::Process rispad({RISPAD_PATH, "--config", write_text(scratch.file("sim.toml"), config),
-                                  "--virtual-time", "--duration", "10801", "--telemetry", csv, "--protocol", protocol,
-                                  "--socket", scratch.file("rispad.sock")},
-                                 scratch.file("rispad"));
+  rispa::testing::Process rispad(
+      {RISPAD_PATH, "--config", write_text(scratch.file("sim.toml"), config), "--virtual-time", "--duration",
+       "10801", "--telemetry", csv, "--protocol", protocol, "--socket", scratch.file("rispad.sock")},
+      scratch.file("rispad"));
   std::vector<long> hourly_peak_kib(3, -1);
   int code = -1;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);  // sanitizers: slow
@@ -105,15 +106,17 @@ TEST_CASE("soak: 3 h of a four-phase protocol in virtual time, flat memory, the 
   }
   std::vector<double> rmse_mm;
   for (std::size_t h = 0; h < 3; ++h) rmse_mm.push_back(std::sqrt(sq[h] / n[h]));
-  WARN("soak 3 h: RMSE per hour " << rmse_mm[0] << ", " << rmse_mm[1] << ", " << rmse_mm[2] << " mm; peak RSS per hour "
-                                  << hourly_peak_kib[0] << ", " << hourly_peak_kib[1] << ", " << hourly_peak_kib[2]
-                                  << " KiB");
+  WARN("soak 3 h: RMSE per hour " << rmse_mm[0] << ", " << rmse_mm[1] << ", " << rmse_mm[2]
+                                  << " mm; peak RSS per hour " << hourly_peak_kib[0] << ", "
+                                  << hourly_peak_kib[1] << ", " << hourly_peak_kib[2] << " KiB");
   const auto [lowest, highest] = std::minmax_element(rmse_mm.begin(), rmse_mm.end());
   CHECK(*highest / *lowest - 1.0 < 0.05);
   CHECK(summary["run"]["faults"] == 0);
   for (const long peak : hourly_peak_kib) REQUIRE(peak > 0);
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-  WARN("RSS bounds not checked under a sanitizer (its shadow memory and quarantine say nothing of rispad's own)");
+  WARN(
+      "RSS bounds not checked under a sanitizer (its shadow memory and quarantine say nothing of rispad's "
+      "own)");
 #else
   CHECK(hourly_peak_kib[2] - hourly_peak_kib[1] < 1024);
   CHECK(hourly_peak_kib[2] < 40 * 1024);

@@ -4,13 +4,12 @@
 
 #include <sys/stat.h>
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <thread>
-
-#include <catch2/catch.hpp>
 
 #include "process.hpp"
 
@@ -28,8 +27,8 @@ TEST_CASE("rispad refuses a command socket directory others can write to", "[dae
   REQUIRE(::mkdir(open_dir.c_str(), 0700) == 0);
   REQUIRE(::chmod(open_dir.c_str(), 0777) == 0);
   std::string err;
-  const int code = rispa::testing::run({RISPAD_PATH, "--config", kSimConfig, "--virtual-time", "--duration", "1",
-                                        "--socket", open_dir + "/rispad.sock"},
+  const int code = rispa::testing::run({RISPAD_PATH, "--config", kSimConfig, "--virtual-time", "--duration",
+                                        "1", "--socket", open_dir + "/rispad.sock"},
                                        scratch.file("open"), nullptr, &err);
   INFO(err);
   CHECK(code == 1);
@@ -42,8 +41,8 @@ TEST_CASE("sim.toml's command socket is per user, under $XDG_RUNTIME_DIR/rispa",
   const std::string runtime_dir = scratch.file("xdg");
   REQUIRE(::mkdir(runtime_dir.c_str(), 0700) == 0);
   ::unsetenv("XDG_RUNTIME_DIR");  // the child gets exactly the one below
-  rispa::testing::Process rispad({RISPAD_PATH, "--config", kSimConfig, "--duration", "5"}, scratch.file("rispad"),
-                                 {"XDG_RUNTIME_DIR=" + runtime_dir});
+  rispa::testing::Process rispad({RISPAD_PATH, "--config", kSimConfig, "--duration", "5"},
+                                 scratch.file("rispad"), {"XDG_RUNTIME_DIR=" + runtime_dir});
   const std::string socket = runtime_dir + "/rispa/rispad-sim.sock";
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   while (!std::filesystem::is_socket(socket) && std::chrono::steady_clock::now() < deadline) {

@@ -22,7 +22,8 @@ TEST_CASE("state machine: boot to running and back", "[daemon][state]") {
 }
 
 TEST_CASE("state machine: every state faults to safe, latched until reset", "[daemon][state]") {
-  for (const State s : {State::boot, State::self_test, State::idle, State::running, State::hold, State::safe}) {
+  for (const State s :
+       {State::boot, State::self_test, State::idle, State::running, State::hold, State::safe}) {
     const auto t = next_state(s, Event::fault, true);
     CHECK(t.accepted);
     CHECK(t.next == State::safe);

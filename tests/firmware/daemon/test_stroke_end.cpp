@@ -1,14 +1,14 @@
-// The whole stroke end to end (issue 14): rispad in virtual time on rigs 15-30 % off the model, set in [plant] of
-// config/sim.toml. A target at the stroke end on a softer, slower rig is held offset-free; one the rig cannot reach
-// shows its time at the pressure limit (telemetry `sat`, a log line, optionally the pressure_saturated fault);
-// the telemetry `ref` is what the controller tracks and `ref_requested` the program's reference.
+// The whole stroke end to end (issue 14): rispad in virtual time on rigs 15-30 % off the model, set in
+// [plant] of config/sim.toml. A target at the stroke end on a softer, slower rig is held offset-free; one the
+// rig cannot reach shows its time at the pressure limit (telemetry `sat`, a log line, optionally the
+// pressure_saturated fault); the telemetry `ref` is what the controller tracks and `ref_requested` the
+// program's reference.
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "process.hpp"
 #include "telemetry_csv.hpp"
@@ -24,13 +24,15 @@ void replace_once(std::string& text, const std::string& from, const std::string&
 }
 
 // config/sim.toml with the rig's stiffness, damping and mass scaled as given and `limits` added to [limits].
-std::string rig_config(const rispa::testing::ScratchDir& scratch, double stiffness, double damping, double mass,
-                       const std::string& limits = "") {
+std::string rig_config(const rispa::testing::ScratchDir& scratch, double stiffness, double damping,
+                       double mass, const std::string& limits = "") {
   std::string text = rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
-  replace_once(text, "stiffness_n_per_m_scale = 1.1", "stiffness_n_per_m_scale = " + std::to_string(stiffness));
+  replace_once(text, "stiffness_n_per_m_scale = 1.1",
+               "stiffness_n_per_m_scale = " + std::to_string(stiffness));
   replace_once(text, "damping_n_s_per_m_scale = 0.9", "damping_n_s_per_m_scale = " + std::to_string(damping));
   replace_once(text, "mass_kg_scale = 1.1", "mass_kg_scale = " + std::to_string(mass));
-  if (!limits.empty()) replace_once(text, "self_test_timeout_s = 2.0", "self_test_timeout_s = 2.0\n" + limits);
+  if (!limits.empty())
+    replace_once(text, "self_test_timeout_s = 2.0", "self_test_timeout_s = 2.0\n" + limits);
   const std::string path = scratch.file("rig.toml");
   std::ofstream(path) << text;
   return path;
@@ -46,10 +48,10 @@ Run run(const rispa::testing::ScratchDir& scratch, const std::string& config, co
         double duration_s) {
   const std::string csv = scratch.file("telemetry.csv");
   std::string err;
-  const int code = rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration",
-                                        std::to_string(duration_s), "--telemetry", csv, "--program", program,
-                                        "--socket", scratch.file("rispad.sock")},
-                                       scratch.file("rispad"), nullptr, &err);
+  const int code = rispa::testing::run(
+      {RISPAD_PATH, "--config", config, "--virtual-time", "--duration", std::to_string(duration_s),
+       "--telemetry", csv, "--program", program, "--socket", scratch.file("rispad.sock")},
+      scratch.file("rispad"), nullptr, &err);
   return {code, err, rispa::testing::TelemetryCsv(csv)};
 }
 
@@ -68,10 +70,13 @@ double mean(const rispa::testing::TelemetryCsv& csv, const std::string& column, 
 
 }  // namespace
 
-TEST_CASE("stroke end: a regulation to 20 mm on a rig with stiffness 0.85, damping 1.2, mass 1.2 settles within 0.05 mm",
-          "[daemon][e2e][stroke]") {
+TEST_CASE(
+    "stroke end: a regulation to 20 mm on a rig with stiffness 0.85, damping 1.2, mass 1.2 settles within "
+    "0.05 mm",
+    "[daemon][e2e][stroke]") {
   rispa::testing::ScratchDir scratch;
-  const Run r = run(scratch, rig_config(scratch, 0.85, 1.2, 1.2), R"({"type":"regulation","target_mm":20,"time_s":3})", 8.0);
+  const Run r = run(scratch, rig_config(scratch, 0.85, 1.2, 1.2),
+                    R"({"type":"regulation","target_mm":20,"time_s":3})", 8.0);
   INFO(r.err);
   REQUIRE(r.code == 0);
   for (std::size_t i = 1; i <= kHcs; ++i) {
@@ -81,8 +86,10 @@ TEST_CASE("stroke end: a regulation to 20 mm on a rig with stiffness 0.85, dampi
   }
 }
 
-TEST_CASE("stroke end: a target out of the rig's reach is flagged: sat columns, status, a log line; a fault on request",
-          "[daemon][e2e][saturation]") {
+TEST_CASE(
+    "stroke end: a target out of the rig's reach is flagged: sat columns, status, a log line; a fault on "
+    "request",
+    "[daemon][e2e][saturation]") {
   rispa::testing::ScratchDir scratch;
   // 30 % stiffer: 20 mm needs 65 kPa, the limit is 50 kPa.
   const std::string program = R"({"type":"regulation","target_mm":20,"time_s":3})";
@@ -92,7 +99,8 @@ TEST_CASE("stroke end: a target out of the rig's reach is flagged: sat columns, 
     CHECK(r.code == 0);
     CHECK(r.err.find("HCS at its pressure limit for [limits] saturation_warn_s") != std::string::npos);
     CHECK(r.err.find("hcs=1") != std::string::npos);
-    // Saturated from the start of the rise: about the run's 6 s (less self-test and the first rise's periods).
+    // Saturated from the start of the rise: about the run's 6 s (less self-test and the first rise's
+    // periods).
     const std::size_t last = r.csv.size() - 2;  // the last row is after the end's disarm
     for (std::size_t i = 1; i <= kHcs; ++i) {
       const double sat_s = r.csv.number(last, "sat" + std::to_string(i));
@@ -121,7 +129,8 @@ TEST_CASE("telemetry: ref is what the controller tracks, ref_requested the progr
           "[daemon][e2e][telemetry]") {
   rispa::testing::ScratchDir scratch;
   // A finite-time regulation regulates straight to its target; the program's own reference is a smooth path.
-  const Run r = run(scratch, rig_config(scratch, 1.1, 0.9, 1.1), R"({"type":"regulation","target_mm":15,"time_s":3})", 4.0);
+  const Run r = run(scratch, rig_config(scratch, 1.1, 0.9, 1.1),
+                    R"({"type":"regulation","target_mm":15,"time_s":3})", 4.0);
   INFO(r.err);
   REQUIRE(r.code == 0);
   bool seen_midway = false;
@@ -139,7 +148,8 @@ TEST_CASE("telemetry: ref is what the controller tracks, ref_requested the progr
   }
   CHECK(seen_midway);
   // A peristalsis tracks its wave: the two columns agree.
-  const Run wave = run(scratch, rig_config(scratch, 1.1, 0.9, 1.1), R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":10})", 3.0);
+  const Run wave = run(scratch, rig_config(scratch, 1.1, 0.9, 1.1),
+                       R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":10})", 3.0);
   REQUIRE(wave.code == 0);
   for (std::size_t row = 0; row < wave.csv.size(); ++row) {
     CHECK(wave.csv.number(row, "ref1") == Approx(wave.csv.number(row, "ref_requested1")).margin(1e-9));

@@ -3,6 +3,7 @@
 // with a message naming the key and the bound. The rig here has a 10 mm stroke, so the shipped presets'
 // 15 mm contraction is beyond it too.
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -11,8 +12,6 @@
 #include <system_error>
 #include <thread>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "process.hpp"
 #include "rispa/service/command_client.hpp"
@@ -39,7 +38,8 @@ std::string short_stroke_config(const rispa::testing::ScratchDir& scratch, const
   replace_once(text, "stroke_min_mm = -3.0", "stroke_min_mm = -2.0");
   replace_once(text, "stroke_max_mm = 23.0", "stroke_max_mm = 12.0");
   replace_once(text, "amplitude_mm = 15.0", "amplitude_mm = 8.0");
-  if (!program.empty()) replace_once(text, "type = \"peristalsis\"\nfrequency_hz = 0.05\namplitude_mm = 8.0", program);
+  if (!program.empty())
+    replace_once(text, "type = \"peristalsis\"\nfrequency_hz = 0.05\namplitude_mm = 8.0", program);
   const std::string path = scratch.file(name);
   std::ofstream(path) << text;
   return path;
@@ -53,7 +53,8 @@ struct Beyond {
 // Every program type with a parameter that puts its reference beyond the 10 mm stroke.
 std::vector<Beyond> beyond_stroke(const std::string& trajectory_csv) {
   return {
-      {R"({"type":"regulation","target_mm":[15],"time_s":3})", "program.target_mm: 15 mm is beyond the stroke (0..10 mm)"},
+      {R"({"type":"regulation","target_mm":[15],"time_s":3})",
+       "program.target_mm: 15 mm is beyond the stroke (0..10 mm)"},
       {R"({"type":"regulation","target_mm":[5,5,12,5,5],"time_s":3})",
        "program.target_mm: HCS 3: 12 mm is beyond the stroke (0..10 mm)"},
       {R"({"type":"regulation","target_mm":[-1],"time_s":3})", "out of range"},
@@ -63,7 +64,8 @@ std::vector<Beyond> beyond_stroke(const std::string& trajectory_csv) {
        "program.amplitude_mm: offset_mm + amplitude_mm = 13 mm is beyond the stroke (0..10 mm)"},
       {R"({"type":"peristalsis","frequency_hz":0.05,"amplitude_mm":0,"offset_mm":11})",
        "program.offset_mm: 11 mm is beyond the stroke (0..10 mm)"},
-      {R"({"type":"preset","name":"dumping"})", "program.name: preset 'dumping': 15 mm is beyond the stroke (0..10 mm)"},
+      {R"({"type":"preset","name":"dumping"})",
+       "program.name: preset 'dumping': 15 mm is beyond the stroke (0..10 mm)"},
       {R"({"type":"trajectory","file":")" + trajectory_csv + R"("})", "z1: outside the stroke [0, 10] mm"},
   };
 }
@@ -94,9 +96,9 @@ TEST_CASE("stroke rule: --program refuses every program type beyond the stroke (
   const std::string config = short_stroke_config(scratch, "short_stroke.toml");
   for (const Beyond& beyond : beyond_stroke(write_trajectory(scratch))) {
     std::string err;
-    const int code = rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "2",
-                                          "--program", beyond.program},
-                                         scratch.file("program"), nullptr, &err);
+    const int code = rispa::testing::run(
+        {RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "2", "--program", beyond.program},
+        scratch.file("program"), nullptr, &err);
     INFO(beyond.program << " -> exit " << code << ": " << err);
     CHECK(code == 2);
     CHECK(err.find(beyond.expected) != std::string::npos);
@@ -105,8 +107,8 @@ TEST_CASE("stroke rule: --program refuses every program type beyond the stroke (
   for (const char* ok : {R"({"type":"regulation","target_mm":[10],"time_s":1})",
                          R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":6,"offset_mm":4})"}) {
     std::string err;
-    const int code = rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "1",
-                                          "--socket", scratch.file("ok.sock"), "--program", ok},
+    const int code = rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration",
+                                          "1", "--socket", scratch.file("ok.sock"), "--program", ok},
                                          scratch.file("ok"), nullptr, &err);
     INFO(ok << " -> " << err);
     CHECK(code == 0);
@@ -126,22 +128,27 @@ TEST_CASE("stroke rule: --check-config refuses every program type beyond the str
        "key 'program.target_mm': 15 mm is beyond the stroke (0..10 mm)"},
       {"type = \"peristalsis\"\nfrequency_hz = 0.05\namplitude_mm = 8.0\noffset_mm = 5.0",
        "key 'program.amplitude_mm': offset_mm + amplitude_mm = 13 mm is beyond the stroke (0..10 mm)"},
-      {"type = \"preset\"\nname = \"normal\"", "key 'program.name': preset 'normal': 15 mm is beyond the stroke (0..10 mm)"},
+      {"type = \"preset\"\nname = \"normal\"",
+       "key 'program.name': preset 'normal': 15 mm is beyond the stroke (0..10 mm)"},
       {"type = \"trajectory\"\nfile = \"" + csv + "\"", "z1: outside the stroke [0, 10] mm"},
   };
   int number = 0;
   for (const Case& c : cases) {
-    const std::string config = short_stroke_config(scratch, "case" + std::to_string(++number) + ".toml", c.program);
+    const std::string config =
+        short_stroke_config(scratch, "case" + std::to_string(++number) + ".toml", c.program);
     std::string err;
-    const int code = rispa::testing::run({RISPAD_PATH, "--check-config", config}, scratch.file("check"), nullptr, &err);
+    const int code =
+        rispa::testing::run({RISPAD_PATH, "--check-config", config}, scratch.file("check"), nullptr, &err);
     INFO(c.program << " -> exit " << code << ": " << err);
     CHECK(code == 2);
     CHECK(err.find(c.expected) != std::string::npos);
   }
   // A preset within the stroke (gastroparesis contracts by 6 mm) passes.
-  const std::string within = short_stroke_config(scratch, "within.toml", "type = \"preset\"\nname = \"gastroparesis\"");
+  const std::string within =
+      short_stroke_config(scratch, "within.toml", "type = \"preset\"\nname = \"gastroparesis\"");
   std::string err;
-  const int code = rispa::testing::run({RISPAD_PATH, "--check-config", within}, scratch.file("within"), nullptr, &err);
+  const int code =
+      rispa::testing::run({RISPAD_PATH, "--check-config", within}, scratch.file("within"), nullptr, &err);
   INFO(err);
   CHECK(code == 0);
 }
@@ -151,8 +158,9 @@ TEST_CASE("stroke rule: the socket's program and stream refuse a reference beyon
   rispa::testing::ScratchDir scratch;
   const std::string socket = scratch.file("rispad.sock");
   const std::string csv = write_trajectory(scratch);
-  rispa::testing::Process rispad({RISPAD_PATH, "--config", short_stroke_config(scratch, "short_stroke.toml"), "--socket", socket},
-                                 scratch.file("rispad"));
+  rispa::testing::Process rispad(
+      {RISPAD_PATH, "--config", short_stroke_config(scratch, "short_stroke.toml"), "--socket", socket},
+      scratch.file("rispad"));
   const auto client = connect(socket);
   for (int i = 0; i < 300 && client->request({{"cmd", "status"}}).value("state", "") != "running"; ++i) {
     std::this_thread::sleep_for(10ms);
@@ -179,7 +187,8 @@ TEST_CASE("stroke rule: the socket's program and stream refuse a reference beyon
   const json status = client->request({{"cmd", "status"}});
   CHECK(status["state"] == "running");
   CHECK(status["program"]["type"] == "peristalsis");
-  CHECK(client->request({{"cmd", "program"}, {"type", "regulation"}, {"target_mm", {10}}, {"time_s", 1}})["ok"] == true);
+  CHECK(client->request(
+            {{"cmd", "program"}, {"type", "regulation"}, {"target_mm", {10}}, {"time_s", 1}})["ok"] == true);
   CHECK(client->request({{"cmd", "stream"}, {"z_mm", {10}}})["ok"] == true);
   rispad.signal(SIGTERM);
   CHECK(rispad.wait_for(5000ms) == 0);

@@ -1,10 +1,9 @@
 // systemd integration: READY=1 after self-test and WATCHDOG=1 from the running binary; the
 // watchdog kicks stop as soon as the loop is unhealthy (safe state).
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <thread>
-
-#include <catch2/catch.hpp>
 
 #include "notify_socket_listener.hpp"
 #include "process.hpp"

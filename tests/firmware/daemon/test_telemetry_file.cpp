@@ -3,14 +3,13 @@
 // (several files, each with the header, whose rows together are the run's, gap-free) and zstd compression
 // (the zstd CLI decompresses it to the rows of an uncompressed run).
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
-#include <nlohmann/json.hpp>
 
 #include "process.hpp"
 #include "rispa/daemon/configuration.hpp"
@@ -36,12 +35,13 @@ std::string sim_config_with(const ScratchDir& scratch, const std::string& settin
   return path;
 }
 
-void run_rispad(const ScratchDir& scratch, const std::string& config, const std::string& csv, double duration_s) {
+void run_rispad(const ScratchDir& scratch, const std::string& config, const std::string& csv,
+                double duration_s) {
   std::string err;
-  const int code = rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration",
-                                        std::to_string(duration_s), "--telemetry", csv, "--program", kProgram,
-                                        "--socket", scratch.file("rispad.sock")},
-                                       scratch.file("rispad"), nullptr, &err);
+  const int code = rispa::testing::run(
+      {RISPAD_PATH, "--config", config, "--virtual-time", "--duration", std::to_string(duration_s),
+       "--telemetry", csv, "--program", kProgram, "--socket", scratch.file("rispad.sock")},
+      scratch.file("rispad"), nullptr, &err);
   INFO(err);
   REQUIRE(code == 0);
 }
@@ -67,7 +67,8 @@ std::vector<std::string> machine_free_rows(const TelemetryCsv& csv) {
   std::vector<std::string> rows;
   for (std::size_t row = 0; row < csv.size(); ++row) {
     std::string text;
-    for (const char* column : {"t", "state", "ref1", "meas3", "est5", "true2", "cmd4", "p1", "phase", "program_t"}) {
+    for (const char* column :
+         {"t", "state", "ref1", "meas3", "est5", "true2", "cmd4", "p1", "phase", "program_t"}) {
       text += csv.text(row, column) + ',';
     }
     rows.push_back(text);
@@ -77,8 +78,9 @@ std::vector<std::string> machine_free_rows(const TelemetryCsv& csv) {
 
 }  // namespace
 
-TEST_CASE("telemetry header: firmware, configuration hash and the effective parameters the file was made with",
-          "[daemon][telemetry][e2e]") {
+TEST_CASE(
+    "telemetry header: firmware, configuration hash and the effective parameters the file was made with",
+    "[daemon][telemetry][e2e]") {
   ScratchDir scratch;
   const std::string csv_path = scratch.file("t.csv");
   run_rispad(scratch, kSimConfig, csv_path, 2.0);
@@ -99,7 +101,8 @@ TEST_CASE("telemetry header: firmware, configuration hash and the effective para
   for (std::size_t i = 0; i < configuration.hcs_count(); ++i) {
     const std::string hcs = "hcs" + std::to_string(i + 1) + ".";
     for (const auto& member : rispa::model::kHcsParameterMembers) {
-      CHECK(header_number(csv, "model." + hcs + std::string(member.key)) == configuration.model.hcs[i].*member.field);
+      CHECK(header_number(csv, "model." + hcs + std::string(member.key)) ==
+            configuration.model.hcs[i].*member.field);
       CHECK(header_number(csv, "plant." + hcs + std::string(member.key)) ==
             configuration.plant->parameters.hcs[i].*member.field);
     }
@@ -111,12 +114,14 @@ TEST_CASE("telemetry header: firmware, configuration hash and the effective para
   CHECK(header_number(csv, "controller.horizon_s") == c.horizon_s);
   CHECK(header_number(csv, "controller.kf_disturbance_walk_pa") == c.kf_disturbance_walk_pa);
   CHECK(header_number(csv, "controller.pressure_max_pa") == c.pressure_max_pa);
-  CHECK(header_number(csv, "plant.regulator_time_constant_s") == configuration.plant->realism.regulator_time_constant_s);
+  CHECK(header_number(csv, "plant.regulator_time_constant_s") ==
+        configuration.plant->realism.regulator_time_constant_s);
   CHECK(header_number(csv, "plant.sensor_noise_counts") == configuration.plant->realism.sensor_noise_counts);
   CHECK(header_number(csv, "plant.seed") == static_cast<double>(configuration.plant->realism.seed));
 }
 
-TEST_CASE("telemetry every = 5: a fifth of the rows, the summary still from every period", "[daemon][telemetry][e2e]") {
+TEST_CASE("telemetry every = 5: a fifth of the rows, the summary still from every period",
+          "[daemon][telemetry][e2e]") {
   ScratchDir scratch;
   run_rispad(scratch, kSimConfig, scratch.file("all.csv"), 5.0);
   const std::string config = sim_config_with(scratch, "every = 5");
@@ -127,14 +132,18 @@ TEST_CASE("telemetry every = 5: a fifth of the rows, the summary still from ever
   REQUIRE(fifth.size() == 50);
   for (std::size_t row = 0; row < fifth.size(); ++row) CHECK(fifth.text(row, "t") == all.text(5 * row, "t"));
   CHECK(fifth.comments().at("telemetry.every") == "5");
-  const auto summary_all = nlohmann::json::parse(rispa::testing::read_text(scratch.file("all.csv.summary.json")));
-  const auto summary_fifth = nlohmann::json::parse(rispa::testing::read_text(scratch.file("fifth.csv.summary.json")));
+  const auto summary_all =
+      nlohmann::json::parse(rispa::testing::read_text(scratch.file("all.csv.summary.json")));
+  const auto summary_fifth =
+      nlohmann::json::parse(rispa::testing::read_text(scratch.file("fifth.csv.summary.json")));
   CHECK(summary_fifth["run"]["records"] == 250);
-  CHECK(summary_fifth["run"]["rmse_mm"].get<double>() == Approx(summary_all["run"]["rmse_mm"].get<double>()).epsilon(1e-12));
+  CHECK(summary_fifth["run"]["rmse_mm"].get<double>() ==
+        Approx(summary_all["run"]["rmse_mm"].get<double>()).epsilon(1e-12));
   CHECK(summary_fifth["run"]["saturated_s"] == summary_all["run"]["saturated_s"]);
 }
 
-TEST_CASE("telemetry rotate_s = 1: several files with the header, their rows gap-free", "[daemon][telemetry][e2e]") {
+TEST_CASE("telemetry rotate_s = 1: several files with the header, their rows gap-free",
+          "[daemon][telemetry][e2e]") {
   ScratchDir scratch;
   const std::string config = sim_config_with(scratch, "rotate_s = 1.0");
   const std::string first = scratch.file("rot.csv");
@@ -154,7 +163,8 @@ TEST_CASE("telemetry rotate_s = 1: several files with the header, their rows gap
   for (std::size_t i = 1; i < t.size(); ++i) CHECK(t[i] - t[i - 1] == Approx(0.02).margin(1e-6));
 }
 
-TEST_CASE("telemetry compress = zstd: zstdcat gives the rows of an uncompressed run", "[daemon][telemetry][e2e]") {
+TEST_CASE("telemetry compress = zstd: zstdcat gives the rows of an uncompressed run",
+          "[daemon][telemetry][e2e]") {
   if (std::system("zstd --version >/dev/null 2>&1") != 0) {
     WARN("zstd CLI not installed: skipped");
     return;
@@ -175,17 +185,19 @@ TEST_CASE("telemetry compress = zstd: zstdcat gives the rows of an uncompressed 
   CHECK(rows == machine_free_rows(TelemetryCsv(scratch.file("plain.csv"))));
 }
 
-TEST_CASE("telemetry compress = zstd to a full disk: records lost, exit 3, as uncompressed", "[daemon][telemetry][e2e]") {
+TEST_CASE("telemetry compress = zstd to a full disk: records lost, exit 3, as uncompressed",
+          "[daemon][telemetry][e2e]") {
   ScratchDir scratch;
   const std::string config = sim_config_with(scratch, "compress = \"zstd\"");
   std::string err;
-  const int code = rispa::testing::run({RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "5",
-                                        "--telemetry", "/dev/full", "--program", kProgram, "--socket",
-                                        scratch.file("rispad.sock")},
-                                       scratch.file("rispad"), nullptr, &err);
+  const int code = rispa::testing::run(
+      {RISPAD_PATH, "--config", config, "--virtual-time", "--duration", "5", "--telemetry", "/dev/full",
+       "--program", kProgram, "--socket", scratch.file("rispad.sock")},
+      scratch.file("rispad"), nullptr, &err);
   INFO(err);
   CHECK(code == 3);
-  CHECK(err.find("is incomplete: 0 records written, 0 dropped (queue full), 250 lost to write errors, header not "
-                 "written (No space left on device)") != std::string::npos);
+  CHECK(err.find(
+            "is incomplete: 0 records written, 0 dropped (queue full), 250 lost to write errors, header not "
+            "written (No space left on device)") != std::string::npos);
   CHECK(err.find("ended in state idle") != std::string::npos);
 }

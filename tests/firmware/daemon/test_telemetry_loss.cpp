@@ -8,11 +8,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <csignal>
 #include <cstdio>
 #include <string>
-
-#include <catch2/catch.hpp>
 
 #include "rispad_instance.hpp"
 
@@ -40,16 +39,20 @@ Counts exit_counts(const std::string& err) {
   if (at == std::string::npos) return {};
   unsigned long long written = 0, dropped = 0, lost = 0;
   int consumed = 0;
-  const int fields = std::sscanf(err.c_str() + at,
-                                 "is incomplete: %llu records written, %llu dropped (queue full), %llu lost to write%n",
-                                 &written, &dropped, &lost, &consumed);
+  const int fields =
+      std::sscanf(err.c_str() + at,
+                  "is incomplete: %llu records written, %llu dropped (queue full), %llu lost to write%n",
+                  &written, &dropped, &lost, &consumed);
   if (fields != 3 || consumed == 0) return {};
   return {true, static_cast<uint64_t>(written), static_cast<uint64_t>(dropped), static_cast<uint64_t>(lost)};
 }
 
-std::vector<std::string> rispad_virtual(const std::string& socket, const std::string& telemetry, const std::string& duration) {
-  return {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml", "--socket", socket,
-          "--virtual-time", "--duration", duration, "--telemetry", telemetry};
+std::vector<std::string> rispad_virtual(const std::string& socket, const std::string& telemetry,
+                                        const std::string& duration) {
+  return {RISPAD_PATH,  "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
+          "--socket",   socket,     "--virtual-time",
+          "--duration", duration,   "--telemetry",
+          telemetry};
 }
 
 }  // namespace
@@ -62,7 +65,8 @@ TEST_CASE("virtual time with telemetry to /dev/full ends, says the records were 
   const std::string err = rispad.err();
   INFO(err);
   CHECK(code == 3);
-  CHECK(count(err, "telemetry: writing /dev/full failed (No space left on device)") == 1);  // once, not per record
+  CHECK(count(err, "telemetry: writing /dev/full failed (No space left on device)") ==
+        1);  // once, not per record
   const Counts counts = exit_counts(err);
   REQUIRE(counts.found);
   CHECK(counts.written == 0);
@@ -75,7 +79,8 @@ TEST_CASE("real time with telemetry to /dev/full: status counts the lost records
           "[daemon][telemetry][e2e]") {
   rispa::testing::ScratchDir scratch;
   RispadInstance rispad(scratch, "full", {"--telemetry", "/dev/full"});
-  const auto status = rispad.wait_status([](const nlohmann::json& s) { return s["telemetry"].value("lost", 0) > 20; });
+  const auto status =
+      rispad.wait_status([](const nlohmann::json& s) { return s["telemetry"].value("lost", 0) > 20; });
   INFO(status.dump());
   CHECK(status["state"] == "running");
   CHECK(status["telemetry"]["written"] == 0);
@@ -89,8 +94,9 @@ TEST_CASE("real time with telemetry to /dev/full: status counts the lost records
   CHECK(err.find("warning: telemetry /dev/full is incomplete: 0 records written") != std::string::npos);
 }
 
-TEST_CASE("a file-size limit: the file holds exactly the records counted as written, whole lines only, exit 3",
-          "[daemon][telemetry][e2e]") {
+TEST_CASE(
+    "a file-size limit: the file holds exactly the records counted as written, whole lines only, exit 3",
+    "[daemon][telemetry][e2e]") {
   rispa::testing::ScratchDir scratch;
   const std::string csv = scratch.file("t.csv");
   // ulimit -f 48: 48 KiB, the header (about 14 KiB) and about a hundred rows of the 250. SIGXFSZ is ignored,
@@ -105,7 +111,8 @@ TEST_CASE("a file-size limit: the file holds exactly the records counted as writ
   const std::string text = rispa::testing::read_text(csv);
   REQUIRE(!text.empty());
   CHECK(text.back() == '\n');
-  const std::size_t rows = count(text, "\n") - 1 - (count(text, "\n#") + 1);  // minus the column names and comments
+  const std::size_t rows =
+      count(text, "\n") - 1 - (count(text, "\n#") + 1);  // minus the column names and comments
   CHECK(rows > 10);
   const Counts counts = exit_counts(err);
   REQUIRE(counts.found);
@@ -126,7 +133,8 @@ TEST_CASE("telemetry to a pipe whose reader exits: SIGPIPE does not kill, EPIPE 
   rispad.wait_state("running");
   std::this_thread::sleep_for(200ms);
   ::close(reader);  // the reader exits
-  const auto status = rispad.wait_status([](const nlohmann::json& s) { return s["telemetry"].value("lost", 0) > 5; });
+  const auto status =
+      rispad.wait_status([](const nlohmann::json& s) { return s["telemetry"].value("lost", 0) > 5; });
   INFO(status.dump());
   CHECK(status["state"] == "running");
   CHECK(status["telemetry"]["written"].get<uint64_t>() > 0);
@@ -143,7 +151,8 @@ TEST_CASE("virtual time with telemetry to a pipe nobody reads neither hangs nor 
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // open, never read
   REQUIRE(reader >= 0);
-  Process rispad(rispad_virtual(scratch.file("s.sock"), fifo, "0"), scratch.file("stalled"));  // until stopped
+  Process rispad(rispad_virtual(scratch.file("s.sock"), fifo, "0"),
+                 scratch.file("stalled"));  // until stopped
   // Until the pipe is full and the writer has given up on it (logged once).
   for (int i = 0; i < 3000 && rispad.err().find("telemetry: writing") == std::string::npos; ++i) {
     std::this_thread::sleep_for(10ms);

@@ -48,7 +48,8 @@ class RawConnection {
     auto last_progress = std::chrono::steady_clock::now();
     while (sent < bytes && std::chrono::steady_clock::now() - last_progress < stall) {
       const std::size_t offset = sent % request.size();  // keep whole lines across partial sends
-      const ssize_t n = ::send(fd_, chunk.data() + offset, chunk.size() - offset, MSG_NOSIGNAL | MSG_DONTWAIT);
+      const ssize_t n =
+          ::send(fd_, chunk.data() + offset, chunk.size() - offset, MSG_NOSIGNAL | MSG_DONTWAIT);
       if (n > 0) {
         sent += static_cast<std::size_t>(n);
         last_progress = std::chrono::steady_clock::now();
@@ -66,7 +67,8 @@ class RawConnection {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     char buffer[65536];
     for (;;) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) return false;
       pollfd pfd{fd_, POLLIN, 0};
       if (::poll(&pfd, 1, static_cast<int>(left.count())) <= 0) continue;

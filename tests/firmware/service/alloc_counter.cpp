@@ -1,10 +1,10 @@
 // Global replacements of every operator new/delete variant, counting per thread. They allocate
 // with malloc/aligned_alloc, so under ASan the memory still comes from ASan's allocator (with its
 // checks); only ASan's new/delete mismatch reports are lost.
+#include "alloc_counter.hpp"
+
 #include <cstdlib>
 #include <new>
-
-#include "alloc_counter.hpp"
 
 namespace {
 
@@ -56,8 +56,12 @@ void* operator new[](std::size_t bytes, const std::nothrow_t&) noexcept {
     return nullptr;
   }
 }
-void* operator new(std::size_t bytes, std::align_val_t alignment) { return allocate_aligned(bytes, alignment); }
-void* operator new[](std::size_t bytes, std::align_val_t alignment) { return allocate_aligned(bytes, alignment); }
+void* operator new(std::size_t bytes, std::align_val_t alignment) {
+  return allocate_aligned(bytes, alignment);
+}
+void* operator new[](std::size_t bytes, std::align_val_t alignment) {
+  return allocate_aligned(bytes, alignment);
+}
 void* operator new(std::size_t bytes, std::align_val_t alignment, const std::nothrow_t&) noexcept {
   try {
     return allocate_aligned(bytes, alignment);

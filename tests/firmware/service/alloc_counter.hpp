@@ -21,9 +21,12 @@ uint64_t thread_deallocations() noexcept;
 // Counts the calling thread's allocations between construction and allocations().
 class AllocationCounter {
  public:
-  AllocationCounter() noexcept : start_allocations_(thread_allocations()), start_deallocations_(thread_deallocations()) {}
+  AllocationCounter() noexcept
+      : start_allocations_(thread_allocations()), start_deallocations_(thread_deallocations()) {}
   [[nodiscard]] uint64_t allocations() const noexcept { return thread_allocations() - start_allocations_; }
-  [[nodiscard]] uint64_t deallocations() const noexcept { return thread_deallocations() - start_deallocations_; }
+  [[nodiscard]] uint64_t deallocations() const noexcept {
+    return thread_deallocations() - start_deallocations_;
+  }
 
  private:
   uint64_t start_allocations_;

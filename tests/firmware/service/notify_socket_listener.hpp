@@ -14,8 +14,8 @@
 #include <sys/un.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
@@ -33,7 +33,8 @@ class NotifySocketListener {
  public:
   NotifySocketListener() {
     char dir_template[] = "/tmp/rispa-notify-XXXXXX";
-    if (::mkdtemp(dir_template) == nullptr) throw std::system_error(errno, std::generic_category(), "mkdtemp");
+    if (::mkdtemp(dir_template) == nullptr)
+      throw std::system_error(errno, std::generic_category(), "mkdtemp");
     dir_ = dir_template;
     path_ = dir_ + "/notify.sock";
     fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
@@ -93,7 +94,8 @@ class NotifySocketListener {
   bool wait_for(std::string_view assignment, std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (;;) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() < 0) return false;
       const auto message = receive(left);
       if (!message) return false;

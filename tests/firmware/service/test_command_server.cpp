@@ -4,22 +4,22 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <condition_variable>
-#include <future>
-#include <mutex>
-#include <catch2/catch.hpp>
 #include <cstring>
 #include <fstream>
+#include <future>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <system_error>
 #include <thread>
 #include <vector>
 
+#include "adversary_clients.hpp"
 #include "rispa/service/command_client.hpp"
 #include "rispa/service/command_server.hpp"
-#include "adversary_clients.hpp"
 #include "test_helpers.hpp"
 
 using nlohmann::json;
@@ -98,7 +98,11 @@ TEST_CASE("malformed requests get error replies and the connection survives") {
   CHECK(handler.calls == 1);
   CHECK(client.request({{"cmd", "stats"}})["ok"] == true);  // still connected
   // Two requests in one write, answered in order.
-  CHECK(client.request_line(R"({"cmd":"status"})" "\n" R"({"cmd":"reset"})").find("status") != std::string::npos);
+  CHECK(client
+            .request_line(R"({"cmd":"status"})"
+                          "\n"
+                          R"({"cmd":"reset"})")
+            .find("status") != std::string::npos);
   CHECK(client.read_reply_line().find("reset") != std::string::npos);
   CHECK(client.request_line(R"({"cmd":"disarm"})").find("disarm") != std::string::npos);
 }
@@ -229,7 +233,11 @@ TEST_CASE("a slow command is answered later; the other clients are served meanwh
   CHECK(built["built"] == true);
   CHECK(built["ok"] == true);
   // On its own connection the replies keep the order of the requests.
-  CHECK(builder.request_line(R"({"cmd":"program"})" "\n" R"({"cmd":"status"})").find("built") != std::string::npos);
+  CHECK(builder
+            .request_line(R"({"cmd":"program"})"
+                          "\n"
+                          R"({"cmd":"status"})")
+            .find("built") != std::string::npos);
   CHECK(builder.read_reply_line().find("status") != std::string::npos);
 }
 
@@ -288,7 +296,9 @@ TEST_CASE("a client that sends without reading is no longer read beyond the outp
   CommandServer server(options, handler);
   rispa::testing::RawConnection flooder(server.path());
   const std::size_t sent = flooder.flood(std::size_t{1} << 20);
-  const std::size_t requests = sent / std::string(R"({"cmd":"status"})" "\n").size();
+  const std::size_t requests = sent / std::string(R"({"cmd":"status"})"
+                                                  "\n")
+                                          .size();
   INFO("sent " << sent << " bytes, served " << server.requests_served());
   // Only what fits the socket buffers and the cap was answered, not the whole megabyte (61 680
   // requests): before the cap every request was answered into an unbounded buffer.

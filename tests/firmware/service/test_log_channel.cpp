@@ -32,14 +32,16 @@ struct Collector {
 
 TEST_CASE("log events are formatted with their field names off the control thread") {
   const LogEvent event{&kOverrun, 0, {23456.0, 20000.0, 0.0, 0.0}};
-  CHECK(rispa::service::format_event(event) == "warning: control cycle overran exec_us=23456 period_us=20000");
+  CHECK(rispa::service::format_event(event) ==
+        "warning: control cycle overran exec_us=23456 period_us=20000");
   CHECK(rispa::service::format_event(LogEvent{&kArmed, 0, {}}) == "notice: armed");
 }
 
 TEST_CASE("rate-limited events print once per interval with the suppressed count") {
   Collector out;
   LogChannel log(out.sink());
-  for (int i = 0; i < 100; ++i) REQUIRE(log.post_at(i * 5'000'000, kOverrun, {25000.0, 20000.0}));  // 0.5 s burst
+  for (int i = 0; i < 100; ++i)
+    REQUIRE(log.post_at(i * 5'000'000, kOverrun, {25000.0, 20000.0}));  // 0.5 s burst
   log.post_at(100, kArmed);
   CHECK(log.process(kSecond / 2) == 2);
   REQUIRE(out.lines.size() == 2);
@@ -49,7 +51,8 @@ TEST_CASE("rate-limited events print once per interval with the suppressed count
   // The next overran cycle after the interval carries the count of the 99 held back.
   log.post_at(kSecond + kSecond / 5, kOverrun, {30000.0, 20000.0});
   CHECK(log.process(kSecond + kSecond / 5) == 1);
-  CHECK(out.lines[2] == "warning: control cycle overran exec_us=30000 period_us=20000 (99 similar suppressed in 1.2 s)");
+  CHECK(out.lines[2] ==
+        "warning: control cycle overran exec_us=30000 period_us=20000 (99 similar suppressed in 1.2 s)");
 
   // A burst that stops still gets its count printed once the interval has passed.
   for (int i = 1; i <= 5; ++i) log.post_at(kSecond + kSecond / 5 + i, kOverrun, {1.0, 2.0});

@@ -36,7 +36,7 @@ TEST_CASE("notifier sends READY, STATUS, STOPPING and rate-limited WATCHDOG to N
 
   constexpr int64_t t0 = 5'000'000'000;
   rispa::testing::AllocationCounter counter;
-  CHECK(notifier.kick_watchdog(t0));                    // first kick goes out at once
+  CHECK(notifier.kick_watchdog(t0));                     // first kick goes out at once
   CHECK_FALSE(notifier.kick_watchdog(t0 + 20'000'000));  // every period asks; at most one per interval
   CHECK_FALSE(notifier.kick_watchdog(t0 + 999'000'000));
   CHECK(notifier.kick_watchdog(t0 + 1'000'000'000));

@@ -74,5 +74,6 @@ TEST_CASE("real clock sleeps to absolute deadlines and skips after a stall") {
   CHECK(after_stall.missed_periods >= 2);
   CHECK(after_stall.latency_ns < kPeriodNs);  // the newest begun slot, not the stale one
   const auto resumed = clock.wait_next();
-  CHECK(resumed.scheduled_ns == after_stall.scheduled_ns + kPeriodNs * static_cast<int64_t>(1 + resumed.missed_periods));
+  CHECK(resumed.scheduled_ns ==
+        after_stall.scheduled_ns + kPeriodNs * static_cast<int64_t>(1 + resumed.missed_periods));
 }

@@ -14,14 +14,16 @@ using rispa::ctl::UsageError;
 TEST_CASE("rispactl builds program and stream requests from key=value arguments") {
   CHECK(rispa::ctl::program_request({"peristalsis", "frequency_hz=0.05", "amplitude_mm=15"}) ==
         json{{"cmd", "program"}, {"type", "peristalsis"}, {"frequency_hz", 0.05}, {"amplitude_mm", 15}});
-  CHECK(rispa::ctl::program_request({"regulation", "targets_mm=15,15,15,15,15", "time_s=3"}) ==
-        json{{"cmd", "program"}, {"type", "regulation"}, {"targets_mm", {15, 15, 15, 15, 15}}, {"time_s", 3}});
+  CHECK(
+      rispa::ctl::program_request({"regulation", "targets_mm=15,15,15,15,15", "time_s=3"}) ==
+      json{{"cmd", "program"}, {"type", "regulation"}, {"targets_mm", {15, 15, 15, 15, 15}}, {"time_s", 3}});
   CHECK(rispa::ctl::program_request({"preset", "name=dyspepsia"}) ==
         json{{"cmd", "program"}, {"type", "preset"}, {"name", "dyspepsia"}});
   CHECK(rispa::ctl::program_request({"trajectory", "path=/x.csv", "loop=true"})["loop"] == true);
   CHECK(rispa::ctl::program_request({R"({"type":"preset","name":"dumping"})"}) ==
         json{{"cmd", "program"}, {"type", "preset"}, {"name", "dumping"}});
-  CHECK(rispa::ctl::stream_request({"z_mm=1,2.5,3,4,5"}) == json{{"cmd", "stream"}, {"z_mm", {1, 2.5, 3, 4, 5}}});
+  CHECK(rispa::ctl::stream_request({"z_mm=1,2.5,3,4,5"}) ==
+        json{{"cmd", "stream"}, {"z_mm", {1, 2.5, 3, 4, 5}}});
   CHECK(rispa::ctl::stream_request_from_line("  z_mm=1,2,3,4,5 hold_s=0.5") ==
         json{{"cmd", "stream"}, {"z_mm", {1, 2, 3, 4, 5}}, {"hold_s", 0.5}});
   CHECK(rispa::ctl::stream_request_from_line(R"({"z_mm":[1,2,3,4,5]})")["z_mm"].size() == 5);

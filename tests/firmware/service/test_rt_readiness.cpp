@@ -2,11 +2,10 @@
 // latency verdict and cyclictest parsing of rispad --check-rt.
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <catch2/catch.hpp>
 
 #include "rispa/service/latency_probe.hpp"
 #include "rispa/service/rt_readiness.hpp"
@@ -115,7 +114,8 @@ TEST_CASE("rt readiness: CPU frequency governor", "[rt_readiness]") {
   require(machine.line("cpu_governor", -1), Verdict::warn, "on cpu 0");
 }
 
-TEST_CASE("rt readiness: RLIMIT_RTPRIO and RLIMIT_MEMLOCK, or the capabilities that override them", "[rt_readiness]") {
+TEST_CASE("rt readiness: RLIMIT_RTPRIO and RLIMIT_MEMLOCK, or the capabilities that override them",
+          "[rt_readiness]") {
   FakeMachine machine;
   require(machine.line("rlimit_rtprio", 3, 80), Verdict::fail, "RLIMIT_RTPRIO 0 < [rt] priority 80");
   machine.view.rtprio_limit = 90;
@@ -139,7 +139,8 @@ TEST_CASE("rt readiness: the cgroup real-time budget trap (RT_GROUP_SCHED)", "[r
   FakeMachine machine;
   require(machine.line("rt_group_budget"), Verdict::pass, "RT_GROUP_SCHED off");
   // cgroup v1 with RT group scheduling: systemd's service cgroup gets no budget.
-  machine.write("proc/self/cgroup", "5:memory:/system.slice/rispad.service\n4:cpu,cpuacct:/system.slice/rispad.service\n");
+  machine.write("proc/self/cgroup",
+                "5:memory:/system.slice/rispad.service\n4:cpu,cpuacct:/system.slice/rispad.service\n");
   machine.write("sys/fs/cgroup/cpu,cpuacct/system.slice/rispad.service/cpu.rt_runtime_us", "0\n");
   const auto trapped = machine.line("rt_group_budget");
   require(trapped, Verdict::fail, "cgroup /system.slice/rispad.service has cpu.rt_runtime_us = 0");

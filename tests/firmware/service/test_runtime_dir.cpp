@@ -3,15 +3,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
 
-#include <catch2/catch.hpp>
-
-#include "rispa/service/runtime_dir.hpp"
 #include "../../support/skip.hpp"
+#include "rispa/service/runtime_dir.hpp"
 #include "test_helpers.hpp"
 
 using rispa::service::check_socket_directory;
@@ -45,7 +44,8 @@ void give_to_another_user(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("Socket directory: a private directory of this user is accepted as configured", "[service][socket]") {
+TEST_CASE("Socket directory: a private directory of this user is accepted as configured",
+          "[service][socket]") {
   rispa::testing::ScratchDir dir;  // mkdtemp: 0700, ours
   const std::string path = dir.file("rispad.sock");
   CHECK(resolve_socket_path(path, {}) == path);
@@ -53,7 +53,8 @@ TEST_CASE("Socket directory: a private directory of this user is accepted as con
   CHECK(resolve_socket_path(path, {}) == path);
 }
 
-TEST_CASE("Socket directory: world- or group-writable directories are refused, /tmp itself too", "[service][socket]") {
+TEST_CASE("Socket directory: world- or group-writable directories are refused, /tmp itself too",
+          "[service][socket]") {
   rispa::testing::ScratchDir dir;
   const std::string path = dir.file("rispad.sock");
   REQUIRE(::chmod(dir.path().c_str(), 0777) == 0);
@@ -63,7 +64,8 @@ TEST_CASE("Socket directory: world- or group-writable directories are refused, /
   REQUIRE(::chmod(dir.path().c_str(), 0770) == 0);
   CHECK_THAT(refusal(path), Catch::Contains("mode 0770"));
   // The old simulation default: /tmp is root's but writable by every user (sticky or not).
-  CHECK_THAT(refusal("/tmp/rispad-sim.sock"), Catch::Contains("command socket directory /tmp refused: mode 1777"));
+  CHECK_THAT(refusal("/tmp/rispad-sim.sock"),
+             Catch::Contains("command socket directory /tmp refused: mode 1777"));
 }
 
 TEST_CASE("Socket directory: a directory owned by another user is refused", "[service][socket]") {
@@ -72,11 +74,13 @@ TEST_CASE("Socket directory: a directory owned by another user is refused", "[se
   REQUIRE(::mkdir(squatted.c_str(), 0755) == 0);
   give_to_another_user(squatted);
   const std::string message = refusal(squatted + "/rispad.sock");
-  CHECK_THAT(message, Catch::Contains("command socket directory " + squatted + " refused: owned by uid 4242"));
+  CHECK_THAT(message,
+             Catch::Contains("command socket directory " + squatted + " refused: owned by uid 4242"));
   CHECK_THAT(message, Catch::Contains("another user may have created it"));
 }
 
-TEST_CASE("Socket directory: a symbolic link, a file or a missing directory is refused", "[service][socket]") {
+TEST_CASE("Socket directory: a symbolic link, a file or a missing directory is refused",
+          "[service][socket]") {
   rispa::testing::ScratchDir dir;
   const std::string link = dir.file("link");
   std::filesystem::create_directory_symlink(dir.path(), link);
@@ -96,7 +100,8 @@ TEST_CASE("Socket directory: $XDG_RUNTIME_DIR, else /tmp/rispa-<uid>", "[service
   }
 }
 
-TEST_CASE("Socket directory: the per-user path is created private, a squatted one refused", "[service][socket]") {
+TEST_CASE("Socket directory: the per-user path is created private, a squatted one refused",
+          "[service][socket]") {
   rispa::testing::ScratchDir dir;
   const RuntimeBase base{dir.file("rispa-1000"), true};  // stands for /tmp/rispa-<uid>
   const std::string socket = "$XDG_RUNTIME_DIR/rispa/rispad-sim.sock";
@@ -107,7 +112,8 @@ TEST_CASE("Socket directory: the per-user path is created private, a squatted on
 
   // Someone else made the fallback directory first, or left it open: refused, never used.
   REQUIRE(::chmod(base.path.c_str(), 0777) == 0);
-  CHECK_THAT(refusal(socket, base), Catch::Contains("command socket directory " + base.path + " refused: mode 0777"));
+  CHECK_THAT(refusal(socket, base),
+             Catch::Contains("command socket directory " + base.path + " refused: mode 0777"));
   REQUIRE(::chmod(base.path.c_str(), 0700) == 0);
   REQUIRE(::chmod((base.path + "/rispa").c_str(), 0777) == 0);
   CHECK_THAT(refusal(socket, base), Catch::Contains(base.path + "/rispa refused: mode 0777"));

@@ -94,7 +94,9 @@ TEST_CASE("rispad.service security exposure is at most 3.0") {
 TEST_CASE("rispad.service keeps real time, devices and CAN") {
   const std::string unit = rispa::testing::read_file(RISPAD_UNIT_PATH);
   const auto lines = rispa::testing::read_lines(RISPAD_UNIT_PATH);
-  const auto has = [&](const std::string& line) { return std::find(lines.begin(), lines.end(), line) != lines.end(); };
+  const auto has = [&](const std::string& line) {
+    return std::find(lines.begin(), lines.end(), line) != lines.end();
+  };
   CHECK(has("Type=notify"));
   CHECK(has("WatchdogSec=2"));
   CHECK(has("LimitRTPRIO=90"));
@@ -104,28 +106,30 @@ TEST_CASE("rispad.service keeps real time, devices and CAN") {
   CHECK(has("DeviceAllow=char-gpiochip rw"));
   CHECK(has("RestrictAddressFamilies=AF_UNIX AF_CAN AF_NETLINK"));
   CHECK(has("RuntimeDirectory=rispa"));
-  CHECK_FALSE(has("PrivateDevices=yes"));   // would hide /dev/i2c-* and /dev/gpiochip*
-  CHECK_FALSE(has("PrivateNetwork=yes"));   // can0 lives in the host network namespace
+  CHECK_FALSE(has("PrivateDevices=yes"));                // would hide /dev/i2c-* and /dev/gpiochip*
+  CHECK_FALSE(has("PrivateNetwork=yes"));                // can0 lives in the host network namespace
   CHECK(unit.find("~@resources") == std::string::npos);  // holds sched_setscheduler, sched_setaffinity
   CHECK(unit.find("~@memlock") == std::string::npos);    // holds mlockall
 }
 
 TEST_CASE("rispad.service bounds memory with room for the measured peak") {
   // README "Running on the board": peak VmHWM of rispad in the simulation with the largest plan there is, the
-  // table of the slowest periodic wave (0.001 Hz, one 1000 s period: 145 MB), twice over while one such program
-  // replaces another (rispactl program while running).
+  // table of the slowest periodic wave (0.001 Hz, one 1000 s period: 145 MB), twice over while one such
+  // program replaces another (rispactl program while running).
   constexpr double kPeakMiB = 2 * 145e6 / (1024.0 * 1024.0);
   const double high = mebibytes(unit_value("MemoryHigh"));
   const double max = mebibytes(unit_value("MemoryMax"));
   INFO("MemoryHigh=" << unit_value("MemoryHigh") << " MemoryMax=" << unit_value("MemoryMax"));
   CHECK(high >= 1.25 * kPeakMiB);  // throttling starts well above what a legitimate program needs
-  CHECK(max > high);                       // the hard stop only after throttling had its chance
-  CHECK(max <= 1024);                      // a bound that means something on the board (an SBC's RAM)
+  CHECK(max > high);               // the hard stop only after throttling had its chance
+  CHECK(max <= 1024);              // a bound that means something on the board (an SBC's RAM)
 }
 
 TEST_CASE("rispad.service gives \"other\" no access to the command socket") {
   const auto lines = rispa::testing::read_lines(RISPAD_UNIT_PATH);
-  const auto has = [&](const std::string& line) { return std::find(lines.begin(), lines.end(), line) != lines.end(); };
+  const auto has = [&](const std::string& line) {
+    return std::find(lines.begin(), lines.end(), line) != lines.end();
+  };
   CHECK(has("RuntimeDirectoryMode=0750"));  // /run/rispa: group rispa may reach the socket, others may not
   CHECK(has("UMask=0027"));
   CHECK(has("Group=rispa"));

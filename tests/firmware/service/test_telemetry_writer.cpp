@@ -4,14 +4,14 @@
 
 #include <catch2/catch.hpp>
 #include <cerrno>
-#include <csignal>
-#include <thread>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <thread>
 
 #include "alloc_counter.hpp"
 #include "rispa/service/telemetry_writer.hpp"
@@ -55,7 +55,8 @@ TEST_CASE("telemetry writer writes the header and every queued record on stop") 
 TEST_CASE("telemetry writer drops and counts when full, never blocking the producer") {
   rispa::testing::ScratchDir dir;
   const std::string path = dir.file("run.csv");
-  auto writer = std::make_unique<TelemetryWriter<Record, 8>>(path, record_format(), std::chrono::milliseconds(50));
+  auto writer =
+      std::make_unique<TelemetryWriter<Record, 8>>(path, record_format(), std::chrono::milliseconds(50));
   constexpr int kPushes = 20'000;
   const auto start = std::chrono::steady_clock::now();
   int accepted = 0;
@@ -119,7 +120,8 @@ TEST_CASE("telemetry writer to a pipe whose reader left: EPIPE, records counted 
   REQUIRE(writer->push(Record{0, 0.0}));
   while (writer->written() != 1) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ::close(reader);
-  struct sigaction ignore {}, previous {};  // as rispad does: SIGPIPE ignored, the write fails with EPIPE
+  struct sigaction ignore {
+  }, previous{};  // as rispad does: SIGPIPE ignored, the write fails with EPIPE
   ignore.sa_handler = SIG_IGN;
   REQUIRE(::sigaction(SIGPIPE, &ignore, &previous) == 0);
   for (int64_t i = 1; i < 5; ++i) REQUIRE(writer->push(Record{i, 0.0}));
@@ -136,7 +138,8 @@ TEST_CASE("telemetry writer to a pipe nobody reads: lines are lost after the sta
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // open, never read
   REQUIRE(reader >= 0);
-  auto writer = std::make_unique<TelemetryWriter<Record, 8192>>(fifo, record_format(), std::chrono::milliseconds(1));
+  auto writer =
+      std::make_unique<TelemetryWriter<Record, 8192>>(fifo, record_format(), std::chrono::milliseconds(1));
   constexpr int64_t kRecords = 8000;  // about 80 kB: more than the 64 kB pipe holds
   for (int64_t i = 0; i < kRecords; ++i) REQUIRE(writer->push(Record{i, 0.0}));
   const auto start = std::chrono::steady_clock::now();
@@ -162,7 +165,8 @@ TEST_CASE("telemetry writer every = 3: a line per third record, observe sees the
   CHECK(writer->written() == 4);
   CHECK(writer->decimated() == 6);
   CHECK(rispa::testing::read_lines(dir.file("run.csv")) ==
-        std::vector<std::string>{"# made by = \"test\"", "tick,z_mm", "0,0.000", "3,0.000", "6,0.000", "9,0.000"});
+        std::vector<std::string>{"# made by = \"test\"", "tick,z_mm", "0,0.000", "3,0.000", "6,0.000",
+                                 "9,0.000"});
 }
 
 TEST_CASE("telemetry writer rotating every 4 rows: numbered files, each with its header, no row lost") {

@@ -1,5 +1,5 @@
-#include <catch2/catch.hpp>
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <memory>
 #include <numeric>
 #include <thread>
@@ -33,19 +33,19 @@ TEST_CASE("timing stats give min, max, mean and percentiles from the histograms"
   CHECK(snap.latency.min_ns == 1'500);
   CHECK(snap.latency.max_ns == 100'500);
   CHECK(snap.latency.mean_ns() == Approx(51'000.0));
-  CHECK(snap.latency.percentile_ns(0.5) == 51'000);   // 50th sample is in bin [50, 51) µs
+  CHECK(snap.latency.percentile_ns(0.5) == 51'000);  // 50th sample is in bin [50, 51) µs
   CHECK(snap.latency.percentile_ns(0.99) == 100'000);
   CHECK(snap.latency.percentile_ns(1.0) == 100'500);  // capped at the exact maximum
-  CHECK(snap.exec.percentile_ns(0.5) == 1'000'000);  // bin edge 1.01 ms, capped at the maximum
+  CHECK(snap.exec.percentile_ns(0.5) == 1'000'000);   // bin edge 1.01 ms, capped at the maximum
   CHECK(snap.overruns == 0);
   CHECK(snap.missed_periods == 0);
 }
 
 TEST_CASE("timing stats count overruns, missed periods and overflow") {
   auto stats = std::make_unique<TimingStats>(kPeriodNs);
-  stats->record(tick_with_latency(50'000), 19'000'000);           // ends before the next deadline
-  stats->record(tick_with_latency(2'000'000), 19'000'000);        // 2 ms late + 19 ms: overran
-  stats->record(tick_with_latency(10'000, 3), 30'000'000);        // 3 slots skipped, exec > period
+  stats->record(tick_with_latency(50'000), 19'000'000);     // ends before the next deadline
+  stats->record(tick_with_latency(2'000'000), 19'000'000);  // 2 ms late + 19 ms: overran
+  stats->record(tick_with_latency(10'000, 3), 30'000'000);  // 3 slots skipped, exec > period
   const auto snap = stats->snapshot();
   CHECK(snap.overruns == 2);
   CHECK(snap.missed_periods == 3);

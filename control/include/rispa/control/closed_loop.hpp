@@ -1,9 +1,9 @@
 #pragma once
-// Closed-loop simulation harness: Controller (Kalman filter + FH-SDRE/SDRE from a ProgramPlan) against model/'s
-// SimulatedPlant at the loop period with zero-order hold. The plant adds what the controller does not know: its
-// own parameters (pass a mismatched ring), the regulator lag, DAC quantisation and clamping, sensor noise and
-// quantisation (the measured r is the sensor curve's inverse of the noisy counts). The controller saturates its
-// commands to [pressure_min_pa, pressure_max_pa].
+// Closed-loop simulation harness: Controller (Kalman filter + FH-SDRE/SDRE from a ProgramPlan) against
+// model/'s SimulatedPlant at the loop period with zero-order hold. The plant adds what the controller does
+// not know: its own parameters (pass a mismatched ring), the regulator lag, DAC quantisation and clamping,
+// sensor noise and quantisation (the measured r is the sensor curve's inverse of the noisy counts). The
+// controller saturates its commands to [pressure_min_pa, pressure_max_pa].
 
 #include <cstddef>
 #include <limits>
@@ -21,9 +21,10 @@ namespace rispa::control {
 
 struct ClosedLoopOptions {
   double duration_s = 10.0;
-  double metrics_from_s = 0.0;   // RMSE over [metrics_from_s, duration_s] (e.g. after the first period)
-  double band_m = 0.3e-3;        // "within" band of time_to_band_s
-  double terminal_time_s = std::numeric_limits<double>::quiet_NaN();  // when terminal errors are taken (NaN: end)
+  double metrics_from_s = 0.0;  // RMSE over [metrics_from_s, duration_s] (e.g. after the first period)
+  double band_m = 0.3e-3;       // "within" band of time_to_band_s
+  double terminal_time_s =
+      std::numeric_limits<double>::quiet_NaN();  // when terminal errors are taken (NaN: end)
   bool keep_log = true;
 };
 
@@ -36,19 +37,19 @@ struct ClosedLoopLog {
 };
 
 struct ClosedLoopMetrics {
-  std::vector<double> rmse_m;              // per HCS, true r against the reference, after metrics_from_s
-  double mean_rmse_m = 0.0;                // averaged over the HCS
-  std::vector<double> terminal_error_m;    // |r(T) - z(T)| (true state) at terminal_time_s
+  std::vector<double> rmse_m;            // per HCS, true r against the reference, after metrics_from_s
+  double mean_rmse_m = 0.0;              // averaged over the HCS
+  std::vector<double> terminal_error_m;  // |r(T) - z(T)| (true state) at terminal_time_s
   std::vector<double> terminal_velocity_m_s;
-  std::vector<double> time_to_band_s;      // first time from which |r - z_final| stays within band (inf: never)
-  std::vector<double> final_offset_m;      // r - z at the end
-  std::vector<double> control_norm_kpa;    // Euclidean norm of the command sequence, kPa
+  std::vector<double> time_to_band_s;    // first time from which |r - z_final| stays within band (inf: never)
+  std::vector<double> final_offset_m;    // r - z at the end
+  std::vector<double> control_norm_kpa;  // Euclidean norm of the command sequence, kPa
   // Total variation of the command, sum |u_k - u_{k-1}| over the samples after metrics_from_s, kPa (both as
   // scripts/rispa_metrics.py defines them).
   std::vector<double> command_variation_kpa;
   double max_terminal_error_m = 0.0, max_terminal_velocity_m_s = 0.0, max_time_to_band_s = 0.0;
   double mean_control_norm_kpa = 0.0;
-  std::size_t failed_ticks = 0;            // update() returned an error
+  std::size_t failed_ticks = 0;  // update() returned an error
 };
 
 struct ClosedLoopResult {
@@ -59,9 +60,10 @@ struct ClosedLoopResult {
 };
 
 // Builds the plan from the controller's model, runs, measures.
-ClosedLoopResult run_closed_loop(const model::RingParameters& controller_model, const model::RingParameters& plant,
-                                 const model::PlantRealism& realism, const ControllerConfig& config,
-                                 const model::Reference& reference, const ClosedLoopOptions& options);
+ClosedLoopResult run_closed_loop(const model::RingParameters& controller_model,
+                                 const model::RingParameters& plant, const model::PlantRealism& realism,
+                                 const ControllerConfig& config, const model::Reference& reference,
+                                 const ClosedLoopOptions& options);
 // With a prebuilt plan (its config's mode and limits apply).
 ClosedLoopResult run_closed_loop(const ProgramPlan& plan, const model::RingParameters& plant,
                                  const model::PlantRealism& realism, const model::Reference& reference,

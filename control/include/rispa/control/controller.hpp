@@ -1,7 +1,8 @@
 #pragma once
 // The real-time controller: per HCS a Kalman filter (HcsEstimator, estimator.hpp) and the FH-SDRE (or SDRE)
-// law from a ProgramPlan's Riccati table. update() is noexcept and allocation-free; the plan is passed in on every
-// tick, so a program switch is a swap of the plan pointer between two ticks (the estimator state carries over).
+// law from a ProgramPlan's Riccati table. update() is noexcept and allocation-free; the plan is passed in on
+// every tick, so a program switch is a swap of the plan pointer between two ticks (the estimator state
+// carries over).
 //
 // Units at this boundary are SI (m, Pa); the controller works in mm, mm/s, rad, rad/s, kPa internally.
 
@@ -18,18 +19,23 @@ namespace rispa::control {
 
 enum class ControlStatus {
   ok,
-  not_armed,            // arm() was not called: commands are 0 (vent)
-  size_mismatch,        // spans do not match hcs_count() of the controller and the plan
-  non_finite_input,     // a NaN/inf measurement or pressure: commands are 0 (vent), estimator untouched
-  plan_not_ready,       // the plan's builder has not built this sample's gains yet: commands are 0 (vent)
+  not_armed,         // arm() was not called: commands are 0 (vent)
+  size_mismatch,     // spans do not match hcs_count() of the controller and the plan
+  non_finite_input,  // a NaN/inf measurement or pressure: commands are 0 (vent), estimator untouched
+  plan_not_ready,    // the plan's builder has not built this sample's gains yet: commands are 0 (vent)
 };
 constexpr const char* describe(ControlStatus s) noexcept {
   switch (s) {
-    case ControlStatus::ok: return "ok";
-    case ControlStatus::not_armed: return "controller not armed";
-    case ControlStatus::size_mismatch: return "span sizes do not match the HCS count";
-    case ControlStatus::non_finite_input: return "non-finite measurement or pressure";
-    case ControlStatus::plan_not_ready: return "the plan is not built this far yet";
+    case ControlStatus::ok:
+      return "ok";
+    case ControlStatus::not_armed:
+      return "controller not armed";
+    case ControlStatus::size_mismatch:
+      return "span sizes do not match the HCS count";
+    case ControlStatus::non_finite_input:
+      return "non-finite measurement or pressure";
+    case ControlStatus::plan_not_ready:
+      return "the plan is not built this far yet";
   }
   return "unknown";
 }
@@ -39,19 +45,22 @@ using HcsEstimate = std::array<double, 4>;
 
 class Controller {
  public:
-  explicit Controller(std::size_t hcs_count);  // allocates the per-HCS state; everything later is allocation-free
+  explicit Controller(
+      std::size_t hcs_count);  // allocates the per-HCS state; everything later is allocation-free
 
   [[nodiscard]] std::size_t hcs_count() const noexcept { return state_.size(); }
 
   // Bumpless start: the estimator starts at rest at the measured r with the applied pressure, the disturbance
-  // estimate explaining any static mismatch between them. Returns size_mismatch / non_finite_input on bad spans.
+  // estimate explaining any static mismatch between them. Returns size_mismatch / non_finite_input on bad
+  // spans.
   ControlStatus arm(const ProgramPlan& plan, std::span<const double> measured_r_m,
                     std::span<const double> applied_pressure_pa) noexcept;
   void disarm() noexcept;
   [[nodiscard]] bool armed() const noexcept { return armed_; }
 
-  // One tick at time t_s since the plan's program started. `applied_pressure_pa` is the set-point that was applied
-  // over the last period (after any limiting downstream). Writes the saturated set-points to command_pa.
+  // One tick at time t_s since the plan's program started. `applied_pressure_pa` is the set-point that was
+  // applied over the last period (after any limiting downstream). Writes the saturated set-points to
+  // command_pa.
   ControlStatus update(const ProgramPlan& plan, double t_s, std::span<const double> measured_r_m,
                        std::span<const double> applied_pressure_pa, std::span<double> command_pa) noexcept;
 

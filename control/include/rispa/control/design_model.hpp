@@ -1,10 +1,9 @@
 #pragma once
-// The controller's design model of one HCS (controller units: mm, mm/s, rad, rad/s, kPa) and the scheduling grid
-// over r that the plan's gains and the estimator's model are tabulated on.
-
-#include <cstddef>
+// The controller's design model of one HCS (controller units: mm, mm/s, rad, rad/s, kPa) and the scheduling
+// grid over r that the plan's gains and the estimator's model are tabulated on.
 
 #include <Eigen/Core>
+#include <cstddef>
 
 #include "rispa/control/controller_config.hpp"
 #include "rispa/model/hcs_parameters.hpp"

@@ -2,8 +2,8 @@
 // The controller's Kalman filter, per HCS, on the sampled design model with an input disturbance:
 // state [r, r', theta, theta', p, d] (mm, mm/s, rad, rad/s, kPa, kPa), measurement r.
 //
-// EstimatorModel tabulates the ZOH model x+ = phi x + gamma u on the plan's grid over r (built with the plan, off
-// the control thread); HcsEstimator is one HCS's filter, noexcept and allocation-free.
+// EstimatorModel tabulates the ZOH model x+ = phi x + gamma u on the plan's grid over r (built with the plan,
+// off the control thread); HcsEstimator is one HCS's filter, noexcept and allocation-free.
 
 #include <cstddef>
 #include <vector>
@@ -39,7 +39,8 @@ class HcsEstimator {
  public:
   // Bumpless start: at rest at the measured r (m) with the applied pressure (Pa), the disturbance estimate
   // explaining any static mismatch between them.
-  void start(const model::HcsParameters& hcs, const EstimatorModel& model, double r_m, double pressure_pa) noexcept;
+  void start(const model::HcsParameters& hcs, const EstimatorModel& model, double r_m,
+             double pressure_pa) noexcept;
   // One period: predict with the pressure applied over it (kPa), correct with the measured r (mm).
   void update(const EstimatorModel& model, std::size_t hcs, double applied_kpa, double measured_mm) noexcept;
   [[nodiscard]] const EstimatorVector& state() const noexcept { return x_; }

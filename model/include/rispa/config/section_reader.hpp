@@ -6,6 +6,8 @@
 // It lives in the base library (model/) so that every layer parsing its own section shares one
 // mechanism: model/ reads [model] and [plant], control/ its weights, firmware/ the rest.
 
+#include <toml++/toml.h>
+
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -14,8 +16,6 @@
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <toml++/toml.h>
 
 namespace rispa::config {
 

@@ -10,16 +10,16 @@
 namespace rispa::model {
 
 struct HcsParameters {
-  double mass_kg = 0.025;                         // moving mass of the HCS with its bellows
-  double stiffness_n_per_m = 300.0;               // k: 20 mm stroke at 50 kPa
-  double damping_n_s_per_m = 150.0;               // c: dominant time constant c/k = 0.5 s
-  double bellows_area_m2 = 1.2e-4;                // A_b: effective area of the bellows
-  double inner_radius_m = 0.026;                  // a0: inner radius of the ring
-  double outer_radius_m = 0.041;                  // b: outer radius of the ring
-  double torsional_stiffness_n_m_per_rad = 0.05;  // k_t
-  double torsional_damping_n_m_s_per_rad = 0.025; // c_t
-  double lever_arm_m = 0.5e-3;                    // e: lever arm of the bellows force about the ring axis
-  double stroke_m = 0.020;                        // radial stroke of the HCS inner surface
+  double mass_kg = 0.025;                          // moving mass of the HCS with its bellows
+  double stiffness_n_per_m = 300.0;                // k: 20 mm stroke at 50 kPa
+  double damping_n_s_per_m = 150.0;                // c: dominant time constant c/k = 0.5 s
+  double bellows_area_m2 = 1.2e-4;                 // A_b: effective area of the bellows
+  double inner_radius_m = 0.026;                   // a0: inner radius of the ring
+  double outer_radius_m = 0.041;                   // b: outer radius of the ring
+  double torsional_stiffness_n_m_per_rad = 0.05;   // k_t
+  double torsional_damping_n_m_s_per_rad = 0.025;  // c_t
+  double lever_arm_m = 0.5e-3;                     // e: lever arm of the bellows force about the ring axis
+  double stroke_m = 0.020;                         // radial stroke of the HCS inner surface
 
   bool operator==(const HcsParameters&) const = default;
 };

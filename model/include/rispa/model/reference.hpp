@@ -147,7 +147,8 @@ class RegulationReference final : public Reference {
 // ---- Presets (numbers and their reasoning in presets.cpp) ----
 enum class Preset { normal, dumping, gastroparesis, dyspepsia };
 
-[[nodiscard]] std::unique_ptr<Reference> make_preset(Preset preset, std::size_t hcs_count, std::uint64_t seed = 1);
+[[nodiscard]] std::unique_ptr<Reference> make_preset(Preset preset, std::size_t hcs_count,
+                                                     std::uint64_t seed = 1);
 // The deepest contraction the preset's reference reaches (m): what is checked against the stroke.
 [[nodiscard]] double preset_depth_m(Preset preset) noexcept;
 [[nodiscard]] std::optional<Preset> preset_from_name(std::string_view name);
@@ -156,14 +157,15 @@ enum class Preset { normal, dumping, gastroparesis, dyspepsia };
 // ---- Trajectory file: CSV `t,z1,...,zN`, seconds and millimetres ----
 class TrajectoryError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;  // what() is "FILE:LINE: problem" or "FILE: problem", never the file's text
+  using std::runtime_error::runtime_error;  // what() is "FILE:LINE: problem" or "FILE: problem", never the
+                                            // file's text
 };
 
 // An optional header line (first non-blank, non-comment line whose first field is not a number) must have
 // N + 1 columns too. Blank lines and lines starting with '#' are skipped. Times strictly increase; every
-// z lies in [0, stroke] of its HCS (within_stroke(), stroke.hpp). Interpolation is monotone cubic Hermite (Fritsch–Carlson): C¹, never overshoots
-// the samples (so it stays inside the stroke), with zero slope at both ends so that holding the first and
-// last values outside the time range keeps ż continuous.
+// z lies in [0, stroke] of its HCS (within_stroke(), stroke.hpp). Interpolation is monotone cubic Hermite
+// (Fritsch–Carlson): C¹, never overshoots the samples (so it stays inside the stroke), with zero slope at
+// both ends so that holding the first and last values outside the time range keeps ż continuous.
 class TrajectoryReference final : public Reference {
  public:
   // One z column per HCS, `stroke_m` holding each HCS's stroke. The file is read within `limits`

@@ -20,8 +20,8 @@ class ReferenceStream {
   [[nodiscard]] virtual std::size_t hcs_count() const noexcept = 0;
   // Time after which the reference holds still (finite).
   [[nodiscard]] virtual double duration_s() const noexcept = 0;
-  // The reference at t_s, t_s never smaller than at the call before. Throws TrajectoryError ("FILE:LINE: problem",
-  // or "FILE: problem") when the input no longer reads as it did when it was checked.
+  // The reference at t_s, t_s never smaller than at the call before. Throws TrajectoryError ("FILE:LINE:
+  // problem", or "FILE: problem") when the input no longer reads as it did when it was checked.
   virtual void sample(double t_s, std::span<ReferenceSample> out) = 0;
 };
 
@@ -29,11 +29,12 @@ namespace trajectory {
 class RowReader;
 }
 
-// A trajectory file (the format and rules of TrajectoryReference) streamed: open() checks the whole file in one
-// pass of bounded memory, so a bad line anywhere is refused with its file and line before anything moves; sample()
-// then reads the rows as it needs them, keeping four (the interpolation's neighbours), and fails if the file
-// changed in place since it was checked (size or modification time), ends early or reads differently.
-// A file replaced by another (a rename over it) is not a change: the open file still reads as checked.
+// A trajectory file (the format and rules of TrajectoryReference) streamed: open() checks the whole file in
+// one pass of bounded memory, so a bad line anywhere is refused with its file and line before anything moves;
+// sample() then reads the rows as it needs them, keeping four (the interpolation's neighbours), and fails if
+// the file changed in place since it was checked (size or modification time), ends early or reads
+// differently. A file replaced by another (a rename over it) is not a change: the open file still reads as
+// checked.
 class TrajectoryStream final : public ReferenceStream {
  public:
   // Throws TrajectoryError like TrajectoryReference::load. `limits` bound the checking pass and each burst of

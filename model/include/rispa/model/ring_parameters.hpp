@@ -1,6 +1,6 @@
 #pragma once
-// Parameters of N rings × kHcsPerRing HCS, and the imperfections the simulated plant adds on top of the model.
-// HCS index i = ring · kHcsPerRing + sector (ring-major); sector 0..kHcsPerRing-1 round the ring.
+// Parameters of N rings × kHcsPerRing HCS, and the imperfections the simulated plant adds on top of the
+// model. HCS index i = ring · kHcsPerRing + sector (ring-major); sector 0..kHcsPerRing-1 round the ring.
 
 #include <cstddef>
 #include <cstdint>

@@ -1,8 +1,9 @@
 #pragma once
 // VCNL4040-like proximity curve: counts fall with the square of the distance to the target,
 //   counts(d) = a / (d + d0)^2 + b,   d = rest_distance + r,
-// where d0 models the cover's optical offset and b the crosstalk/ambient baseline (drivers/README.md, the VCNL4040).
-// The sensor sits at the bottom of the bellows, so the distance grows as the HCS contracts (r > 0).
+// where d0 models the cover's optical offset and b the crosstalk/ambient baseline (drivers/README.md, the
+// VCNL4040). The sensor sits at the bottom of the bellows, so the distance grows as the HCS contracts (r >
+// 0).
 
 #include <cstdint>
 
@@ -15,10 +16,10 @@ inline constexpr double kSensorFullScaleCounts = 65535.0;  // 16-bit PS_DATA (PS
 // 3 000 counts at the 20 mm stroke: the whole stroke stays inside the 16-bit range, and one count is still
 // about 5 µm at the far end of the stroke (the steepest loss of resolution with distance).
 struct SensorCurveParameters {
-  double scale_counts_m2 = 1.6;     // a
-  double offset_m = 0.0012;         // d0
-  double baseline_counts = 500.0;   // b
-  double rest_distance_m = 0.004;   // sensor to target at r = 0
+  double scale_counts_m2 = 1.6;    // a
+  double offset_m = 0.0012;        // d0
+  double baseline_counts = 500.0;  // b
+  double rest_distance_m = 0.004;  // sensor to target at r = 0
 
   bool operator==(const SensorCurveParameters&) const = default;
 };

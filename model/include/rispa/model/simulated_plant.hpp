@@ -16,12 +16,11 @@
 // meant for a real-time loop. Deterministic: the same parameters, seed and call sequence give the same
 // results; each sensor has its own noise stream, so reading one sensor does not change another's noise.
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "rispa/model/hcs_dynamics.hpp"
 #include "rispa/model/random.hpp"

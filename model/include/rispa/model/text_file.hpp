@@ -71,7 +71,8 @@ class LineReader {
   [[noreturn]] void fail(const std::string& problem) const;
   // The open file's identity now (throws FileError when fstat fails).
   [[nodiscard]] FileIdentity identity() const;
-  // From now on every read first checks that the file still is `expected` (else "changed since it was checked").
+  // From now on every read first checks that the file still is `expected` (else "changed since it was
+  // checked").
   void expect(const FileIdentity& expected) {
     expected_ = expected;
     checks_identity_ = true;

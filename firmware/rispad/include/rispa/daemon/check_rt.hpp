@@ -1,7 +1,7 @@
 #pragma once
 // `rispad --check-rt[=SECONDS]`: the machine's real-time readiness (rispa/service/rt_readiness.hpp) for the
-// configured [rt] section, then the wake-up latency of a thread set up as the control thread is, at the loop's
-// period, with cyclictest's side by side when installed (rispa/service/latency_probe.hpp).
+// configured [rt] section, then the wake-up latency of a thread set up as the control thread is, at the
+// loop's period, with cyclictest's side by side when installed (rispa/service/latency_probe.hpp).
 
 #include <cstdint>
 #include <iosfwd>

@@ -11,9 +11,8 @@
 #include <chrono>
 #include <functional>
 #include <mutex>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/mailbox.hpp"
@@ -69,7 +68,7 @@ class DaemonCommands final : public service::CommandHandler {
   std::function<nlohmann::json()> stats_;
   std::chrono::milliseconds answer_timeout_;
   ProgramBuilder builder_;
-  std::mutex mutex_;  // one command at a time reaches the mailbox (server, worker and main thread)
+  std::mutex mutex_;         // one command at a time reaches the mailbox (server, worker and main thread)
   ProgramSpec loaded_spec_;  // what `arm` rebuilds a regulation from (only the worker thread uses it)
   std::atomic<uint64_t> operator_stops_{0};  // stops and disarms so far
   SimFaultRequests* sim_faults_ = nullptr;

@@ -27,8 +27,8 @@ struct Configuration {
   [[nodiscard]] std::size_t hcs_count() const noexcept { return model.hcs_count(); }
 };
 
-// `overrides`: "section.key=value" assignments (rispad --set) applied over the file's values before they are read,
-// so the same checks apply; an error about an overridden key names the --set (config/overrides.hpp).
+// `overrides`: "section.key=value" assignments (rispad --set) applied over the file's values before they are
+// read, so the same checks apply; an error about an overridden key names the --set (config/overrides.hpp).
 Configuration load_configuration(const std::string& path, std::span<const std::string> overrides = {});
 // The same from text (tests; `source_name` stands for the file in messages).
 Configuration load_configuration_text(std::string_view text, const std::string& source_name);

@@ -43,16 +43,17 @@ struct LoopServices {
 };
 
 struct LoopOptions {
-  double duration_s = 0.0;     // 0: until shut down
-  bool rt_ok = true;           // outcome of the real-time set-up
-  bool arm_at_start = false;   // arm the loaded program once self-test passes
-  bool virtual_time = false;   // telemetry back-pressure instead of drops (see README)
+  double duration_s = 0.0;    // 0: until shut down
+  bool rt_ok = true;          // outcome of the real-time set-up
+  bool arm_at_start = false;  // arm the loaded program once self-test passes
+  bool virtual_time = false;  // telemetry back-pressure instead of drops (see README)
 };
 
 class ControlLoop {
  public:
-  ControlLoop(const Configuration& configuration, Hardware& hardware, Mailbox& mailbox, PublishedStatus& status,
-              LoopServices services, LoopOptions options, std::unique_ptr<Program> loaded);
+  ControlLoop(const Configuration& configuration, Hardware& hardware, Mailbox& mailbox,
+              PublishedStatus& status, LoopServices services, LoopOptions options,
+              std::unique_ptr<Program> loaded);
   ~ControlLoop();
   ControlLoop(const ControlLoop&) = delete;
   ControlLoop& operator=(const ControlLoop&) = delete;
@@ -85,7 +86,9 @@ class ControlLoop {
   // The program starts running now (at its start_t_s): program time, the published start word.
   void start_program_clock() noexcept;
   // Actuating: running or holding, and the program is not a vented rest phase.
-  [[nodiscard]] bool actuating() const noexcept { return is_actuating(state_) && !(program_ != nullptr && program_->vented); }
+  [[nodiscard]] bool actuating() const noexcept {
+    return is_actuating(state_) && !(program_ != nullptr && program_->vented);
+  }
   // Virtual time only: a protocol's next phase due now and still being built is waited for.
   void wait_for_due_program() noexcept;
   [[nodiscard]] FaultMask device_faults(uint32_t& channel) const noexcept;
@@ -122,13 +125,13 @@ class ControlLoop {
   double time_s_ = 0.0;
   double self_test_started_s_ = 0.0;
 
-  Program* program_ = nullptr;  // loaded / running; owned, freed via the mailbox
+  Program* program_ = nullptr;    // loaded / running; owned, freed via the mailbox
   bool holding_own_plan_ = true;  // in hold: the program's own plan (false: its hold_plan)
   int64_t program_start_ns_ = 0;
   int64_t hold_start_ns_ = 0;
   double program_t_s_ = 0.0;
-  int64_t period_index_ = 0;  // loop periods since start (the schedule of protocol phases)
-  uint16_t phase_ = 0;        // the protocol phase running, 0 once its program ended
+  int64_t period_index_ = 0;    // loop periods since start (the schedule of protocol phases)
+  uint16_t phase_ = 0;          // the protocol phase running, 0 once its program ended
   int64_t successor_due_ = -1;  // the period the running program's successor is due at (-1: none)
 
   Measurement measurement_;
@@ -142,7 +145,8 @@ class ControlLoop {
   TelemetryRecord record_;
   uint64_t ticks_ = 0;
   uint64_t telemetry_pushed_ = 0;
-  int64_t virtual_wait_ns_ = 0;  // this cycle's waits for the plan builder (virtual time only), not in exec_us
+  int64_t virtual_wait_ns_ =
+      0;  // this cycle's waits for the plan builder (virtual time only), not in exec_us
 };
 
 }  // namespace rispa::daemon

@@ -16,11 +16,11 @@ namespace rispa::daemon {
 
 struct DaemonOptions {
   bool virtual_time = false;
-  double duration_s = 0.0;                 // 0: until stopped
-  std::string telemetry_path;              // "" : none
-  std::string socket_path;                 // "" : the configuration's
-  std::optional<ProgramSpec> program;      // replaces [program]'s spec
-  std::optional<Protocol> protocol;        // --protocol or [protocol] file: runs instead of the program
+  double duration_s = 0.0;             // 0: until stopped
+  std::string telemetry_path;          // "" : none
+  std::string socket_path;             // "" : the configuration's
+  std::optional<ProgramSpec> program;  // replaces [program]'s spec
+  std::optional<Protocol> protocol;    // --protocol or [protocol] file: runs instead of the program
 };
 
 // The path of the per-phase summary beside a telemetry file.

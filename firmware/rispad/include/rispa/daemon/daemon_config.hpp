@@ -76,19 +76,19 @@ struct RtConfig {
 };
 
 struct LimitsConfig {
-  std::vector<double> p_max_kpa;   // per channel saturation, 0 <= p <= p_max
+  std::vector<double> p_max_kpa;  // per channel saturation, 0 <= p <= p_max
   double rate_limit_kpa_per_s = 1500.0;
-  double p_trip_kpa = 55.0;         // measured pressure above this ...
-  double stroke_min_mm = -3.0;      // ... or a position outside [stroke_min, stroke_max] ...
+  double p_trip_kpa = 55.0;     // measured pressure above this ...
+  double stroke_min_mm = -3.0;  // ... or a position outside [stroke_min, stroke_max] ...
   double stroke_max_mm = 23.0;
-  int persistence_periods = 3;      // ... for this many consecutive periods trips the guard
-  double self_test_timeout_s = 2.0; // sensors and valve node must be healthy within this after start
-  double saturation_warn_s = 5.0;   // a channel at its pressure limit this long is logged once (0: never)
-  double saturation_fault_s = 0.0;  // ... this long is the pressure_saturated fault (0: never)
+  int persistence_periods = 3;       // ... for this many consecutive periods trips the guard
+  double self_test_timeout_s = 2.0;  // sensors and valve node must be healthy within this after start
+  double saturation_warn_s = 5.0;    // a channel at its pressure limit this long is logged once (0: never)
+  double saturation_fault_s = 0.0;   // ... this long is the pressure_saturated fault (0: never)
 };
 
 struct TelemetryConfig {
-  std::string file;  // CSV path, empty: none (overridden by --telemetry)
+  std::string file;       // CSV path, empty: none (overridden by --telemetry)
   int every = 1;          // one row every N periods (the summary still sums every period)
   int rotate_mib = 0;     // a new file once this one holds this many MiB (0: never)
   double rotate_s = 0.0;  // a new file every rotate_s of loop time (0: never)
@@ -121,8 +121,8 @@ struct ProgramSpec {
   // inner radius a0 (peristalsis_amplitude_mm() resolves it against the model); unset otherwise.
   std::optional<double> occlusion_pct;
   double offset_mm = 0.0;
-  bool symmetric = false;         // every HCS together instead of a wave travelling round the ring
-  double ramp_s = 0.0;            // amplitude envelope rising from 0 (start from rest)
+  bool symmetric = false;  // every HCS together instead of a wave travelling round the ring
+  double ramp_s = 0.0;     // amplitude envelope rising from 0 (start from rest)
   // preset
   std::string preset;
   // trajectory
@@ -132,7 +132,8 @@ struct ProgramSpec {
 struct ProgramConfig {
   ProgramSpec spec;
   bool arm_at_start = false;  // arm as soon as self-test passes (unattended simulation runs)
-  int trajectory_max_mib = 256;  // a trajectory file (at start or from the socket) larger than this is refused
+  int trajectory_max_mib =
+      256;  // a trajectory file (at start or from the socket) larger than this is refused
 };
 
 struct ProtocolConfig {
@@ -144,7 +145,7 @@ struct DaemonSections {
   LoopConfig loop;
   RtConfig rt;
   std::vector<drivers::vcnl4040::SensorConfig> sensors;  // [[sensor]] k (1-based) is named "hcs<k>"
-  drivers::valve_node::ValveNodeConfig valve_node;      // channel_count: one output per [[sensor]]
+  drivers::valve_node::ValveNodeConfig valve_node;       // channel_count: one output per [[sensor]]
   drivers::gpio::GpioConfig gpio;
   LimitsConfig limits;
   TelemetryConfig telemetry;

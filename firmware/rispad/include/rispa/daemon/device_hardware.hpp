@@ -41,7 +41,8 @@ class DeviceHardware final : public Hardware {
 
   std::vector<std::string> initialise(std::chrono::nanoseconds now) override;
   void read(std::chrono::nanoseconds now, Measurement& out) noexcept override;
-  bool write(std::span<const double> pressure_kpa, bool valve_enable, std::chrono::nanoseconds now) noexcept override;
+  bool write(std::span<const double> pressure_kpa, bool valve_enable,
+             std::chrono::nanoseconds now) noexcept override;
   void advance(std::chrono::nanoseconds now, std::chrono::nanoseconds period) noexcept override;
   void vent_now(std::chrono::nanoseconds now) noexcept override;
   void stop() noexcept override;

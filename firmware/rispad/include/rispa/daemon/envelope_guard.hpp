@@ -36,7 +36,8 @@ class EnvelopeGuard {
   void reset() noexcept;
 
  private:
-  bool count(std::vector<int>& counter, std::size_t channel, bool outside, Fault cause, double value) noexcept;
+  bool count(std::vector<int>& counter, std::size_t channel, bool outside, Fault cause,
+             double value) noexcept;
 
   EnvelopeLimits limits_;
   std::vector<int> pressure_count_;

@@ -40,7 +40,8 @@ class Hardware {
   virtual void read(std::chrono::nanoseconds now, Measurement& out) noexcept = 0;
   // Sends the set-points (kPa) and drives valve_enable. Returns false when the actuation was missed
   // (set-points not queued) or the enable line failed.
-  virtual bool write(std::span<const double> pressure_kpa, bool valve_enable, std::chrono::nanoseconds now) noexcept = 0;
+  virtual bool write(std::span<const double> pressure_kpa, bool valve_enable,
+                     std::chrono::nanoseconds now) noexcept = 0;
   // The period [now, now + period) passes (the simulated plant and mocks step; no-op on the board).
   virtual void advance(std::chrono::nanoseconds now, std::chrono::nanoseconds period) noexcept = 0;
   // Last-resort safe state from any thread (terminate handler, shutdown): vent, drop valve_enable.

@@ -1,11 +1,12 @@
 #pragma once
 // The socket command "inject" (rispactl inject FAULT [hcs=N]): run-time fault injection into the
 // simulated rig, refused on the board.
-//   {"cmd":"inject","fault":"sensor_stuck","hcs":2} -> {"ok":true,"fault":"sensor_stuck","hcs":2,"trips":"sensor_stale"}
-//   {"cmd":"inject","fault":"list"}                  -> {"ok":true,"faults":[{"name":..,"per_hcs":..,"trips":..},..]}
+//   {"cmd":"inject","fault":"sensor_stuck","hcs":2} ->
+//   {"ok":true,"fault":"sensor_stuck","hcs":2,"trips":"sensor_stale"}
+//   {"cmd":"inject","fault":"list"}                  ->
+//   {"ok":true,"faults":[{"name":..,"per_hcs":..,"trips":..},..]}
 
 #include <chrono>
-
 #include <nlohmann/json.hpp>
 
 #include "rispa/daemon/configuration.hpp"

@@ -6,7 +6,8 @@
 //   - a new program as an atomic pointer swap (the control thread takes it between two ticks, or at the
 //     loop period its `start_period` names: a protocol's next phase is handed over ahead of its start);
 //   - whether a protocol's next phases are to come (virtual time waits for one that is due rather than run
-//     past it: ControlLoop, Program::successor_after_periods) and the sequence number of the latest telemetry marker (`rispactl mark`; the text stays off the control thread);
+//     past it: ControlLoop, Program::successor_after_periods) and the sequence number of the latest telemetry
+//     marker (`rispactl mark`; the text stays off the control thread);
 //   - programs the control thread no longer uses, back through an SPSC ring to be freed off it
 //     (the control thread never frees). The ring has exactly one consumer: the first thread that
 //     calls collect_retired() (the daemon's supervising main thread) owns it; a call from any other
@@ -40,11 +41,15 @@ class Mailbox {
   [[nodiscard]] bool acknowledged(uint64_t sequence) const noexcept {
     return acknowledged_.load(std::memory_order_acquire) >= sequence;
   }
-  [[nodiscard]] Refusal last_refusal() const noexcept { return static_cast<Refusal>(refusal_.load(std::memory_order_acquire)); }
+  [[nodiscard]] Refusal last_refusal() const noexcept {
+    return static_cast<Refusal>(refusal_.load(std::memory_order_acquire));
+  }
   // Hands a program over; a previous one the control thread has not taken yet is freed here.
   void post_program(std::unique_ptr<Program> program);
   // Whether programs announced by Program::successor_after_periods are to come (a protocol runs).
-  void expect_successors(bool expected) noexcept { successors_expected_.store(expected, std::memory_order_release); }
+  void expect_successors(bool expected) noexcept {
+    successors_expected_.store(expected, std::memory_order_release);
+  }
   // The latest marker's sequence number (1, 2, ...), after its text is stored for the telemetry writer.
   void post_marker(uint64_t sequence) noexcept { marker_.store(sequence, std::memory_order_release); }
   // Frees what the control thread retired. Call regularly from one non-RT thread, always the same

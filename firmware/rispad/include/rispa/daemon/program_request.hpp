@@ -4,15 +4,15 @@
 // key has one definition and one set of limits.
 
 #include <cstddef>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "rispa/daemon/daemon_config.hpp"
 
 namespace rispa::daemon {
 
 // Ignores "cmd". Throws config::ConfigError naming the key (file: `source`).
-ProgramSpec program_spec_from_json(const nlohmann::json& request, std::size_t hcs_count, const std::string& source);
+ProgramSpec program_spec_from_json(const nlohmann::json& request, std::size_t hcs_count,
+                                   const std::string& source);
 
 }  // namespace rispa::daemon

@@ -16,11 +16,11 @@ namespace rispa::daemon {
 
 struct ProtocolPhase {
   std::string name;
-  ProgramSpec spec;          // the phase's program (kind rest and hold only here)
-  double duration_s = 0.0;   // of one repetition; with until = "end" the program's own duration
+  ProgramSpec spec;         // the phase's program (kind rest and hold only here)
+  double duration_s = 0.0;  // of one repetition; with until = "end" the program's own duration
   bool until_end = false;
-  int repeat = 1;            // the program runs this many times back to back (each from its own t = 0)
-  bool from_rest = false;    // the program starts from rest and the estimator restarts (see README)
+  int repeat = 1;          // the program runs this many times back to back (each from its own t = 0)
+  bool from_rest = false;  // the program starts from rest and the estimator restarts (see README)
   int64_t line = 0;
 
   [[nodiscard]] double total_s() const noexcept { return duration_s * repeat; }

@@ -3,8 +3,9 @@
 // thread builds each phase's program while the phase before it runs and hands it over through the
 // mailbox with the loop period it starts at (Program::start_period): the control thread swaps it in at
 // exactly that period, bumplessly (the estimator carries over), whatever the builder's timing. In
-// virtual time the loop waits for a phase that is due and still being built (Program::successor_after_periods).
-// A phase ends at its own program's end (duration_s), so a late hand-over (real time) holds, never runs on.
+// virtual time the loop waits for a phase that is due and still being built
+// (Program::successor_after_periods). A phase ends at its own program's end (duration_s), so a late hand-over
+// (real time) holds, never runs on.
 //
 // The operator's protocol commands run on the same thread, in order (command()); a stop or disarm ends
 // the protocol, and one that arrives while a phase is being built cancels its hand-over (as for programs).
@@ -15,13 +16,12 @@
 #include <functional>
 #include <future>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "rispa/daemon/mailbox.hpp"
 #include "rispa/daemon/program.hpp"
@@ -56,7 +56,8 @@ class ProtocolRunner {
 
   // An operator's command, run on the runner's thread; the future holds the reply. `stops_seen`: the
   // operator's stops and disarms counted when it was requested.
-  std::future<nlohmann::json> command(ProtocolCommand command, std::optional<Protocol> protocol, uint64_t stops_seen);
+  std::future<nlohmann::json> command(ProtocolCommand command, std::optional<Protocol> protocol,
+                                      uint64_t stops_seen);
   // A protocol is loaded, running or paused (programs, streams and arm are then the protocol's).
   [[nodiscard]] bool active() const;
   // Loaded at start, its first phase waiting for `arm`.
@@ -70,10 +71,10 @@ class ProtocolRunner {
     int iteration = 0;
     uint32_t id = 0;
     bool started = false;
-    int64_t start_period = 0;     // when it started running
-    double offset_s = 0.0;        // the program time it started at (a resumed phase)
+    int64_t start_period = 0;  // when it started running
+    double offset_s = 0.0;     // the program time it started at (a resumed phase)
     std::vector<double> start_mm;
-    std::vector<double> end_mm;   // its reference at the phase's end: where the next phase starts
+    std::vector<double> end_mm;  // its reference at the phase's end: where the next phase starts
     bool vented = false;
   };
   struct Job {

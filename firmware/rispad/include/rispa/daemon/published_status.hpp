@@ -18,7 +18,8 @@ using drivers::Published;
 
 inline constexpr int kStartedPeriodBits = 40;
 [[nodiscard]] constexpr uint64_t started_program_word(uint32_t id, int64_t period) noexcept {
-  return uint64_t{id} << kStartedPeriodBits | (static_cast<uint64_t>(period) & ((uint64_t{1} << kStartedPeriodBits) - 1));
+  return uint64_t{id} << kStartedPeriodBits |
+         (static_cast<uint64_t>(period) & ((uint64_t{1} << kStartedPeriodBits) - 1));
 }
 [[nodiscard]] constexpr uint32_t started_program_id(uint64_t word) noexcept {
   return static_cast<uint32_t>(word >> kStartedPeriodBits);
@@ -29,11 +30,11 @@ inline constexpr int kStartedPeriodBits = 40;
 
 struct PublishedStatus {
   Published<State> state;
-  Published<FaultMask> faults;         // latched since the last reset
-  Published<FaultMask> first_fault;    // the bit that tripped the safe state
-  Published<FaultMask> unhealthy;      // what self-test is still waiting for
-  Published<uint32_t> fault_channel;   // HCS (1-based) of the first fault, 0 if none applies
-  Published<double> fault_value;       // the value that tripped the envelope guard
+  Published<FaultMask> faults;        // latched since the last reset
+  Published<FaultMask> first_fault;   // the bit that tripped the safe state
+  Published<FaultMask> unhealthy;     // what self-test is still waiting for
+  Published<uint32_t> fault_channel;  // HCS (1-based) of the first fault, 0 if none applies
+  Published<double> fault_value;      // the value that tripped the envelope guard
   Published<double> fault_time_s;
   Published<uint64_t> ticks;
   Published<double> time_s;
@@ -43,9 +44,9 @@ struct PublishedStatus {
   // The program running and the loop period it started at as one word (id << 40 | period, see
   // started_program_word()), so a reader never pairs one program's id with another's period.
   Published<uint64_t> started_program;
-  Published<uint16_t> phase;           // the protocol phase running (1-based, 0: none)
+  Published<uint16_t> phase;  // the protocol phase running (1-based, 0: none)
   Published<bool> valve_enable;
-  Published<bool> finished;            // the loop has ended (duration reached or shutdown)
+  Published<bool> finished;  // the loop has ended (duration reached or shutdown)
   Published<uint64_t> telemetry_pushed;
   Published<uint64_t> log_dropped;
   std::array<Published<double>, kMaxHcs> reference_mm;  // what the controller tracks

@@ -1,7 +1,8 @@
 #pragma once
 // Time each channel spends at its pressure limit: the total, and the current stretch against a warning and a
-// fault threshold. A target out of the rig's reach (a stiffer rig, a weak supply) otherwise holds p_max for ever
-// with no flag. Counted in loop periods; allocation-free after construction (the control thread calls update()).
+// fault threshold. A target out of the rig's reach (a stiffer rig, a weak supply) otherwise holds p_max for
+// ever with no flag. Counted in loop periods; allocation-free after construction (the control thread calls
+// update()).
 
 #include <cstddef>
 #include <cstdint>

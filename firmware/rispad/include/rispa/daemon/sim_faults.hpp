@@ -35,9 +35,9 @@ enum class SimFault : uint8_t {
 
 struct SimFaultInfo {
   SimFault fault;
-  const char* name;       // as typed: rispactl inject sensor_stuck hcs=2
-  bool per_hcs;           // takes hcs=N (default 1)
-  const char* trips;      // the daemon fault it ends in (fault.hpp names; "" for clear)
+  const char* name;   // as typed: rispactl inject sensor_stuck hcs=2
+  bool per_hcs;       // takes hcs=N (default 1)
+  const char* trips;  // the daemon fault it ends in (fault.hpp names; "" for clear)
 };
 
 [[nodiscard]] std::span<const SimFaultInfo> sim_faults() noexcept;

@@ -4,11 +4,11 @@
 
 #include <array>
 #include <atomic>
-#include <optional>
-#include <vector>
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <span>
+#include <vector>
 
 #include "drivers/sim/plant_port.hpp"
 #include "drivers/sim/sim_board.hpp"
@@ -72,7 +72,7 @@ class SimTransports final : public Transports {
   drivers::sim::SimBoard board_;
   std::vector<SensorRoute> routes_;  // per HCS, resolved at construction
   SimFaultRequests fault_requests_;
-  bool error_passive_ = false;       // control thread: what `clear` has to undo
+  bool error_passive_ = false;  // control thread: what `clear` has to undo
   bool emcy_raised_ = false;
   bool estop_pressed_ = false;
   std::array<std::atomic<uint16_t>, kMaxHcs> rig_setpoints_{};

@@ -17,7 +17,7 @@ enum class Event : uint8_t {
   disarm,         // back to idle, vented
   program_ended,  // the program reached its end: hold its last reference or go idle
   fault,
-  reset,          // clear a latched safe state (the caller checks that nothing is still faulty)
+  reset,  // clear a latched safe state (the caller checks that nothing is still faulty)
 };
 
 struct Transition {

@@ -13,10 +13,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "rispa/daemon/telemetry_record.hpp"
 
@@ -40,7 +39,8 @@ struct SummaryStats {
 class TelemetrySummary {
  public:
   // `record_interval_s`: the loop period x telemetry decimation.
-  TelemetrySummary(std::size_t hcs_count, std::vector<double> p_max_kpa, int64_t period_ns, double record_interval_s);
+  TelemetrySummary(std::size_t hcs_count, std::vector<double> p_max_kpa, int64_t period_ns,
+                   double record_interval_s);
 
   // Names of the protocol phases (index 0 is phase 1), set when a protocol starts.
   void set_phase_names(std::vector<std::string> names);

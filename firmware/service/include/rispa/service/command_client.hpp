@@ -2,9 +2,8 @@
 // Blocking client of the command socket (rispactl, tests): one JSON line out, one JSON line back.
 
 #include <chrono>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace rispa::service {
 

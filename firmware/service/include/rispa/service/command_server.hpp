@@ -34,12 +34,11 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace rispa::service {
 
@@ -47,7 +46,8 @@ namespace rispa::service {
 struct CommandResult {
   // Implicit, like the JSON object itself: most commands answer at once (`return {{"ok", true}};`).
   CommandResult(nlohmann::json now) : reply(std::move(now)) {}  // NOLINT(google-explicit-constructor)
-  CommandResult(nlohmann::json::initializer_list_t now) : reply(now) {}  // NOLINT(google-explicit-constructor)
+  CommandResult(nlohmann::json::initializer_list_t now)
+      : reply(now) {}  // NOLINT(google-explicit-constructor)
   // `work` runs on the server's worker thread; its result (or its exception) is the reply.
   [[nodiscard]] static CommandResult later(std::function<nlohmann::json()> work) {
     CommandResult result(nlohmann::json{});
@@ -69,20 +69,19 @@ class CommandHandler {
 };
 
 inline const std::vector<std::string>& default_commands() {
-  static const std::vector<std::string> commands{"status", "stats", "arm", "disarm",
-                                                 "program", "stream", "stop", "reset",
-                                                 "inject", "protocol", "mark"};
+  static const std::vector<std::string> commands{"status", "stats", "arm",    "disarm",   "program", "stream",
+                                                 "stop",   "reset", "inject", "protocol", "mark"};
   return commands;
 }
 
 struct CommandServerOptions {
-  std::string socket_path;                          // e.g. /run/rispa/rispad.sock
+  std::string socket_path;  // e.g. /run/rispa/rispad.sock
   std::vector<std::string> commands = default_commands();
-  std::size_t max_request_bytes = 64 * 1024;        // per line, without the '\n'
-  std::size_t max_output_bytes = 256 * 1024;        // unread replies beyond this: that client is not read
+  std::size_t max_request_bytes = 64 * 1024;  // per line, without the '\n'
+  std::size_t max_output_bytes = 256 * 1024;  // unread replies beyond this: that client is not read
   std::size_t max_clients = 16;
-  std::chrono::milliseconds idle_timeout{60000};    // no request and no reply taken for this long: closed
-  std::size_t reserve_clients = 4;                  // slots beyond max_clients for reserve_commands
+  std::chrono::milliseconds idle_timeout{60000};  // no request and no reply taken for this long: closed
+  std::size_t reserve_clients = 4;                // slots beyond max_clients for reserve_commands
   std::vector<std::string> reserve_commands{"status", "stop", "disarm"};
   std::chrono::milliseconds reserve_timeout{2000};  // a reserve connection's request must arrive within
   mode_t mode = 0660;

@@ -5,9 +5,9 @@
 //
 // Thresholds for the 50 Hz loop (20 ms period; the cycle's own work is the sensor reads, 1.7 ms at
 // 400 kHz I2C, plus a few µs of compute, see the README's bus budget):
-//   pass  p99 <= 100 µs and max <= 500 µs   what a PREEMPT_RT board gives; the loop is never near its deadline
-//   warn  max <= 5 ms                       the loop stays on time, but one more such stall costs margin
-//   fail  max > 5 ms, or no sample          periods run late or are skipped (missed_periods, overruns)
+//   pass  p99 <= 100 µs and max <= 500 µs   what a PREEMPT_RT board gives; the loop is never near its
+//   deadline warn  max <= 5 ms                       the loop stays on time, but one more such stall costs
+//   margin fail  max > 5 ms, or no sample          periods run late or are skipped (missed_periods, overruns)
 
 #include <cstdint>
 #include <optional>
@@ -35,14 +35,15 @@ struct OwnLatency {
 };
 
 // Blocks for `seconds` (> 0) on its own thread, one wake-up per period.
-[[nodiscard]] OwnLatency measure_own_latency(double seconds, std::int64_t period_ns, const RtRequest& request);
+[[nodiscard]] OwnLatency measure_own_latency(double seconds, std::int64_t period_ns,
+                                             const RtRequest& request);
 
 [[nodiscard]] LatencyFigures figures_of(const HistogramSnapshot<kLatencyBins>& latency);
 
 // cyclictest -m -q -t 1 -p PRIORITY -i PERIOD -l LOOPS -h 20000 [-a CPU]; nullopt with `why` when it is
 // not installed or printed no histogram.
-[[nodiscard]] std::optional<LatencyFigures> run_cyclictest(double seconds, std::int64_t period_ns, int priority,
-                                                          int cpu, std::string& why);
+[[nodiscard]] std::optional<LatencyFigures> run_cyclictest(double seconds, std::int64_t period_ns,
+                                                           int priority, int cpu, std::string& why);
 // Its -h output: "<µs> <count>" lines, then "# Min Latencies: ...", "# Max Latencies: ...".
 [[nodiscard]] std::optional<LatencyFigures> parse_cyclictest_histogram(const std::string& text);
 
@@ -51,6 +52,7 @@ struct OwnLatency {
 
 // Rows "  < 50 us  1234  ####" over the histogram (bins to 1 ms, then the overflow and the maximum).
 [[nodiscard]] std::string histogram_text(const HistogramSnapshot<kLatencyBins>& latency);
-[[nodiscard]] std::string figures_text(const LatencyFigures& figures);  // "n 1500: min 13 / p50 49 / p99 663 / max 11303 us"
+[[nodiscard]] std::string figures_text(
+    const LatencyFigures& figures);  // "n 1500: min 13 / p50 49 / p99 663 / max 11303 us"
 
 }  // namespace rispa::service

@@ -6,8 +6,8 @@
 // appended to the next line or printed on its own when the interval ends.
 //
 // Usage (daemon):
-//   inline constexpr LogMessage kOverrun{Severity::warning, "control cycle overran", {"exec_us", "period_us"}, true};
-//   log.post(kOverrun, {exec_us, period_us});   // on the control thread
+//   inline constexpr LogMessage kOverrun{Severity::warning, "control cycle overran", {"exec_us",
+//   "period_us"}, true}; log.post(kOverrun, {exec_us, period_us});   // on the control thread
 //   -> "warning: control cycle overran exec_us=23456 period_us=20000 (37 similar suppressed in 1.0 s)"
 
 #include <array>

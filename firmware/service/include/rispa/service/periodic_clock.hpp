@@ -9,12 +9,12 @@
 namespace rispa::service {
 
 struct TickInfo {
-  uint64_t index = 0;          // period slot since the clock (re)started: scheduled_ns = start + index * period
-  int64_t scheduled_ns = 0;    // start of this tick's slot (CLOCK_MONOTONIC or virtual time); after a
-                               // stall, the newest slot that has begun (the older ones are skipped)
-  int64_t wake_ns = 0;         // when the thread actually ran
-  int64_t latency_ns = 0;      // wake_ns - scheduled_ns (0 for the virtual clock unless advanced)
-  uint64_t missed_periods = 0; // slots skipped before this tick because the previous one ran late
+  uint64_t index = 0;        // period slot since the clock (re)started: scheduled_ns = start + index * period
+  int64_t scheduled_ns = 0;  // start of this tick's slot (CLOCK_MONOTONIC or virtual time); after a
+                             // stall, the newest slot that has begun (the older ones are skipped)
+  int64_t wake_ns = 0;       // when the thread actually ran
+  int64_t latency_ns = 0;    // wake_ns - scheduled_ns (0 for the virtual clock unless advanced)
+  uint64_t missed_periods = 0;  // slots skipped before this tick because the previous one ran late
 };
 
 class PeriodicClock {

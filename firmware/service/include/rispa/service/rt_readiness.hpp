@@ -6,10 +6,9 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace rispa::service {
 
@@ -17,7 +16,7 @@ enum class Verdict { pass, warn, fail };
 [[nodiscard]] const char* to_string(Verdict verdict) noexcept;
 
 struct ReadinessLine {
-  std::string check;    // "preemption", "rt_throttling", "cpu_isolation", "cpu_governor", "rlimit_rtprio", ...
+  std::string check;  // "preemption", "rt_throttling", "cpu_isolation", "cpu_governor", "rlimit_rtprio", ...
   Verdict verdict = Verdict::pass;
   std::string finding;  // what the machine has
   std::string fix;      // empty on pass
@@ -27,9 +26,9 @@ struct ReadinessLine {
 struct SystemView {
   std::filesystem::path proc_root = "/proc";
   std::filesystem::path sys_root = "/sys";
-  std::string kernel_version;                 // uname -v, e.g. "#1 SMP PREEMPT_RT Debian 6.1.0-rt"
-  std::uint64_t rtprio_limit = 0;             // RLIMIT_RTPRIO soft limit
-  std::uint64_t memlock_limit_bytes = 0;      // RLIMIT_MEMLOCK soft limit, kUnlimited for infinity
+  std::string kernel_version;             // uname -v, e.g. "#1 SMP PREEMPT_RT Debian 6.1.0-rt"
+  std::uint64_t rtprio_limit = 0;         // RLIMIT_RTPRIO soft limit
+  std::uint64_t memlock_limit_bytes = 0;  // RLIMIT_MEMLOCK soft limit, kUnlimited for infinity
   static constexpr std::uint64_t kUnlimited = UINT64_MAX;
 };
 [[nodiscard]] SystemView live_system();

@@ -6,15 +6,14 @@
 // (MCL_FUTURE then also locks what is mapped later).
 
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace rispa::service {
 
 struct RtStep {
-  std::string name;    // "sched_fifo", "cpu_affinity", "mlockall", "prefault_stack", "thread_name"
+  std::string name;  // "sched_fifo", "cpu_affinity", "mlockall", "prefault_stack", "thread_name"
   bool ok = false;
   int error_number = 0;  // errno of the failing call, 0 when ok
   std::string detail;    // what was asked ("priority 80", "cpus 2,3") and, on failure, strerror text
@@ -24,17 +23,18 @@ struct RtReport {
   std::vector<RtStep> steps;
 
   [[nodiscard]] bool all_ok() const noexcept;
-  [[nodiscard]] std::vector<std::string> failures() const;  // "sched_fifo: priority 80: Operation not permitted"
-  [[nodiscard]] std::string summary() const;                 // one line for the log
-  [[nodiscard]] nlohmann::json to_json() const;              // {"ok": bool, "steps": [{name, ok, errno, detail}]}
+  [[nodiscard]] std::vector<std::string> failures()
+      const;                                     // "sched_fifo: priority 80: Operation not permitted"
+  [[nodiscard]] std::string summary() const;     // one line for the log
+  [[nodiscard]] nlohmann::json to_json() const;  // {"ok": bool, "steps": [{name, ok, errno, detail}]}
 };
 
 struct RtRequest {
-  int fifo_priority = 0;              // 1..99; 0 leaves the scheduling policy alone
-  std::vector<int> cpus;              // empty leaves the affinity alone
-  bool lock_memory = true;            // mlockall(MCL_CURRENT | MCL_FUTURE)
+  int fifo_priority = 0;                          // 1..99; 0 leaves the scheduling policy alone
+  std::vector<int> cpus;                          // empty leaves the affinity alone
+  bool lock_memory = true;                        // mlockall(MCL_CURRENT | MCL_FUTURE)
   std::size_t prefault_stack_bytes = 256 * 1024;  // 0 skips; must be well below the thread's stack size
-  std::string thread_name;            // empty skips; at most 15 characters (kernel limit)
+  std::string thread_name;                        // empty skips; at most 15 characters (kernel limit)
 };
 
 // Each applies to the calling thread (mlockall to the whole process) and never throws on a

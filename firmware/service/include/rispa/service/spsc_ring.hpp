@@ -58,9 +58,9 @@ class SpscRing {
   static constexpr std::size_t kLine = 64;
 
   alignas(kLine) std::atomic<std::size_t> head_{0};  // written by the producer
-  std::size_t tail_cache_{0};                         // producer's last view of tail_
+  std::size_t tail_cache_{0};                        // producer's last view of tail_
   alignas(kLine) std::atomic<std::size_t> tail_{0};  // written by the consumer
-  std::size_t head_cache_{0};                         // consumer's last view of head_
+  std::size_t head_cache_{0};                        // consumer's last view of head_
   alignas(kLine) std::array<T, Capacity> slots_{};
 };
 

@@ -6,9 +6,10 @@
 // the writer thread only; the counters are read by any thread.
 //
 // Accounting: a plain row counts as written once the kernel took all of it (CsvFile). A compressed row counts
-// once the stream holding it was flushed to the file (end_round() once a second, rotation, close()); when a compressed write
-// fails, the rows since the last flush are lost and so is the rest of that file, whose stream cannot resume
-// mid-frame: the rows that follow are lost until the next file of the sequence starts a new frame.
+// once the stream holding it was flushed to the file (end_round() once a second, rotation, close()); when a
+// compressed write fails, the rows since the last flush are lost and so is the rest of that file, whose
+// stream cannot resume mid-frame: the rows that follow are lost until the next file of the sequence starts a
+// new frame.
 
 #include <atomic>
 #include <chrono>

@@ -26,12 +26,12 @@ namespace rispa::service {
 
 template <typename T>
 struct CsvFormat {
-  std::string header;                                    // column names, without '\n'
+  std::string header;                                            // column names, without '\n'
   std::function<void(const T& record, std::string& line)> line;  // appends one line, without '\n'
-  std::function<void(const T& record)> observe{};        // every record, written or not (optional)
-  uint64_t every = 1;                                    // a line for every N-th record (the first, N+1-th, ...)
-  std::string preamble{};                                // comment lines, each "# ...\n", atop every file
-  uint64_t rotate_bytes = 0;                             // see TelemetryFileOptions
+  std::function<void(const T& record)> observe{};                // every record, written or not (optional)
+  uint64_t every = 1;         // a line for every N-th record (the first, N+1-th, ...)
+  std::string preamble{};     // comment lines, each "# ...\n", atop every file
+  uint64_t rotate_bytes = 0;  // see TelemetryFileOptions
   uint64_t rotate_rows = 0;
   bool zstd = false;
 };
@@ -42,8 +42,8 @@ class TelemetryWriter {
   // Opens the file and writes the header (throws std::system_error), then starts the thread.
   TelemetryWriter(const std::string& path, CsvFormat<T> format,
                   std::chrono::milliseconds poll_interval = std::chrono::milliseconds(10))
-      : output_(path, TelemetryFileOptions{format.preamble, format.header, format.rotate_bytes, format.rotate_rows,
-                                           format.zstd}),
+      : output_(path, TelemetryFileOptions{format.preamble, format.header, format.rotate_bytes,
+                                           format.rotate_rows, format.zstd}),
         format_(std::move(format)),
         poll_interval_(poll_interval) {
     thread_ = std::thread([this] { run(); });
@@ -105,8 +105,10 @@ class TelemetryWriter {
       if (format_.observe) format_.observe(record);
       if (row) format_.line(record, line);
     } catch (...) {  // a formatter bug must not kill the writer thread (and the daemon with it)
-      if (row) output_.count_lost();
-      else decimated_.fetch_add(1, std::memory_order_relaxed);
+      if (row)
+        output_.count_lost();
+      else
+        decimated_.fetch_add(1, std::memory_order_relaxed);
       return;
     }
     if (!row) {

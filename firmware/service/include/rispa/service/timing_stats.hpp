@@ -9,7 +9,6 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
-
 #include <nlohmann/json.hpp>
 
 #include "rispa/service/periodic_clock.hpp"
@@ -21,7 +20,7 @@ namespace rispa::service {
 inline constexpr int64_t kLatencyBinNs = 1'000;
 inline constexpr std::size_t kLatencyBins = 1'000;  // 0 .. 1 ms
 inline constexpr int64_t kExecBinNs = 10'000;
-inline constexpr std::size_t kExecBins = 2'000;     // 0 .. 20 ms (one 50 Hz period)
+inline constexpr std::size_t kExecBins = 2'000;  // 0 .. 20 ms (one 50 Hz period)
 
 template <std::size_t Bins>
 struct HistogramSnapshot {
@@ -41,9 +40,9 @@ struct HistogramSnapshot {
 
 struct TimingSnapshot {
   int64_t period_ns = 0;
-  uint64_t ticks = 0;            // recorded cycles
-  uint64_t overruns = 0;         // cycles that ended after the next deadline (latency + exec > period)
-  uint64_t missed_periods = 0;   // period slots skipped by the clock
+  uint64_t ticks = 0;           // recorded cycles
+  uint64_t overruns = 0;        // cycles that ended after the next deadline (latency + exec > period)
+  uint64_t missed_periods = 0;  // period slots skipped by the clock
   HistogramSnapshot<kLatencyBins> latency;
   HistogramSnapshot<kExecBins> exec;
 
