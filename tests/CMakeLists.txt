@@ -10,6 +10,11 @@ function(rispa_add_test)
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE rispa_catch_main ${ARG_LIBS} rispa_warnings)
   target_compile_definitions(${ARG_NAME} PRIVATE RISPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Under user-mode emulation (scripts/cross-test) a process's RSS counts the emulator's own code cache: the
+  # tests' absolute memory bounds are left out there (RISPA_UNDER_EMULATION), their growth bounds are not.
+  if(CMAKE_CROSSCOMPILING_EMULATOR)
+    target_compile_definitions(${ARG_NAME} PRIVATE RISPA_UNDER_EMULATION=1)
+  endif()
   catch_discover_tests(${ARG_NAME}
     TEST_PREFIX "${ARG_LABEL}:"
     PROPERTIES LABELS ${ARG_LABEL} SKIP_RETURN_CODE 4

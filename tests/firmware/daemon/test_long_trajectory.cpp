@@ -138,6 +138,8 @@ TEST_CASE("end to end: a 40 min trajectory tracks past 1800 s in bounded memory"
   // A sanitizer's shadow memory and quarantine (77 MB measured under ASan) say nothing of rispad's own size:
   // the bound is checked in the normal configuration only.
   WARN("peak RSS bound not checked under a sanitizer");
+#elif defined(RISPA_UNDER_EMULATION)
+  WARN("peak RSS bound not checked under user-mode emulation (the emulator's code cache is in the RSS)");
 #else
   CHECK(peak_kib < 40 * 1024);
 #endif

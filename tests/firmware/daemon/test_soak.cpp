@@ -119,6 +119,10 @@ TEST_CASE("soak: 3 h of a four-phase protocol in virtual time, flat memory, the 
       "own)");
 #else
   CHECK(hourly_peak_kib[2] - hourly_peak_kib[1] < 1024);
+#if defined(RISPA_UNDER_EMULATION)
+  WARN("absolute RSS bound not checked under user-mode emulation (the emulator's code cache is in the RSS)");
+#else
   CHECK(hourly_peak_kib[2] < 40 * 1024);
+#endif
 #endif
 }
