@@ -51,16 +51,17 @@ ClosedLoopResult run_closed_loop(const ProgramPlan& plan, const model::RingParam
   Controller controller(n);
   const double dt = plan.sample_period_s();
   const auto steps = static_cast<std::size_t>(std::llround(options.duration_s / dt));
-  std::vector<double> measured(n), applied(n, 0.0), command(n, 0.0);
+  // The controller takes mm and kPa (its boundary is the data path's), the plant m and Pa.
+  std::vector<double> measured_mm(n), applied_kpa(n, 0.0), command_kpa(n, 0.0), command_pa(n, 0.0);
   std::vector<model::ReferenceSample> ref(n);
   auto measure = [&] {
     for (std::size_t i = 0; i < n; ++i) {
       const double r = plant.sensor_curve().radial_m(plant.sensor_counts(i));
-      measured[i] = std::isfinite(r) ? r : 0.05;
+      measured_mm[i] = std::isfinite(r) ? r * 1e3 : 50.0;
     }
   };
   measure();
-  controller.arm(plan, measured, applied);
+  controller.arm(plan, measured_mm, applied_kpa);
 
   ClosedLoopLog& log = result.log;
   log.hcs_count = n;
@@ -101,14 +102,16 @@ ClosedLoopResult run_closed_loop(const ProgramPlan& plan, const model::RingParam
       break;
     }
     measure();
-    if (controller.update(plan, t, measured, applied, command) != ControlStatus::ok) ++m.failed_ticks;
-    plant.set_pressure_setpoints_pa(command);
+    if (controller.update(plan, t, measured_mm, applied_kpa, command_kpa) != ControlStatus::ok)
+      ++m.failed_ticks;
+    for (std::size_t i = 0; i < n; ++i) command_pa[i] = command_kpa[i] * 1e3;
+    plant.set_pressure_setpoints_pa(command_pa);
     const bool scored = t >= options.metrics_from_s - 1e-9;
     for (std::size_t i = 0; i < n; ++i) {
-      applied[i] = command[i];
-      norm2[i] += (command[i] * 1e-3) * (command[i] * 1e-3);
-      if (scored && variation_started) variation[i] += std::abs(command[i] * 1e-3 - previous_kpa[i]);
-      previous_kpa[i] = command[i] * 1e-3;
+      applied_kpa[i] = command_kpa[i];
+      norm2[i] += command_kpa[i] * command_kpa[i];
+      if (scored && variation_started) variation[i] += std::abs(command_kpa[i] - previous_kpa[i]);
+      previous_kpa[i] = command_kpa[i];
     }
     variation_started = variation_started || scored;
     if (options.keep_log) {
@@ -118,11 +121,11 @@ ClosedLoopResult run_closed_loop(const ProgramPlan& plan, const model::RingParam
         log.reference_m.push_back(ref[i].z_m);
         log.true_r_m.push_back(plant.state(i)(model::kRadial));
         log.true_r_dot_m_s.push_back(plant.state(i)(model::kRadialRate));
-        log.estimate_r_m.push_back(e[0]);
-        log.estimate_r_dot_m_s.push_back(e[1]);
-        log.command_pa.push_back(command[i]);
+        log.estimate_r_m.push_back(e.r_mm * 1e-3);
+        log.estimate_r_dot_m_s.push_back(e.r_dot_mm_s * 1e-3);
+        log.command_pa.push_back(command_pa[i]);
         log.bellows_pressure_pa.push_back(plant.regulator_pressure_pa(i));
-        log.disturbance_estimate_pa.push_back(controller.disturbance_estimate_pa(i));
+        log.disturbance_estimate_pa.push_back(controller.disturbance_estimate_kpa(i) * 1e3);
       }
     }
     plant.advance(dt);

@@ -13,34 +13,34 @@ bool finite(std::span<const double> v) {
 }
 }  // namespace
 
-ControlStatus Controller::arm(const ProgramPlan& plan, std::span<const double> measured_r_m,
-                              std::span<const double> applied_pressure_pa) noexcept {
+ControlStatus Controller::arm(const ProgramPlan& plan, std::span<const double> measured_r_mm,
+                              std::span<const double> applied_pressure_kpa) noexcept {
   const std::size_t n = state_.size();
-  if (plan.hcs_count() != n || measured_r_m.size() != n || applied_pressure_pa.size() != n)
+  if (plan.hcs_count() != n || measured_r_mm.size() != n || applied_pressure_kpa.size() != n)
     return ControlStatus::size_mismatch;
-  if (!finite(measured_r_m) || !finite(applied_pressure_pa)) return ControlStatus::non_finite_input;
+  if (!finite(measured_r_mm) || !finite(applied_pressure_kpa)) return ControlStatus::non_finite_input;
   for (std::size_t i = 0; i < n; ++i)
-    state_[i].start(plan.hcs(i), plan.estimator(), measured_r_m[i], applied_pressure_pa[i]);
+    state_[i].start(plan.hcs(i), plan.estimator(), measured_r_mm[i], applied_pressure_kpa[i]);
   armed_ = true;
   return ControlStatus::ok;
 }
 
 void Controller::disarm() noexcept { armed_ = false; }
 
-ControlStatus Controller::update(const ProgramPlan& plan, double t_s, std::span<const double> measured_r_m,
-                                 std::span<const double> applied_pressure_pa,
-                                 std::span<double> command_pa) noexcept {
+ControlStatus Controller::update(const ProgramPlan& plan, double t_s, std::span<const double> measured_r_mm,
+                                 std::span<const double> applied_pressure_kpa,
+                                 std::span<double> command_kpa) noexcept {
   const std::size_t n = state_.size();
   const auto vent = [&](ControlStatus status) {
-    std::fill(command_pa.begin(), command_pa.end(), 0.0);
+    std::fill(command_kpa.begin(), command_kpa.end(), 0.0);
     return status;
   };
-  if (command_pa.size() != n || plan.hcs_count() != n || measured_r_m.size() != n ||
-      applied_pressure_pa.size() != n) {
+  if (command_kpa.size() != n || plan.hcs_count() != n || measured_r_mm.size() != n ||
+      applied_pressure_kpa.size() != n) {
     return vent(ControlStatus::size_mismatch);
   }
   if (!armed_) return vent(ControlStatus::not_armed);
-  if (!finite(measured_r_m) || !finite(applied_pressure_pa) || !std::isfinite(t_s)) {
+  if (!finite(measured_r_mm) || !finite(applied_pressure_kpa) || !std::isfinite(t_s)) {
     return vent(ControlStatus::non_finite_input);
   }
   const ControllerConfig& c = plan.config();
@@ -49,7 +49,7 @@ ControlStatus Controller::update(const ProgramPlan& plan, double t_s, std::span<
   TickGains g;
   for (std::size_t i = 0; i < n; ++i) {
     HcsEstimator& estimator = state_[i];
-    estimator.update(plan.estimator(), i, applied_pressure_pa[i] * 1e-3, measured_r_m[i] * 1e3);
+    estimator.update(plan.estimator(), i, applied_pressure_kpa[i], measured_r_mm[i]);
     const EstimatorVector& x = estimator.state();
     plan.gains(i, sample, x(0), c.mode, g);
     // The design model's pressure state is the effective pressure p + d (the set-point v = u + d passes the
@@ -57,19 +57,17 @@ ControlStatus Controller::update(const ProgramPlan& plan, double t_s, std::span<
     DesignVector xd = x.head<kDesignStates>();
     xd(4) += x(5);
     const double u_kpa = g.u_ff_kpa - g.k.dot(xd) - x(5);
-    command_pa[i] = std::clamp(u_kpa * 1e3, c.pressure_min_pa, c.pressure_max_pa);
-    if (!std::isfinite(command_pa[i])) command_pa[i] = 0.0;
+    command_kpa[i] = std::clamp(u_kpa, c.pressure_min_pa * 1e-3, c.pressure_max_pa * 1e-3);
+    if (!std::isfinite(command_kpa[i])) command_kpa[i] = 0.0;
   }
   return ControlStatus::ok;
 }
 
 HcsEstimate Controller::estimate(std::size_t i) const noexcept {
   const EstimatorVector& x = state_[i].state();
-  return {x(0) * 1e-3, x(1) * 1e-3, x(2), x(3)};
+  return {x(0), x(1), x(2), x(3)};
 }
 
-double Controller::disturbance_estimate_pa(std::size_t i) const noexcept {
-  return state_[i].state()(5) * 1e3;
-}
+double Controller::disturbance_estimate_kpa(std::size_t i) const noexcept { return state_[i].state()(5); }
 
 }  // namespace rispa::control

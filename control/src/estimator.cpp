@@ -40,14 +40,14 @@ void EstimatorModel::at(std::size_t hcs, double r_mm, EstimatorMatrix& phi,
   gamma.noalias() = (1.0 - g.w) * gamma_[c] + g.w * gamma_[c + 1];
 }
 
-void HcsEstimator::start(const model::HcsParameters& h, const EstimatorModel& model, double r_m,
-                         double pressure_pa) noexcept {
-  const double p_kpa = pressure_pa * 1e-3;
+void HcsEstimator::start(const model::HcsParameters& h, const EstimatorModel& model, double r_mm,
+                         double pressure_kpa) noexcept {
+  const double p_kpa = pressure_kpa;
   x_.setZero();
-  x_(0) = r_m * 1e3;
+  x_(0) = r_mm;
   x_(4) = p_kpa;
-  // At rest: k r = A_b (p + d).
-  const double p_rest_kpa = h.stiffness_n_per_m * r_m / h.bellows_area_m2 * 1e-3;
+  // At rest: k r = A_b (p + d), with r in m and p in Pa: the 1e-3 of mm → m and the 1e-3 of Pa → kPa.
+  const double p_rest_kpa = h.stiffness_n_per_m * r_mm * 1e-3 / h.bellows_area_m2 * 1e-3;
   x_(5) = model.with_disturbance() ? p_rest_kpa - p_kpa : 0.0;
   x_(2) = h.lever_arm_m * h.bellows_area_m2 * (p_kpa + x_(5)) * 1e3 / h.torsional_stiffness_n_m_per_rad;
   p_.setZero();

@@ -1,6 +1,8 @@
 #include "rispa/model/hcs_parameters.hpp"
 
+#include <array>
 #include <cmath>
+#include <utility>
 
 namespace rispa::model {
 namespace {
@@ -13,7 +15,7 @@ std::optional<ParameterError> require_positive(const char* field, double value) 
 }  // namespace
 
 std::optional<ParameterError> validate(const HcsParameters& p) {
-  const std::pair<const char*, double> positive[] = {
+  const auto positive = std::to_array<std::pair<const char*, double>>({
       {"mass_kg", p.mass_kg},
       {"stiffness_n_per_m", p.stiffness_n_per_m},
       {"damping_n_s_per_m", p.damping_n_s_per_m},
@@ -23,7 +25,7 @@ std::optional<ParameterError> validate(const HcsParameters& p) {
       {"torsional_stiffness_n_m_per_rad", p.torsional_stiffness_n_m_per_rad},
       {"torsional_damping_n_m_s_per_rad", p.torsional_damping_n_m_s_per_rad},
       {"stroke_m", p.stroke_m},
-  };
+  });
   for (const auto& [field, value] : positive) {
     if (auto error = require_positive(field, value)) return error;
   }

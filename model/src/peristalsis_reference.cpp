@@ -14,9 +14,10 @@ std::vector<double> wave_phases(std::size_t hcs_count, const PeristalsisSettings
   std::vector<double> phases(hcs_count, 0.0);
   if (s.pattern == WavePattern::travelling) {
     for (std::size_t i = 0; i < hcs_count; ++i) {
-      phases[i] =
-          2.0 * std::numbers::pi * static_cast<double>(i % kHcsPerRing) / static_cast<double>(kHcsPerRing) +
-          static_cast<double>(i / kHcsPerRing) * s.ring_phase_lag_rad;
+      const std::size_t ring = i / kHcsPerRing;
+      const std::size_t sector = i % kHcsPerRing;
+      phases[i] = 2.0 * std::numbers::pi * static_cast<double>(sector) / static_cast<double>(kHcsPerRing) +
+                  static_cast<double>(ring) * s.ring_phase_lag_rad;
     }
   }
   return phases;

@@ -1,5 +1,6 @@
 #include "rispa/model/ring_parameters.hpp"
 
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -33,7 +34,7 @@ std::optional<ParameterError> validate(const PlantRealism& realism) {
                                      std::to_string(min) + ", got " + std::to_string(value)};
   };
   const SensorCurveParameters& s = realism.sensor;
-  const std::optional<ParameterError> checks[] = {
+  const auto checks = std::to_array<std::optional<ParameterError>>({
       finite_at_least("regulator_time_constant_s", realism.regulator_time_constant_s, 0.0, false),
       finite_at_least("dac_full_scale_pa", realism.dac_full_scale_pa, 0.0, true),
       finite_at_least("sensor.scale_counts_m2", s.scale_counts_m2, 0.0, true),
@@ -42,7 +43,7 @@ std::optional<ParameterError> validate(const PlantRealism& realism) {
       finite_at_least("sensor.rest_distance_m", s.rest_distance_m, 0.0, true),
       finite_at_least("sensor_noise_counts", realism.sensor_noise_counts, 0.0, false),
       finite_at_least("integration_step_s", realism.integration_step_s, 0.0, true),
-  };
+  });
   for (const auto& check : checks) {
     if (check) return check;
   }

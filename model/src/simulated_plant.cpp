@@ -43,7 +43,7 @@ ExtendedMatrix linear_part(const HcsDynamics& dynamics, double regulator_time_co
   return l;
 }
 
-HcsState lift(const Eigen::Vector2d& n) noexcept { return HcsState(0.0, n(0), 0.0, n(1)); }
+HcsState lift(const Eigen::Vector2d& n) noexcept { return {0.0, n(0), 0.0, n(1)}; }
 
 }  // namespace
 
@@ -79,7 +79,7 @@ void SimulatedPlant::set_pressure_setpoints_pa(std::span<const double> setpoints
 
 void SimulatedPlant::prepare_step(double h_s) noexcept {
   for (Hcs& hcs : hcs_) {
-    const ExtendedMatrix e = detail::matrix_exponential<ExtendedMatrix>(
+    const auto e = detail::matrix_exponential<ExtendedMatrix>(
         linear_part(hcs.dynamics, realism_.regulator_time_constant_s) * (0.5 * h_s));
     HalfStep& half = hcs.half;
     half.mechanics = e.topLeftCorner<kHcsStateSize, kHcsStateSize>();

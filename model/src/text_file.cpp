@@ -12,7 +12,7 @@
 namespace rispa::model {
 namespace {
 
-constexpr std::size_t kChunkBytes = 64 * 1024;
+constexpr std::size_t kChunkBytes = std::size_t{64} * 1024;
 
 std::string shown(const std::string& path) { return config::bounded(path, config::kMaxQuotedPathBytes); }
 

@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   for (int k = 0; k < ticks; ++k) {
     const double t = 0.02 * (k % 200);  // sweep the horizon and beyond
     for (std::size_t i = 0; i < hcs; ++i)
-      r[i] = 1e-3 * (7.5 + 7.0 * std::sin(0.01 * k + static_cast<double>(i)));
+      r[i] = 7.5 + 7.0 * std::sin(0.01 * k + static_cast<double>(i));  // mm
     const auto t0 = Clock::now();
     controller.update(*plan, t, r, p, cmd);
     tick_us.push_back(since_us(t0));

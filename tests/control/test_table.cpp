@@ -147,14 +147,14 @@ TEST_CASE(
     if (status != ControlStatus::ok) break;
     for (std::size_t i = 0; i < 5; ++i) {
       p[i] = cmd[i];
-      r[i] += 0.02 * (cmd[i] * 1e-3 * 0.4e-3 - r[i]) / 0.5;  // a crude first-order plant, enough to move
+      r[i] += 0.02 * (cmd[i] * 0.4 - r[i]) / 0.5;  // mm from kPa: a crude first-order plant, enough to move
     }
   }
   Eigen::internal::set_is_malloc_allowed(true);
   CHECK(status == ControlStatus::ok);
   for (double u : cmd) {
     CHECK(u >= 0.0);
-    CHECK(u <= 50e3);
+    CHECK(u <= 50.0);  // kPa
   }
   std::vector<double> bad = r;
   bad[3] = std::nan("");
@@ -163,8 +163,8 @@ TEST_CASE(
   std::vector<double> short_span(4, 0.0);
   CHECK(ctl.update(*plan, 5.0, short_span, p, cmd) == ControlStatus::size_mismatch);
   const HcsEstimate e = ctl.estimate(0);
-  CHECK(std::isfinite(e[0]));
-  CHECK(std::abs(e[0] - r[0]) < 1e-3);
+  CHECK(std::isfinite(e.r_mm));
+  CHECK(std::abs(e.r_mm - r[0]) < 1.0);
 }
 
 TEST_CASE("Command-rate weight: the rate form's gains equal the Riccati recursion with the cross term") {

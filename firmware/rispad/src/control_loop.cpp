@@ -200,11 +200,9 @@ void ControlLoop::self_test_step(FaultMask detected) noexcept {
 }
 
 bool ControlLoop::start_estimator() noexcept {
-  std::array<double, kMaxHcs> pressure_pa{};
-  for (std::size_t i = 0; i < hcs_count_; ++i) pressure_pa[i] = measurement_.pressure_kpa[i] * 1e3;
   const control::ControlStatus armed =
-      controller_.arm(*program_->plan, std::span<const double>(measured_r_m_.data(), hcs_count_),
-                      std::span<const double>(pressure_pa.data(), hcs_count_));
+      controller_.arm(*program_->plan, std::span<const double>(measurement_.position_mm.data(), hcs_count_),
+                      std::span<const double>(measurement_.pressure_kpa.data(), hcs_count_));
   if (armed != control::ControlStatus::ok) {
     if (services_.log != nullptr) services_.log->post(messages::kArmRefused, {static_cast<double>(armed)});
     return false;
@@ -356,7 +354,7 @@ void ControlLoop::run_controller(double period_s) noexcept {
   const control::ProgramPlan& plan = own ? *program_->plan : *program_->hold_plan;
   const double t_s = own ? program_t_s_ : static_cast<double>(now_ns_ - hold_start_ns_) * 1e-9;
   if (plan.input_failed()) {
-    std::fill(command_pa_.begin(), command_pa_.end(), 0.0);
+    std::fill(law_command_kpa_.begin(), law_command_kpa_.end(), 0.0);
     trip(Fault::reference_file, 0, t_s);
     return;
   }
@@ -369,9 +367,9 @@ void ControlLoop::run_controller(double period_s) noexcept {
     tracked_mm_[i] = std::isfinite(z_mm) ? z_mm : reference_[i].z_m * 1e3;
   }
   const control::ControlStatus result =
-      controller_.update(plan, t_s, std::span<const double>(measured_r_m_.data(), hcs_count_),
-                         std::span<const double>(applied_pa_.data(), hcs_count_),
-                         std::span<double>(command_pa_.data(), hcs_count_));
+      controller_.update(plan, t_s, std::span<const double>(measurement_.position_mm.data(), hcs_count_),
+                         std::span<const double>(applied_kpa_.data(), hcs_count_),
+                         std::span<double>(law_command_kpa_.data(), hcs_count_));
   if (result == control::ControlStatus::plan_not_ready) {
     trip(plan.input_failed() ? Fault::reference_file : Fault::plan_behind, 0, t_s);
   } else if (result != control::ControlStatus::ok) {
@@ -411,7 +409,6 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
 
   // 1. Read.
   hardware_.read(now, measurement_);
-  for (std::size_t i = 0; i < hcs_count_; ++i) measured_r_m_[i] = measurement_.position_mm[i] * 1e-3;
 
   // 2. Commands from the socket: a new program first (arm may follow it), then one request.
   take_program();
@@ -474,7 +471,7 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
   const std::span<double> command(command_kpa_.data(), hcs_count_);
   const bool actuating = this->actuating();
   if (actuating) {
-    for (std::size_t i = 0; i < hcs_count_; ++i) command_kpa_[i] = command_pa_[i] * 1e-3;
+    std::copy_n(law_command_kpa_.begin(), hcs_count_, command_kpa_.begin());
     shaper_.shape(command, static_cast<double>(period_ns_) * 1e-9);
   } else {
     shaper_.vent(command);
@@ -487,7 +484,7 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
     shaper_.vent(command);
     (void)hardware_.write(command, false, now);
   }
-  for (std::size_t i = 0; i < hcs_count_; ++i) applied_pa_[i] = command_kpa_[i] * 1e3;
+  applied_kpa_ = command_kpa_;
   watch_saturation(actuating);
 
   // 8. Telemetry and status.
@@ -529,7 +526,7 @@ void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns)
     record_.reference_mm[i] = tracked_mm_[i];
     record_.requested_mm[i] = reference_[i].z_m * 1e3;
     record_.measured_mm[i] = measurement_.position_mm[i];
-    record_.estimate_mm[i] = actuating() ? controller_.estimate(i)[0] * 1e3 : measurement_.position_mm[i];
+    record_.estimate_mm[i] = actuating() ? controller_.estimate(i).r_mm : measurement_.position_mm[i];
     record_.true_mm[i] = truth_mm_[i];
     record_.command_kpa[i] = command_kpa_[i];
     record_.pressure_kpa[i] = measurement_.pressure_kpa[i];

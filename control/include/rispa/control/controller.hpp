@@ -4,7 +4,8 @@
 // every tick, so a program switch is a swap of the plan pointer between two ticks (the estimator state
 // carries over).
 //
-// Units at this boundary are SI (m, Pa); the controller works in mm, mm/s, rad, rad/s, kPa internally.
+// Units at this boundary are the data path's (mm from the sensor driver, kPa to the valve node), the same the
+// controller works in: mm, mm/s, rad, rad/s, kPa. Nothing is converted on the way through.
 
 #include <array>
 #include <cstddef>
@@ -40,8 +41,13 @@ constexpr const char* describe(ControlStatus s) noexcept {
   return "unknown";
 }
 
-// [r, r', theta, theta'] in SI (m, m/s, rad, rad/s).
-using HcsEstimate = std::array<double, 4>;
+// The estimated mechanical state of one HCS.
+struct HcsEstimate {
+  double r_mm;
+  double r_dot_mm_s;
+  double theta_rad;
+  double theta_dot_rad_s;
+};
 
 class Controller {
  public:
@@ -53,19 +59,19 @@ class Controller {
   // Bumpless start: the estimator starts at rest at the measured r with the applied pressure, the disturbance
   // estimate explaining any static mismatch between them. Returns size_mismatch / non_finite_input on bad
   // spans.
-  ControlStatus arm(const ProgramPlan& plan, std::span<const double> measured_r_m,
-                    std::span<const double> applied_pressure_pa) noexcept;
+  ControlStatus arm(const ProgramPlan& plan, std::span<const double> measured_r_mm,
+                    std::span<const double> applied_pressure_kpa) noexcept;
   void disarm() noexcept;
   [[nodiscard]] bool armed() const noexcept { return armed_; }
 
-  // One tick at time t_s since the plan's program started. `applied_pressure_pa` is the set-point that was
+  // One tick at time t_s since the plan's program started. `applied_pressure_kpa` is the set-point that was
   // applied over the last period (after any limiting downstream). Writes the saturated set-points to
-  // command_pa.
-  ControlStatus update(const ProgramPlan& plan, double t_s, std::span<const double> measured_r_m,
-                       std::span<const double> applied_pressure_pa, std::span<double> command_pa) noexcept;
+  // command_kpa.
+  ControlStatus update(const ProgramPlan& plan, double t_s, std::span<const double> measured_r_mm,
+                       std::span<const double> applied_pressure_kpa, std::span<double> command_kpa) noexcept;
 
   [[nodiscard]] HcsEstimate estimate(std::size_t i) const noexcept;
-  [[nodiscard]] double disturbance_estimate_pa(std::size_t i) const noexcept;
+  [[nodiscard]] double disturbance_estimate_kpa(std::size_t i) const noexcept;
 
  private:
   std::vector<HcsEstimator> state_;

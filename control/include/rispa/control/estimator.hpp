@@ -37,10 +37,10 @@ class EstimatorModel {
 
 class HcsEstimator {
  public:
-  // Bumpless start: at rest at the measured r (m) with the applied pressure (Pa), the disturbance estimate
+  // Bumpless start: at rest at the measured r (mm) with the applied pressure (kPa), the disturbance estimate
   // explaining any static mismatch between them.
-  void start(const model::HcsParameters& hcs, const EstimatorModel& model, double r_m,
-             double pressure_pa) noexcept;
+  void start(const model::HcsParameters& hcs, const EstimatorModel& model, double r_mm,
+             double pressure_kpa) noexcept;
   // One period: predict with the pressure applied over it (kPa), correct with the measured r (mm).
   void update(const EstimatorModel& model, std::size_t hcs, double applied_kpa, double measured_mm) noexcept;
   [[nodiscard]] const EstimatorVector& state() const noexcept { return x_; }

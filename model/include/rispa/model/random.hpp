@@ -2,6 +2,7 @@
 // A small, portable, allocation-free random source (xoshiro256++ seeded through splitmix64), so that a
 // seed gives the same sequence on every standard library and architecture (std::*_distribution do not).
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -45,7 +46,7 @@ class Random {
 
  private:
   static std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
-  std::uint64_t s_[4];
+  std::array<std::uint64_t, 4> s_{};
 };
 
 }  // namespace rispa::model

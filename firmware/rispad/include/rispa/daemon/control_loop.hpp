@@ -135,10 +135,10 @@ class ControlLoop {
   int64_t successor_due_ = -1;  // the period the running program's successor is due at (-1: none)
 
   Measurement measurement_;
-  std::array<double, kMaxHcs> measured_r_m_{};
-  std::array<double, kMaxHcs> applied_pa_{};
-  std::array<double, kMaxHcs> command_pa_{};
-  std::array<double, kMaxHcs> command_kpa_{};
+  std::array<double, kMaxHcs>
+      law_command_kpa_{};                      // the controller's output, before rate limit and saturation
+  std::array<double, kMaxHcs> command_kpa_{};  // what goes to the valve node
+  std::array<double, kMaxHcs> applied_kpa_{};  // what went to it last period (the estimator's input)
   std::array<double, kMaxHcs> truth_mm_{};
   std::array<model::ReferenceSample, kMaxHcs> reference_{};  // the program's (requested) reference
   std::array<double, kMaxHcs> tracked_mm_{};  // the plan's reference, what the controller tracks

@@ -1,0 +1,141 @@
+#!/usr/bin/python3
+"""The C++ linters of scripts/test: clang-format's check over every tracked C++ file, and clang-tidy (the
+checks of .clang-tidy) over the first-party translation units of a build's compile_commands.json.
+
+    scripts/lint.py --build build [--jobs N] [--no-cache]
+
+clang-tidy parses every translation unit again (10-20 CPU s each with Eigen), so a result is cached the way
+ccache caches objects: a unit that was clean is not checked again while its preprocessed text, its flags,
+.clang-tidy and clang-tidy's version are unchanged (key: their SHA-256, with the checkout's path taken out so
+that clones share hits). Units with findings are never cached. Exits 1 on any finding, 2 on a usage error.
+"""
+
+import argparse
+import concurrent.futures
+import hashlib
+import json
+import os
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+# The firmware's own code; tests/ (Catch2's macros) and the fuzz harnesses are checked by the compiler's
+# warnings only.
+CHECKED_FOLDERS = ("model/", "control/", "drivers/", "firmware/")
+TIDY = "clang-tidy-14"
+FORMAT = "clang-format-14"
+
+
+def tracked_cpp_files():
+    out = subprocess.run(["git", "-C", str(ROOT), "ls-files", "*.cpp", "*.hpp", "*.h"], check=True,
+                         capture_output=True, text=True).stdout
+    return [ROOT / line for line in out.splitlines() if line]
+
+
+def check_format():
+    files = [str(f) for f in tracked_cpp_files()]
+    result = subprocess.run([FORMAT, "--dry-run", "--Werror", *files], capture_output=True, text=True)
+    unformatted = sorted({line.split(":", 1)[0] for line in result.stderr.splitlines() if ": error:" in line})
+    for path in unformatted:
+        print(f"lint: {os.path.relpath(path, ROOT)} is not clang-formatted (run: {FORMAT} -i {path})")
+    if result.returncode != 0 and not unformatted:
+        print(f"lint: {FORMAT} failed: {result.stderr.strip()[:500]}")
+        return False
+    return not unformatted
+
+
+def first_party_units(build, folders):
+    database = json.loads((build / "compile_commands.json").read_text())
+    units = {}
+    for entry in database:
+        relative = os.path.relpath(entry["file"], ROOT)
+        # A source compiled into two targets (the allocation tests rebuild some with other flags) once.
+        if relative.startswith(folders) and relative not in units:
+            units[relative] = entry
+    return list(units.values())
+
+
+def cache_key(entry, tidy_version, tidy_config):
+    """SHA-256 of what clang-tidy's answer depends on, or None when the unit cannot be preprocessed."""
+    arguments = entry["arguments"] if "arguments" in entry else shlex.split(entry["command"])
+    # The compile command without its output, preprocessing only, without line markers (they hold paths).
+    preprocess = [a for i, a in enumerate(arguments) if a != "-o" and (i == 0 or arguments[i - 1] != "-o")]
+    preprocess = [a for a in preprocess if a != "-c"] + ["-E", "-P"]
+    result = subprocess.run(preprocess, cwd=entry["directory"], capture_output=True)
+    if result.returncode != 0:
+        return None
+    root = str(ROOT).encode()
+    digest = hashlib.sha256()
+    for part in (tidy_version, tidy_config, os.path.relpath(entry["file"], ROOT).encode(),
+                 " ".join(preprocess).replace(str(ROOT), "").encode(), result.stdout.replace(root, b"")):
+        digest.update(hashlib.sha256(part).digest())
+    return digest.hexdigest()
+
+
+def run_tidy(entry, build):
+    result = subprocess.run([TIDY, "-p", str(build), "--quiet", entry["file"]], capture_output=True, text=True)
+    findings = [line for line in result.stdout.splitlines() if ": warning: " in line or ": error: " in line]
+    return result.returncode, findings, result.stdout
+
+
+def check_tidy(build, jobs, cache_dir, folders):
+    units = first_party_units(build, folders)
+    if not units:
+        print(f"lint: no first-party unit in {build}/compile_commands.json")
+        return False
+    tidy_version = subprocess.run([TIDY, "--version"], capture_output=True, check=True).stdout
+    tidy_config = (ROOT / ".clang-tidy").read_bytes()
+
+    def one(entry):
+        key = cache_key(entry, tidy_version, tidy_config) if cache_dir else None
+        if key and (cache_dir / key).exists():
+            return entry, True, 0, [], ""
+        code, findings, text = run_tidy(entry, build)
+        if key and code == 0 and not findings:
+            (cache_dir / key).touch()
+        return entry, False, code, findings, text
+
+    if cache_dir:
+        cache_dir.mkdir(parents=True, exist_ok=True)
+    clean = True
+    cached = 0
+    seen = set()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        for done in concurrent.futures.as_completed([pool.submit(one, entry) for entry in units]):
+            entry, hit, code, findings, text = done.result()
+            cached += hit
+            if code != 0 or findings:
+                clean = False
+                new = [f for f in findings if f not in seen]
+                seen.update(new)
+                print(f"lint: clang-tidy on {os.path.relpath(entry['file'], ROOT)}: {len(findings)} finding(s)")
+                print("\n".join(new) if new else text.strip()[:2000], flush=True)
+    print(f"lint: clang-tidy checked {len(units)} units ({cached} unchanged since a clean run)")
+    return clean
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--build", type=Path, required=True, help="a configured build folder (compile_commands.json)")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--no-cache", action="store_true", help="check every unit")
+    parser.add_argument("--folders", nargs="+", default=list(CHECKED_FOLDERS),
+                        help="clang-tidy only the units below these folders (default: %(default)s)")
+    args = parser.parse_args()
+    build = args.build.resolve()
+    if not (build / "compile_commands.json").is_file():
+        print(f"lint: {build}/compile_commands.json missing (configure the build first)", file=sys.stderr)
+        return 2
+    cache_home = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    cache_dir = None if args.no_cache else cache_home / "rispa-tidy"
+    formatted = check_format()
+    folders = tuple(f.rstrip("/") + "/" for f in args.folders)
+    tidy_clean = check_tidy(build, max(1, args.jobs), cache_dir, folders)
+    print("lint: clean" if formatted and tidy_clean else "lint: findings above")
+    return 0 if formatted and tidy_clean else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
