@@ -11,18 +11,19 @@
 namespace rispa::daemon {
 namespace {
 
-// Virtual time only: waits (polling) while `waiting()` holds; returns the nanoseconds waited. Such waits are
-// the simulation's, not the cycle's work, and are kept out of exec_us: a virtual-time run that outpaces the
-// plan builder would otherwise count overruns a real-time run cannot have (there it faults plan_behind).
+// Virtual time only: waits (polling) while `waiting()` holds; returns the thread CPU time the polling took.
+// Such waits are the simulation's, not the cycle's work, and are kept out of exec_us: a virtual-time run that
+// outpaces the plan builder would otherwise count overruns a real-time run cannot have (there it faults
+// plan_behind).
 template <typename Waiting>
 int64_t wait_while(Waiting waiting) noexcept {
   if (!waiting()) return 0;
-  const int64_t start_ns = service::monotonic_now_ns();
+  const int64_t start_ns = service::thread_cpu_now_ns();
   while (waiting()) {
     timespec pause{0, 200'000};
     ::nanosleep(&pause, nullptr);
   }
-  return service::monotonic_now_ns() - start_ns;
+  return service::thread_cpu_now_ns() - start_ns;
 }
 
 using drivers::ChannelStatus;
@@ -393,7 +394,7 @@ void ControlLoop::watch_saturation(bool actuating) noexcept {
 }
 
 void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
-  const int64_t cycle_start_ns = service::monotonic_now_ns();
+  const int64_t cycle_start_ns = exec_clock_ns();
   virtual_wait_ns_ = 0;
   const std::chrono::nanoseconds period{period_ns_};
   if (tick.missed_periods > 0) {
@@ -496,7 +497,7 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
     sample_reference(program_t_s_);
     for (std::size_t i = 0; i < hcs_count_; ++i) tracked_mm_[i] = reference_[i].z_m * 1e3;
   }
-  const int64_t exec_ns = service::monotonic_now_ns() - cycle_start_ns - virtual_wait_ns_;
+  const int64_t exec_ns = exec_clock_ns() - cycle_start_ns - virtual_wait_ns_;
   push_telemetry(tick, exec_ns);
   publish();
 
@@ -514,6 +515,14 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
 
   // 10. The period passes (simulated plant and mocks; nothing on the board).
   hardware_.advance(now, period);
+}
+
+int64_t ControlLoop::exec_clock_ns() const noexcept {
+  // Real time: the deadline is on the wall clock, so everything until the cycle's end counts, also time
+  // the thread spent preempted. Virtual time has no deadline and runs flat out, so the host takes the thread
+  // off the CPU now and then (RT throttling of a SCHED_FIFO thread that never sleeps, other load); only the
+  // cycle's own computation means anything there (README: "overrun").
+  return options_.virtual_time ? service::thread_cpu_now_ns() : service::monotonic_now_ns();
 }
 
 void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns) noexcept {

@@ -43,6 +43,12 @@ int64_t monotonic_now_ns() noexcept {
   return static_cast<int64_t>(now.tv_sec) * kNsPerSecond + static_cast<int64_t>(now.tv_nsec);
 }
 
+int64_t thread_cpu_now_ns() noexcept {
+  timespec now{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<int64_t>(now.tv_sec) * kNsPerSecond + static_cast<int64_t>(now.tv_nsec);
+}
+
 NextDeadline advance_deadline(int64_t deadline_ns, int64_t now_ns, int64_t period_ns) noexcept {
   const int64_t next = deadline_ns + period_ns;
   if (next > now_ns) return {next, 0};

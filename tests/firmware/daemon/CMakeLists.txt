@@ -15,7 +15,7 @@ target_compile_definitions(daemon_e2e_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:r
 
 rispa_add_test(NAME daemon_loop_tests LABEL firmware
   SOURCES test_faults.cpp test_programs.cpp test_sim_calibration.cpp test_safety_hooks.cpp test_signals.cpp
-          test_plan_stream.cpp
+          test_plan_stream.cpp test_exec_time.cpp
   LIBS rispa_daemon)
 
 # Its own executable: the allocation counter replaces the global operator new.

@@ -31,22 +31,30 @@ class SimRig {
   // Makes the program (armed at start) from the rig's configuration.
   using ProgramMaker = std::function<std::unique_ptr<daemon::Program>(const daemon::Configuration&)>;
 
+  // The program of a JSON text (the socket's and --program's form), built from rest.
+  static ProgramMaker from_json(std::string program_json) {
+    return [program_json = std::move(program_json)](const daemon::Configuration& configuration) {
+      const daemon::ProgramSpec spec = daemon::program_spec_from_json(nlohmann::json::parse(program_json),
+                                                                      configuration.hcs_count(), "test");
+      return daemon::ProgramBuilder(configuration)
+          .build(spec, std::vector<double>(configuration.hcs_count(), 0.0));
+    };
+  }
+
   // `program_json`: the program (armed at start); `services` may carry a notifier or telemetry.
   explicit SimRig(const std::string& program_json, daemon::LoopServices extra = {})
-      : SimRig(
-            [&program_json](const daemon::Configuration& configuration) {
-              const daemon::ProgramSpec spec = daemon::program_spec_from_json(
-                  nlohmann::json::parse(program_json), configuration.hcs_count(), "test");
-              return daemon::ProgramBuilder(configuration)
-                  .build(spec, std::vector<double>(configuration.hcs_count(), 0.0));
-            },
-            extra, true) {}
+      : SimRig(from_json(program_json), extra, true) {}
+
+  // A test's decorator around the rig's hardware, which the loop then drives (the rig keeps the devices).
+  using HardwareWrap = std::function<std::unique_ptr<daemon::Hardware>(daemon::Hardware&)>;
 
   // `virtual_time` false: the loop behaves as in real time (never waits for the plan's builder), the clock
   // still stepped by the test.
-  SimRig(const ProgramMaker& make_program, daemon::LoopServices extra, bool virtual_time)
+  SimRig(const ProgramMaker& make_program, daemon::LoopServices extra, bool virtual_time,
+         const HardwareWrap& wrap = {})
       : configuration_(sim_configuration()),
         hardware_(daemon::make_hardware(configuration_)),
+        wrapped_(wrap ? wrap(*hardware_) : nullptr),
         clock_(configuration_.daemon.loop.period_ns),
         log_([this](service::Severity, const std::string& line) { log_lines_.push_back(line); }),
         timing_(configuration_.daemon.loop.period_ns) {
@@ -57,8 +65,9 @@ class SimRig {
     daemon::LoopOptions options;
     options.arm_at_start = true;
     options.virtual_time = virtual_time;
-    loop_ = std::make_unique<daemon::ControlLoop>(configuration_, *hardware_, mailbox_, status_, extra,
-                                                  options, std::move(program));
+    daemon::Hardware& driven = wrapped_ ? *wrapped_ : *hardware_;
+    loop_ = std::make_unique<daemon::ControlLoop>(configuration_, driven, mailbox_, status_, extra, options,
+                                                  std::move(program));
     clock_.restart();
     loop_->begin(clock_.now_ns());
   }
@@ -103,6 +112,7 @@ class SimRig {
  private:
   daemon::Configuration configuration_;
   std::unique_ptr<daemon::DeviceHardware> hardware_;
+  std::unique_ptr<daemon::Hardware> wrapped_;
   service::VirtualClock clock_;
   std::vector<std::string> log_lines_;
   service::LogChannel log_;

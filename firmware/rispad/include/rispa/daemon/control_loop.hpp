@@ -99,6 +99,8 @@ class ControlLoop {
   void sample_reference(double t_s) noexcept;
   void wait_for_plan(const control::ProgramPlan& plan, double t_s) noexcept;
   void publish() noexcept;
+  // The clock exec_us is measured on: the wall clock in real time, the thread's CPU clock in virtual time.
+  [[nodiscard]] int64_t exec_clock_ns() const noexcept;
   void push_telemetry(const service::TickInfo& tick, int64_t exec_ns) noexcept;
   [[nodiscard]] bool shutdown_requested() const noexcept;
   void reset_latches() noexcept;

@@ -70,5 +70,7 @@ class VirtualClock final : public PeriodicClock {
 
 // CLOCK_MONOTONIC in nanoseconds (vDSO, no system call, RT-safe).
 int64_t monotonic_now_ns() noexcept;
+// CLOCK_THREAD_CPUTIME_ID in nanoseconds: the CPU time the calling thread has used (RT-safe; a system call).
+int64_t thread_cpu_now_ns() noexcept;
 
 }  // namespace rispa::service
