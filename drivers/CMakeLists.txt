@@ -16,6 +16,7 @@ add_library(rispa_drivers
   gpio/board_lines.cpp
   linux/linux_i2c_bus.cpp
   linux/linux_can_socket.cpp
+  linux/linux_can_monitor.cpp
   linux/linux_gpio_line.cpp
 )
 add_library(rispa::drivers ALIAS rispa_drivers)

@@ -25,7 +25,7 @@ import subprocess
 
 import numpy as np
 
-TEXT_COLUMNS = ("state", "faults", "phase", "marker")
+TEXT_COLUMNS = ("state", "faults", "phase", "marker", "can_state")
 
 
 class TelemetryError(Exception):

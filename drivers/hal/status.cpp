@@ -2,6 +2,7 @@
 
 #include <cerrno>
 
+#include "drivers/hal/can.hpp"
 #include "drivers/hal/pressure_output_array.hpp"
 #include "drivers/hal/range_sensor_array.hpp"
 
@@ -138,6 +139,26 @@ std::string_view to_string(LinkStatus status) noexcept {
       return "missed_actuation";
     case LinkStatus::io_error:
       return "io_error";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(CanBusState state) noexcept {
+  switch (state) {
+    case CanBusState::unknown:
+      return "unknown";
+    case CanBusState::error_active:
+      return "error_active";
+    case CanBusState::error_warning:
+      return "error_warning";
+    case CanBusState::error_passive:
+      return "error_passive";
+    case CanBusState::bus_off:
+      return "bus_off";
+    case CanBusState::stopped:
+      return "stopped";
+    case CanBusState::sleeping:
+      return "sleeping";
   }
   return "unknown";
 }

@@ -1,5 +1,7 @@
 #include "drivers/sim/sim_can_bus.hpp"
 
+#include <algorithm>
+
 #include "drivers/valve_node/protocol.hpp"
 
 namespace rispa::drivers::sim {
@@ -58,6 +60,11 @@ void SimCanBus::set_bus_off(bool bus_off) noexcept {
     events.restarted = true;
   }
   bus_off_ = bus_off;
+  if (bus_off) {
+    publish(CanBusState::bus_off, 256, rx_errors_.get());
+  } else {
+    publish(CanBusState::error_active, 0, 0);  // restart-ms: the controller starts over
+  }
   push(valve_node::error_frame(events));
 }
 
@@ -65,7 +72,35 @@ void SimCanBus::set_error_passive(bool passive) noexcept {
   valve_node::ControllerEvents events;
   events.error_passive = passive;
   events.error_active = !passive;
+  if (passive) {
+    publish(CanBusState::error_passive, 128, rx_errors_.get());
+  } else {
+    publish(CanBusState::error_active, 0, 0);
+  }
   push(valve_node::error_frame(events));
+}
+
+void SimCanBus::set_error_counters(std::uint16_t tx_errors, std::uint16_t rx_errors) noexcept {
+  tx_errors = std::min<std::uint16_t>(tx_errors, 127);
+  rx_errors = std::min<std::uint16_t>(rx_errors, 127);
+  const bool warning = tx_errors >= 96 || rx_errors >= 96;
+  publish(warning ? CanBusState::error_warning : CanBusState::error_active, tx_errors, rx_errors);
+}
+
+void SimCanBus::publish(CanBusState state, std::uint16_t tx_errors, std::uint16_t rx_errors) noexcept {
+  state_.set(state);
+  tx_errors_.set(tx_errors);
+  rx_errors_.set(rx_errors);
+}
+
+CanBusDiagnostics SimCanBus::read() noexcept {
+  CanBusDiagnostics out;
+  out.state = state_.get();
+  out.counters_known = true;
+  out.tx_errors = tx_errors_.get();
+  out.rx_errors = rx_errors_.get();
+  out.txqueuelen = txqueuelen_.get();
+  return out;
 }
 
 bool SimCanBus::last_sent(std::uint32_t id, CanFrame& frame) const noexcept {

@@ -1,23 +1,31 @@
 #pragma once
 // A simulated CAN bus between the firmware's socket and the valve node, with controller-level
-// fault injection. Implements the CanSocket transport. Frames the node sends are queued for the
-// firmware (bounded, allocation-free after construction); frames the firmware sends reach the node
-// at once.
+// fault injection. Implements the CanSocket transport, and the CanBusMonitor the daemon's supervising
+// thread reads: the controller's state and error counters follow the injected faults (error-passive at
+// TEC 128, bus-off at 256, set_error_counters for the climb before them), published for that thread. Frames
+// the node sends are queued for the firmware (bounded, allocation-free after construction); frames the
+// firmware sends reach the node at once.
 #include <array>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
 
 #include "drivers/hal/can.hpp"
+#include "drivers/hal/counter.hpp"
 #include "drivers/sim/sim_valve_node.hpp"
 
 namespace rispa::drivers::sim {
 
-class SimCanBus final : public CanSocket {
+class SimCanBus final : public CanSocket, public CanBusMonitor {
  public:
   static constexpr std::size_t kQueueCapacity = 64;
+  // Linux's default transmit queue length for CAN interfaces (drivers/net/can/dev: 10 frames).
+  static constexpr std::int32_t kDefaultTxQueueLen = 10;
 
-  explicit SimCanBus(SimValveNode& node) noexcept : node_(&node) {}
+  explicit SimCanBus(SimValveNode& node) noexcept : node_(&node) {
+    publish(CanBusState::error_active, 0, 0);
+    txqueuelen_.set(kDefaultTxQueueLen);
+  }
 
   IoStatus send(const CanFrame& frame) noexcept override;
   IoStatus receive(CanFrame& frame) noexcept override;
@@ -32,6 +40,13 @@ class SimCanBus final : public CanSocket {
   void set_error_passive(bool passive) noexcept;
   // The next `count` sends fail with ENOBUFS.
   void inject_enobufs(std::uint32_t count) noexcept { enobufs_next_ += count; }
+  // Error counters of a controller still error-active or error-warning (each below 128), as a noisy bus
+  // drives them; the state follows them (warning from 96). Cleared by set_bus_off(false).
+  void set_error_counters(std::uint16_t tx_errors, std::uint16_t rx_errors) noexcept;
+  void set_txqueuelen(std::int32_t frames) noexcept { txqueuelen_.set(frames); }
+
+  // Any thread: the controller as the kernel would report it.
+  [[nodiscard]] CanBusDiagnostics read() noexcept override;
 
   [[nodiscard]] std::uint64_t frames_sent() const noexcept { return sent_; }
   [[nodiscard]] std::uint64_t queue_overflows() const noexcept { return overflows_; }
@@ -40,6 +55,7 @@ class SimCanBus final : public CanSocket {
 
  private:
   void push(const CanFrame& frame) noexcept;
+  void publish(CanBusState state, std::uint16_t tx_errors, std::uint16_t rx_errors) noexcept;
 
   SimValveNode* node_;
   std::chrono::nanoseconds now_{0};
@@ -50,6 +66,10 @@ class SimCanBus final : public CanSocket {
   std::uint32_t enobufs_next_ = 0;
   std::uint64_t sent_ = 0;
   std::uint64_t overflows_ = 0;
+  Published<CanBusState> state_;
+  Published<std::uint16_t> tx_errors_;
+  Published<std::uint16_t> rx_errors_;
+  Published<std::int32_t> txqueuelen_;
   static constexpr std::size_t kTrackedIds = 8;
   std::array<CanFrame, kTrackedIds> last_sent_{};
   std::array<bool, kTrackedIds> last_sent_valid_{};

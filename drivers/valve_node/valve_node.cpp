@@ -30,14 +30,14 @@ IoStatus ValveNode::start(std::chrono::nanoseconds now) noexcept {
   started_ = true;
   start_time_ = now;
   nmt_starts_.increment();
-  return socket_->send(nmt_frame(NmtCommand::start, config_.node_id));
+  return send(nmt_frame(NmtCommand::start, config_.node_id));
 }
 
 IoStatus ValveNode::stop() noexcept {
   started_ = false;
   link_status_ = LinkStatus::not_started;
   published_status_.set(link_status_);
-  return socket_->send(nmt_frame(NmtCommand::stop, config_.node_id));
+  return send(nmt_frame(NmtCommand::stop, config_.node_id));
 }
 
 void ValveNode::store_feedback(std::size_t pdo, const std::array<std::uint16_t, kChannelsPerPdo>& raw,
@@ -84,7 +84,7 @@ void ValveNode::handle(const CanFrame& frame, std::chrono::nanoseconds now) noex
         // Boot-up after a reset, pre-operational, or stopped by someone else: start it again.
         if (started_ && *state != NmtState::operational) {
           nmt_starts_.increment();
-          (void)socket_->send(nmt_frame(NmtCommand::start, config_.node_id));
+          (void)send(nmt_frame(NmtCommand::start, config_.node_id));
         }
       }
       break;
@@ -182,7 +182,7 @@ WriteStatus ValveNode::write_setpoints(std::span<const double> pressure_kpa,
   for (std::size_t pdo = 0; pdo < pdos; ++pdo) {
     const std::span<const std::uint16_t, kChannelsPerPdo> values(raw.data() + pdo * kChannelsPerPdo,
                                                                  kChannelsPerPdo);
-    const IoStatus status = socket_->send(rpdo_frame(pdo, config_.node_id, values));
+    const IoStatus status = send(rpdo_frame(pdo, config_.node_id, values));
     if (status == IoStatus::ok) {
       rpdos_sent_.increment();
     } else if (status == IoStatus::no_buffer || status == IoStatus::would_block) {
@@ -202,6 +202,12 @@ WriteStatus ValveNode::write_setpoints(std::span<const double> pressure_kpa,
   return failed ? WriteStatus::error : missed ? WriteStatus::missed : WriteStatus::ok;
 }
 
+IoStatus ValveNode::send(const CanFrame& frame) noexcept {
+  const IoStatus status = socket_->send(frame);
+  if (status == IoStatus::no_buffer) tx_enobufs_.increment();
+  return status;
+}
+
 PressureFeedback ValveNode::feedback(std::size_t channel) const noexcept {
   if (channel >= config_.channel_count) return {};
   return {channels_[channel].measured_kpa, channels_[channel].status};
@@ -215,8 +221,9 @@ std::string ValveNode::status() const {
       << ", last EMCY 0x" << std::hex << last_emcy_code_.get() << std::dec << ", polls " << polls_.get()
       << ", frames received " << frames_received_.get() << ", RPDOs sent " << rpdos_sent_.get()
       << ", missed actuations " << missed_actuations_.get() << ", write errors " << write_errors_.get()
-      << ", heartbeats " << heartbeats_.get() << ", heartbeat timeouts " << heartbeat_timeouts_.get()
-      << ", NMT starts " << nmt_starts_.get() << ", EMCYs " << emcys_.get() << ", bus-off " << bus_offs_.get()
+      << ", sends dropped by a full transmit queue (ENOBUFS) " << tx_enobufs_.get() << ", heartbeats "
+      << heartbeats_.get() << ", heartbeat timeouts " << heartbeat_timeouts_.get() << ", NMT starts "
+      << nmt_starts_.get() << ", EMCYs " << emcys_.get() << ", bus-off " << bus_offs_.get()
       << ", error-passive " << error_passives_.get() << ", error frames " << error_frames_.get()
       << ", stuck-open events " << stuck_open_events_.get() << ", writes later than the node's RPDO timeout "
       << late_writes_.get();

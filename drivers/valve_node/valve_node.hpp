@@ -39,8 +39,11 @@ class ValveNode final : public PressureOutputArray {
   [[nodiscard]] std::uint16_t last_emcy_code() const noexcept { return last_emcy_code_.get(); }
   [[nodiscard]] std::uint64_t missed_actuations() const noexcept { return missed_actuations_.get(); }
   [[nodiscard]] std::uint64_t late_writes() const noexcept { return late_writes_.get(); }
+  // Frames (set-points and NMT) the kernel refused with ENOBUFS: its transmit queue was full.
+  [[nodiscard]] std::uint64_t tx_enobufs() const noexcept { return tx_enobufs_.get(); }
 
  private:
+  IoStatus send(const CanFrame& frame) noexcept;  // counts ENOBUFS
   void handle(const CanFrame& frame, std::chrono::nanoseconds now) noexcept;
   void store_feedback(std::size_t pdo, const std::array<std::uint16_t, kChannelsPerPdo>& raw,
                       std::chrono::nanoseconds now) noexcept;
@@ -85,6 +88,7 @@ class ValveNode final : public PressureOutputArray {
   Counter rpdos_sent_;
   Counter missed_actuations_;
   Counter write_errors_;
+  Counter tx_enobufs_;
   Counter heartbeats_;
   Counter heartbeat_timeouts_;
   Counter nmt_starts_;

@@ -56,7 +56,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   for (const char* name : {"status", "stats", "arm", "disarm", "stop", "reset"}) app.add_subcommand(name);
   app.get_subcommand("status")->description("state, faults, real-time report");
-  app.get_subcommand("stats")->description("timing statistics (latency and execution histograms)");
+  app.get_subcommand("stats")->description(
+      "timing statistics (latency and execution histograms), telemetry drops, the CAN bus's state and "
+      "counters");
   app.get_subcommand("arm")->description("start controlling from the measured state");
   app.get_subcommand("disarm")->description("vent and stop controlling");
   app.get_subcommand("stop")->description("stop the running program (hold the last reference)");

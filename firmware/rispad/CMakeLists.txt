@@ -3,6 +3,7 @@ add_library(rispa_daemon
   src/check_rt.cpp
   src/command_handler.cpp
   src/configuration.cpp
+  src/can_bus_watch.cpp
   src/control_loop.cpp
   src/daemon.cpp
   src/daemon_sections_loader.cpp

@@ -11,6 +11,7 @@ rispa_add_test(NAME drivers_tests LABEL drivers
     test_valve_node_sim.cpp
     test_gpio_lines.cpp
     test_linux_backends.cpp
+    test_can_diagnostics.cpp
   LIBS rispa::drivers_sim)
 
 # Its own executable: it replaces the global operator new to count allocations.

@@ -547,6 +547,10 @@ void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns)
   record_.latency_ns = tick.latency_ns;
   record_.exec_ns = exec_ns;
   record_.missed_periods = tick.missed_periods;
+  record_.can_state = status_.can.state.get();
+  record_.can_tx_errors = status_.can.tx_errors.get();
+  record_.can_rx_errors = status_.can.rx_errors.get();
+  record_.can_tx_enobufs = measurement_.can_tx_enobufs;
   TelemetryWriter* writer = services_.telemetry;
   // Every period: the writer decimates ([telemetry] every), after the summary has seen the record.
   if (writer == nullptr) return;

@@ -6,6 +6,7 @@
 #include <system_error>
 #include <thread>
 
+#include "rispa/daemon/can_bus_watch.hpp"
 #include "rispa/daemon/check_rt.hpp"
 #include "rispa/daemon/command_handler.hpp"
 #include "rispa/daemon/control_loop.hpp"
@@ -59,6 +60,7 @@ struct Runtime {
   MarkerBook markers;
   std::unique_ptr<TelemetrySummary> summary;
   std::unique_ptr<service::TimingStats> timing;
+  std::unique_ptr<CanBusWatch> can_watch;
   service::Notifier notifier;
   std::unique_ptr<service::PeriodicClock> clock;
   std::unique_ptr<ControlLoop> loop;
@@ -144,6 +146,14 @@ nlohmann::json stats(Runtime& rt) {
   reply["telemetry_dropped"] = rt.telemetry ? rt.telemetry->dropped() : 0;
   reply["telemetry_lost"] = rt.telemetry ? rt.telemetry->lost() : 0;
   reply["log_dropped"] = rt.log->dropped();
+  const PublishedCanBus& can = rt.status.can;
+  reply["can"] = {{"interface", rt.configuration.daemon.valve_node.interface},
+                  {"state", drivers::to_string(can.state.get())},
+                  {"counters_known", can.counters_known.get()},
+                  {"tx_errors", can.tx_errors.get()},
+                  {"rx_errors", can.rx_errors.get()},
+                  {"txqueuelen", can.txqueuelen.get()},
+                  {"tx_enobufs", rt.hardware->can_tx_enobufs()}};
   return reply;
 }
 
@@ -176,8 +186,16 @@ void report_summary(Runtime& rt, bool at_end) {
 void supervise(Runtime& rt, bool& telemetry_error_logged) {
   bool ready_sent = false;
   State last_state = State::boot;
+  const auto started = std::chrono::steady_clock::now();
+  double can_polled_s = -CanBusWatch::kPollIntervalS;
   while (!rt.status.finished.get()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const double now_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (now_s - can_polled_s >= CanBusWatch::kPollIntervalS) {
+      can_polled_s = now_s;
+      const std::string warning = rt.can_watch->poll(now_s);
+      if (!warning.empty()) log_line(warning);
+    }
     rt.mailbox.collect_retired();  // the retire ring's one consumer (mailbox.hpp)
     log_telemetry_error_once(rt, telemetry_error_logged);
     report_summary(rt, false);
@@ -267,6 +285,9 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     return kExitFault;
   }
   rt.timing = std::make_unique<service::TimingStats>(configuration.daemon.loop.period_ns);
+  rt.can_watch = std::make_unique<CanBusWatch>(rt.hardware->transports().can_monitor(),
+                                               configuration.daemon.valve_node.interface, rt.status.can);
+  (void)rt.can_watch->poll(0.0);  // the first telemetry records carry a reading
   rt.clock = make_clock(options.virtual_time, configuration.daemon.loop.period_ns);
 
   DaemonCommands commands(

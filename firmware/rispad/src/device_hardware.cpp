@@ -41,6 +41,7 @@ void DeviceHardware::read(std::chrono::nanoseconds now, Measurement& out) noexce
     out.channel[i] = feedback.status;
   }
   out.estop = lines_.poll_estop();
+  out.can_tx_enobufs = valves_.tx_enobufs();
 }
 
 bool DeviceHardware::write(std::span<const double> pressure_kpa, bool valve_enable,

@@ -9,6 +9,7 @@ LinuxTransports::LinuxTransports(const Configuration& configuration) {
   const auto filters = drivers::valve_node::receive_filters(node.node_id);
   can_ = std::make_unique<drivers::linux_backend::LinuxCanSocket>(node.interface, filters,
                                                                   drivers::valve_node::kErrorMask);
+  can_monitor_ = std::make_unique<drivers::linux_backend::LinuxCanMonitor>(node.interface);
   const auto& gpio = configuration.daemon.gpio;
   chip_ = std::make_unique<drivers::linux_backend::LinuxGpioChip>(gpio.chip);
   // valve_enable is requested inactive: the regulators stay unpowered (vented) until armed.

@@ -5,7 +5,7 @@
 namespace rispa::daemon {
 namespace {
 
-constexpr std::array<SimFaultInfo, 16> kFaults{{
+constexpr std::array<SimFaultInfo, 17> kFaults{{
     {SimFault::clear, "clear", false, ""},
     {SimFault::sensor_nack, "sensor_nack", true, "sensor_bus"},
     {SimFault::sensor_disconnected, "sensor_disconnected", true, "sensor_bus"},
@@ -15,6 +15,7 @@ constexpr std::array<SimFaultInfo, 16> kFaults{{
     {SimFault::mux_error, "mux_error", true, "sensor_bus"},
     {SimFault::can_bus_off, "can_bus_off", false, "can_bus_off"},
     {SimFault::can_error_passive, "can_error_passive", false, "can_bus_off"},
+    {SimFault::can_errors, "can_errors", false, ""},
     {SimFault::heartbeat_lost, "heartbeat_lost", false, "heartbeat_lost"},
     {SimFault::node_reset, "node_reset", false, "heartbeat_lost"},
     {SimFault::emcy, "emcy", false, "valve_node_emcy"},

@@ -97,6 +97,7 @@ void SimTransports::inject(SimFault fault, std::size_t hcs_index) noexcept {
         board_.node().set_stuck_open(i, false);
       }
       board_.can().set_bus_off(false);
+      board_.can().set_error_counters(0, 0);
       if (error_passive_) board_.can().set_error_passive(false);
       board_.node().set_heartbeat_lost(false);
       if (emcy_raised_) board_.node().raise_emcy(0, 0);
@@ -128,6 +129,9 @@ void SimTransports::inject(SimFault fault, std::size_t hcs_index) noexcept {
     case SimFault::can_error_passive:
       board_.can().set_error_passive(true);
       error_passive_ = true;
+      break;
+    case SimFault::can_errors:
+      board_.can().set_error_counters(100, 0);
       break;
     case SimFault::heartbeat_lost:
       board_.node().set_heartbeat_lost(true);

@@ -36,7 +36,9 @@ service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, 
   append_columns(format.header, "cmd", hcs_count);
   append_columns(format.header, "p", hcs_count);
   append_columns(format.header, "sat", hcs_count);
-  format.header += ",faults,valve_enable,latency_us,exec_us,missed,program_t,phase,marker";
+  format.header +=
+      ",faults,valve_enable,latency_us,exec_us,missed,can_state,can_tec,can_rec,can_enobufs,program_t,phase,"
+      "marker";
   if (extras.summary != nullptr)
     format.observe = [summary = extras.summary](const TelemetryRecord& r) { summary->add(r); };
   // The writer thread's own: the last marker printed.
@@ -58,10 +60,12 @@ service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, 
     columns(r.command_kpa, "%.4f");
     columns(r.pressure_kpa, "%.4f");
     columns(r.saturated_s, "%.2f");
-    char tail[160];
-    std::snprintf(tail, sizeof(tail), ",%s,%d,%.3f,%.3f,%" PRIu64 ",%.4f", describe_faults(r.faults).c_str(),
-                  r.valve_enable ? 1 : 0, static_cast<double>(r.latency_ns) * 1e-3,
-                  static_cast<double>(r.exec_ns) * 1e-3, r.missed_periods, r.program_t_s);
+    char tail[224];
+    std::snprintf(tail, sizeof(tail), ",%s,%d,%.3f,%.3f,%" PRIu64 ",%s,%u,%u,%" PRIu64 ",%.4f",
+                  describe_faults(r.faults).c_str(), r.valve_enable ? 1 : 0,
+                  static_cast<double>(r.latency_ns) * 1e-3, static_cast<double>(r.exec_ns) * 1e-3,
+                  r.missed_periods, std::string(drivers::to_string(r.can_state)).c_str(),
+                  unsigned{r.can_tx_errors}, unsigned{r.can_rx_errors}, r.can_tx_enobufs, r.program_t_s);
     line += tail;
     line += ',';
     line += std::to_string(r.phase);

@@ -1,8 +1,11 @@
 // The SocketCAN backend and the valve-node driver on vcan0 against valve_node_peer, a separate
 // process playing the node (boot-up, heartbeat, NMT, RPDO -> TPDO, RPDO timeout). A third socket
 // sniffs the bus like candump and sends the peer its harness commands (id 0x7F0).
+#include <net/if.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,6 +23,7 @@
 #include <vector>
 
 #include "drivers/hal/status.hpp"
+#include "drivers/linux/linux_can_monitor.hpp"
 #include "drivers/linux/linux_can_socket.hpp"
 #include "drivers/valve_node/protocol.hpp"
 #include "drivers/valve_node/valve_node.hpp"
@@ -345,4 +349,49 @@ TEST_CASE("can: the id filter keeps another node's traffic and unrelated ids out
   CHECK(rig.node.feedback(0).pressure_kpa == Approx(30.0).margin(kLsbKpa));
   CHECK(rig.node.last_emcy_code() == 0);
   CHECK_FALSE(rig.sniff([](const CanFrame& f) { return f.id == 0x000 && f.data[1] == 0x11; }, 200ms));
+}
+
+namespace {
+int set_txqueuelen(const std::string& interface, int frames) {
+  ifreq request{};
+  std::snprintf(request.ifr_name, sizeof request.ifr_name, "%s", interface.c_str());
+  request.ifr_qlen = frames;
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  const int result = fd < 0 ? -1 : ::ioctl(fd, SIOCSIFTXQLEN, &request);
+  if (fd >= 0) ::close(fd);
+  return result;
+}
+}  // namespace
+
+TEST_CASE(
+    "can: diagnostics over rtnetlink: vcan0's txqueuelen as set and no CAN state or counters (vcan has "
+    "none)") {
+  rispa::kernel_checks::require_can();
+  const std::string interface = rispa::kernel_checks::can_interface();
+  linux_backend::LinuxCanMonitor monitor(interface);
+  const int original = monitor.read().txqueuelen;
+  REQUIRE(original >= 0);
+  for (const int frames : {3, 1, 64}) {
+    REQUIRE(set_txqueuelen(interface, frames) == 0);
+    const CanBusDiagnostics d = monitor.read();
+    CHECK(d.txqueuelen == frames);
+    CHECK(d.state == CanBusState::unknown);  // vcan is no CAN controller: no IFLA_INFO_DATA state
+    CHECK_FALSE(d.counters_known);
+  }
+  // ENOBUFS needs a queue that fills: vcan delivers each frame within the send call and never stops its
+  // queue, so even with txqueuelen 1 a burst of sends all succeed and the driver counts no drop.
+  REQUIRE(set_txqueuelen(interface, 1) == 0);
+  const std::array<can_filter, vn::kReceiveFilterCount> filters = vn::receive_filters(kNode);
+  linux_backend::LinuxCanSocket socket(interface, filters, vn::kErrorMask);
+  vn::ValveNode valves(Rig::config(), socket);
+  const std::array<double, 5> setpoints{10.0, 20.0, 30.0, 40.0, 50.0};
+  int missed = 0;
+  for (int i = 0; i < 500; ++i) {
+    if (valves.write_setpoints(setpoints, now() + i * kPeriod) != WriteStatus::ok) ++missed;
+  }
+  CHECK(missed == 0);
+  CHECK(valves.tx_enobufs() == 0);
+  REQUIRE(set_txqueuelen(interface, original) == 0);
+  std::printf("vcan0: txqueuelen %d restored; 1000 frames sent with txqueuelen 1, ENOBUFS %llu\n", original,
+              static_cast<unsigned long long>(valves.tx_enobufs()));
 }

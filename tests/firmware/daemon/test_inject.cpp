@@ -4,6 +4,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <csignal>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 
 #include "rispa/daemon/sim_faults.hpp"
 #include "rispad_instance.hpp"
+#include "telemetry_csv.hpp"
 
 using namespace std::chrono_literals;
 using nlohmann::json;
@@ -43,8 +45,9 @@ TEST_CASE("inject: every simulated fault by name ends in safe, named, with the r
   };
   std::vector<Case> cases;
   for (const auto& info : rispa::daemon::sim_faults()) {
-    if (info.fault != rispa::daemon::SimFault::clear)
-      cases.push_back({&info, std::make_unique<RispadInstance>(scratch, info.name)});
+    // clear, and can_errors (a warning only: "CAN diagnostics*" below)
+    if (std::string(info.trips).empty()) continue;
+    cases.push_back({&info, std::make_unique<RispadInstance>(scratch, info.name)});
   }
   for (Case& c : cases) REQUIRE(c.rispad->wait_state("running")["state"] == "running");
   std::this_thread::sleep_for(500ms);  // into the wave: valves pressurised
@@ -83,7 +86,9 @@ TEST_CASE("inject: every simulated fault by name ends in safe, named, with the r
   }
 
   // clear, then reset: idle again (the e-stop released).
-  RispadInstance& estop = *cases.at(static_cast<std::size_t>(rispa::daemon::SimFault::estop) - 1).rispad;
+  RispadInstance& estop = *std::find_if(cases.begin(), cases.end(), [](const Case& c) {
+                             return c.info->fault == rispa::daemon::SimFault::estop;
+                           })->rispad;
   CHECK(estop.request({{"cmd", "inject"}, {"fault", "clear"}})["ok"] == true);
   std::this_thread::sleep_for(200ms);
   CHECK(estop.request({{"cmd", "reset"}})["ok"] == true);
@@ -111,4 +116,55 @@ TEST_CASE("inject: every simulated fault by name ends in safe, named, with the r
     c.rispad->process().signal(SIGTERM);
     CHECK(c.rispad->process().wait_for(5000ms) == 1);  // ended with a device fault latched
   }
+}
+
+TEST_CASE(
+    "CAN diagnostics: bus state, error counters, txqueuelen and ENOBUFS in stats and telemetry, and the "
+    "warning before error-passive",
+    "[daemon][inject][e2e]") {
+  rispa::testing::ScratchDir scratch;
+  const std::string telemetry = scratch.file("can.csv");
+  RispadInstance rispad(scratch, "can", {"--telemetry", telemetry});
+  REQUIRE(rispad.wait_state("running")["state"] == "running");
+  const auto can_stats = [&rispad] { return rispad.request({{"cmd", "stats"}})["can"]; };
+  json can = can_stats();
+  INFO(can.dump());
+  CHECK(can["interface"] == "vcan0");
+  CHECK(can["state"] == "error_active");
+  CHECK(can["counters_known"] == true);
+  CHECK(can["tx_errors"] == 0);
+  CHECK(can["txqueuelen"] == 10);
+  CHECK(can["tx_enobufs"] == 0);
+
+  // The counters climb to 100 (error-warning): read within the 1 s poll, a warning logged, no fault.
+  json reply = rispad.request({{"cmd", "inject"}, {"fault", "can_errors"}});
+  CHECK(reply["ok"] == true);
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (can_stats()["tx_errors"] != 100 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(50ms);
+  can = can_stats();
+  CHECK(can["state"] == "error_warning");
+  CHECK(can["tx_errors"] == 100);
+  std::this_thread::sleep_for(100ms);  // the warning is logged right after the reading is published
+  CHECK(rispad.process().err().find("warning: CAN vcan0: error counters climbing (transmit 100, receive 0, "
+                                    "state error_warning)") != std::string::npos);
+  CHECK(rispad.request({{"cmd", "status"}})["state"] == "running");
+
+  // Two sends refused with ENOBUFS: counted (and the missed actuation trips its fault, as before).
+  reply = rispad.request({{"cmd", "inject"}, {"fault", "missed_actuation"}});
+  CHECK(reply["trips"] == "actuation_missed");
+  CHECK(rispad.wait_state("safe")["state"] == "safe");
+  CHECK(can_stats()["tx_enobufs"] == 2);
+
+  rispad.process().signal(SIGTERM);
+  CHECK(rispad.process().wait_for(10s) == 1);  // the run ended in a fault's safe state
+  const rispa::testing::TelemetryCsv csv(telemetry);
+  REQUIRE(csv.size() > 0);
+  const std::size_t last = csv.size() - 1;
+  CHECK(csv.text(0, "can_state") == "error_active");
+  CHECK(csv.text(last, "can_state") == "error_warning");
+  CHECK(csv.number(last, "can_tec") == 100);
+  CHECK(csv.number(last, "can_rec") == 0);
+  CHECK(csv.number(0, "can_enobufs") == 0);
+  CHECK(csv.number(last, "can_enobufs") == 2);
 }

@@ -23,6 +23,8 @@ class Transports {
   virtual ~Transports() = default;
   virtual drivers::vcnl4040::Vcnl4040Array::BusProvider bus_provider() = 0;
   virtual drivers::CanSocket& can() = 0;
+  // The CAN controller's state, counters and queue length; not for the control thread (CanBusWatch).
+  virtual drivers::CanBusMonitor& can_monitor() = 0;
   virtual drivers::GpioLine& valve_enable() = 0;
   virtual drivers::GpioLine& estop() = 0;
   virtual drivers::GpioLine* status_led() = 0;  // null when the board has none
@@ -51,6 +53,8 @@ class DeviceHardware final : public Hardware {
   [[nodiscard]] std::string status() const override;
 
   [[nodiscard]] Transports& transports() noexcept { return *transports_; }
+  // Frames the kernel refused with ENOBUFS (any thread).
+  [[nodiscard]] uint64_t can_tx_enobufs() const noexcept { return valves_.tx_enobufs(); }
 
  private:
   std::unique_ptr<Transports> transports_;

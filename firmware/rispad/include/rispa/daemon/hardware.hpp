@@ -27,6 +27,7 @@ struct Measurement {
   std::array<drivers::ChannelStatus, kMaxHcs> channel{};
   drivers::LinkStatus link = drivers::LinkStatus::not_started;
   drivers::EstopState estop{};
+  uint64_t can_tx_enobufs = 0;  // CAN frames refused with ENOBUFS since start (a full transmit queue)
 };
 
 class Hardware {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "drivers/linux/linux_can_monitor.hpp"
 #include "drivers/linux/linux_can_socket.hpp"
 #include "drivers/linux/linux_gpio_line.hpp"
 #include "drivers/linux/linux_i2c_bus.hpp"
@@ -19,6 +20,7 @@ class LinuxTransports final : public Transports {
 
   drivers::vcnl4040::Vcnl4040Array::BusProvider bus_provider() override;
   drivers::CanSocket& can() override { return *can_; }
+  drivers::CanBusMonitor& can_monitor() override { return *can_monitor_; }
   drivers::GpioLine& valve_enable() override { return *valve_enable_; }
   drivers::GpioLine& estop() override { return *estop_; }
   drivers::GpioLine* status_led() override { return status_led_.get(); }
@@ -30,6 +32,7 @@ class LinuxTransports final : public Transports {
  private:
   std::map<std::string, std::unique_ptr<drivers::linux_backend::LinuxI2cBus>> buses_;
   std::unique_ptr<drivers::linux_backend::LinuxCanSocket> can_;
+  std::unique_ptr<drivers::linux_backend::LinuxCanMonitor> can_monitor_;
   std::unique_ptr<drivers::linux_backend::LinuxGpioChip> chip_;
   std::unique_ptr<drivers::linux_backend::LinuxGpioLine> valve_enable_;
   std::unique_ptr<drivers::linux_backend::LinuxGpioLine> estop_;

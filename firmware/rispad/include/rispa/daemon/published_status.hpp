@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "drivers/hal/counter.hpp"
+#include "rispa/daemon/can_bus_watch.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/fault.hpp"
 #include "rispa/daemon/state_machine.hpp"
@@ -57,6 +58,7 @@ struct PublishedStatus {
   std::array<Published<double>, kMaxHcs> pressure_kpa;
   std::array<Published<double>, kMaxHcs> saturated_s;      // at the pressure limit since start
   std::array<Published<double>, kMaxHcs> saturated_for_s;  // the current stretch at it
+  PublishedCanBus can;  // the one part the supervising thread writes (CanBusWatch)
 };
 
 }  // namespace rispa::daemon

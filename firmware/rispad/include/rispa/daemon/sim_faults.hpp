@@ -24,13 +24,14 @@ enum class SimFault : uint8_t {
   mux_error,            // the sensor's TCA9548A stops answering
   can_bus_off,          // the CAN controller goes bus-off
   can_error_passive,    // the CAN controller goes error-passive
-  heartbeat_lost,       // the valve node stops sending heartbeats
-  node_reset,           // the valve node resets (boot-up, pre-operational)
-  emcy,                 // the valve node sends EMCY 0x5000 (device hardware)
-  missed_actuation,     // the next 2 CAN sends fail with ENOBUFS
-  enable_line_failed,   // the valve_enable GPIO line fails (every call errors)
-  estop,                // the e-stop is pressed
-  valve_stuck_open,     // the HCS's regulator passes full supply
+  can_errors,        // the CAN controller's error counters climb to 100 (error-warning): a warning, no fault
+  heartbeat_lost,    // the valve node stops sending heartbeats
+  node_reset,        // the valve node resets (boot-up, pre-operational)
+  emcy,              // the valve node sends EMCY 0x5000 (device hardware)
+  missed_actuation,  // the next 2 CAN sends fail with ENOBUFS
+  enable_line_failed,  // the valve_enable GPIO line fails (every call errors)
+  estop,               // the e-stop is pressed
+  valve_stuck_open,    // the HCS's regulator passes full supply
 };
 
 struct SimFaultInfo {

@@ -38,6 +38,7 @@ class SimTransports final : public Transports {
 
   drivers::vcnl4040::Vcnl4040Array::BusProvider bus_provider() override { return board_.bus_provider(); }
   drivers::CanSocket& can() override { return board_.can(); }
+  drivers::CanBusMonitor& can_monitor() override { return board_.can(); }
   drivers::GpioLine& valve_enable() override { return board_.valve_enable(); }
   drivers::GpioLine& estop() override { return board_.estop(); }
   drivers::GpioLine* status_led() override { return &board_.status_led(); }

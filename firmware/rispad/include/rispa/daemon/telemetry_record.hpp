@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 
+#include "drivers/hal/can.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/fault.hpp"
 #include "rispa/daemon/state_machine.hpp"
@@ -31,8 +32,12 @@ struct TelemetryRecord {
   int64_t latency_ns = 0;
   int64_t exec_ns = 0;
   uint64_t missed_periods = 0;
-  uint16_t phase = 0;   // protocol phase (1-based), 0: none
-  uint64_t marker = 0;  // sequence number of the latest `rispactl mark` (its text: MarkerBook)
+  drivers::CanBusState can_state = drivers::CanBusState::unknown;  // the last reading (CanBusWatch, 1 s)
+  uint16_t can_tx_errors = 0;
+  uint16_t can_rx_errors = 0;
+  uint64_t can_tx_enobufs = 0;  // since start
+  uint16_t phase = 0;           // protocol phase (1-based), 0: none
+  uint64_t marker = 0;          // sequence number of the latest `rispactl mark` (its text: MarkerBook)
 };
 
 // 2048 rows = 41 s at 50 Hz: rides out an SD card's write stalls (seconds) while keeping the ring, locked
@@ -52,7 +57,7 @@ struct TelemetryExtras {
 
 // Columns:
 // t,state,ref1..N,ref_requested1..N,meas1..N,est1..N,[true1..N,]cmd1..N,p1..N,sat1..N,faults,valve_enable,
-// latency_us,exec_us,missed,program_t,phase,marker.
+// latency_us,exec_us,missed,can_state,can_tec,can_rec,can_enobufs,program_t,phase,marker.
 service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, bool with_truth,
                                                          TelemetryExtras extras = {});
 
