@@ -12,6 +12,9 @@
       [telemetry] every = 50: speed, peak RSS, RSS growth after the first simulated hour (a later hour's peak above
       the second hour's), RMSE per simulated hour
       (from the per-phase summary, which sums every period), overruns
+  (i) live view: rispad's wake-up latency p99 with rispa-web's page open (an event stream reading it) and 5 more
+      subscribers at 50 Hz against the same run without them (one run each, one after the other), and rispa-web's
+      peak RSS and CPU share while subscribed at 50 Hz
 The benchmark executables print one JSON object each; this script runs them and collects their figures.
 Called by scripts/bench, which builds the binaries first.
 """
@@ -21,10 +24,13 @@ import json
 import os
 import platform
 import re  # cyclictest prints text, not JSON
+import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+import urllib.request
 
 import numpy as np
 
@@ -70,7 +76,7 @@ def percentiles(samples_us):
             "p99": float(np.percentile(samples, 99)), "max": float(samples.max()), "count": int(samples.size)}
 
 
-def rispad_real_time(build, duration_s, out_dir):
+def rispad_real_time(build, duration_s, out_dir, while_running=None):
     telemetry = os.path.join(out_dir, "rispad_rt.csv")
     config = os.path.join(out_dir, "bench_sim.toml")
     with open(os.path.join(ROOT, "config", "sim.toml"), encoding="utf-8") as source:
@@ -79,9 +85,11 @@ def rispad_real_time(build, duration_s, out_dir):
         sys.exit(f"bench: config/sim.toml no longer sets [rt] priority = {PRIORITY}")
     with open(config, "w", encoding="utf-8") as handle:
         handle.write(text)
+    socket_path = private_socket_path("bench")
     command = [f"{build}/firmware/rispad/rispad", "--config", config, "--duration", str(duration_s),
-               "--telemetry", telemetry, "--socket", private_socket_path("bench")]
+               "--telemetry", telemetry, "--socket", socket_path]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    extra = while_running(socket_path) if while_running else None
     peak_kib = 0
     while process.poll() is None:  # VmHWM: the process's own peak resident set, read while it runs
         peak_kib = max(peak_kib, proc_status_kib(process.pid, "VmHWM:"))
@@ -93,7 +101,85 @@ def rispad_real_time(build, duration_s, out_dir):
     running = columns["t"] > 0.5  # after self-test and arming
     latency = percentiles(columns["latency_us"][running])
     rt_line = next((line for line in log.splitlines() if "real-time set-up" in line), "")
+    if extra:
+        extra.close()
     return latency, {"peak_rss_mib": peak_kib / 1024.0}, rt_line
+
+
+class LiveViewLoad:
+    """rispa-web subscribed at 50 Hz with its page's event stream open, and 5 subscribers at 50 Hz."""
+
+    def __init__(self, build, socket_path, out_dir):
+        for _ in range(200):  # rispad's socket appears once its loop runs
+            if os.path.exists(socket_path):
+                break
+            time.sleep(0.05)
+        self.stop = threading.Event()
+        self.lines = [0] * 5
+        token = os.path.join(out_dir, "web.token")
+        with open(token, "w", encoding="utf-8") as handle:
+            handle.write("bench-token-0123456789abcdef\n")
+        with socket.socket() as probe:
+            probe.bind(("127.0.0.1", 0))
+            port = probe.getsockname()[1]
+        self.web = subprocess.Popen([f"{build}/firmware/web/rispa-web", "--socket", socket_path, "--listen",
+                                     f"127.0.0.1:{port}", "--token-file", token, "--rate", "50"],
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.started = time.monotonic()
+        self.peak_kib = 0
+
+        def subscriber(k):
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
+                s.connect(socket_path)
+                s.sendall(b'{"cmd":"subscribe","rate_hz":50}\n')
+                lines = s.makefile("r")
+                while not self.stop.is_set() and lines.readline():
+                    self.lines[k] += 1
+
+        def page():
+            for _ in range(100):
+                try:
+                    with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/events", timeout=5) as events:
+                        while not self.stop.is_set() and events.readline():
+                            pass
+                    return
+                except OSError:
+                    time.sleep(0.1)
+
+        def watch_memory():
+            while not self.stop.is_set():
+                self.peak_kib = max(self.peak_kib, proc_status_kib(self.web.pid, "VmHWM:"))
+                time.sleep(0.2)
+
+        self.threads = [threading.Thread(target=subscriber, args=(k,), daemon=True) for k in range(5)]
+        self.threads += [threading.Thread(target=page, daemon=True), threading.Thread(target=watch_memory, daemon=True)]
+        for thread in self.threads:
+            thread.start()
+
+    def close(self):
+        with open(f"/proc/{self.web.pid}/stat", encoding="utf-8") as handle:
+            fields = handle.read().rsplit(")", 1)[1].split()
+        cpu_s = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
+        wall_s = time.monotonic() - self.started
+        self.stop.set()
+        self.web.terminate()
+        self.web.wait(timeout=10)
+        self.figures = {"rispa_web_peak_rss_mib": self.peak_kib / 1024.0,
+                        "rispa_web_cpu_percent_of_one_core": cpu_s / wall_s * 100.0,
+                        "subscriber_lines": self.lines}
+
+
+def live_view(build, duration_s, out_dir):
+    without, _, _ = rispad_real_time(build, duration_s, out_dir)
+    loads = []
+
+    def start_load(socket_path):
+        loads.append(LiveViewLoad(build, socket_path, out_dir))
+        return loads[0]
+
+    with_load, _, _ = rispad_real_time(build, duration_s, out_dir, start_load)
+    return {"without": without, "with_page_and_5_subscribers_at_50_hz": with_load,
+            "ratio_p99": with_load["p99"] / max(without["p99"], 1.0), **loads[0].figures}
 
 
 def proc_status_kib(pid, field):
@@ -228,6 +314,8 @@ def main():
     parser.add_argument("--json", default=os.path.join(ROOT, "results", "bench", "bench.json"))
     parser.add_argument("--latency-s", type=float, default=30.0)
     parser.add_argument("--soak-h", type=int, default=24, help="simulated hours of the soak (h); 0: none")
+    parser.add_argument("--live-view-s", type=float, default=30.0, help="each of the two runs of (i); 0: none")
+    parser.add_argument("--live-view-only", action="store_true", help="(i) alone, into results/bench/live_view.json")
     parser.add_argument("--soak-only", action="store_true", help="only the soak (h), into SOAK.json beside --json")
     args = parser.parse_args()
     out_dir = os.path.dirname(args.json)
@@ -237,6 +325,13 @@ def main():
         with open(os.path.join(out_dir, "soak.json"), "w", encoding="utf-8") as handle:
             json.dump(report, handle, indent=2)
         print_soak(report["soak"])
+        return
+
+    if args.live_view_only:
+        report = {"live_view": live_view(args.build, args.live_view_s, out_dir)}
+        with open(os.path.join(out_dir, "live_view.json"), "w", encoding="utf-8") as handle:
+            json.dump(report, handle, indent=2)
+        print_live_view(report["live_view"])
         return
 
     report = {"machine": {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count(),
@@ -264,11 +359,16 @@ def main():
     report["loop"] = loop_allocations(args.build)
     print("bench: (g) calibration lookup ...", flush=True)
     report["calibration"] = calibration_lookup(args.build)
+    if args.live_view_s > 0:
+        print(f"bench: (i) live view, two runs of {args.live_view_s:g} s ...", flush=True)
+        report["live_view"] = live_view(args.build, args.live_view_s, out_dir)
     if args.soak_h > 0:
         report["soak"] = run_soak(args)
     with open(args.json, "w", encoding="utf-8") as handle:
         json.dump(report, handle, indent=2)
     print_table(report)
+    if "live_view" in report:
+        print_live_view(report["live_view"])
     if "soak" in report:
         print_soak(report["soak"])
     print(f"bench: figures in {os.path.relpath(args.json, ROOT)}")
@@ -290,6 +390,17 @@ def print_soak(k):
              f"{k['hourly_rmse_spread_percent']:.2f} %", "within 5 %"),
             ("(h) soak overruns, missed periods, faults", f"{k['overruns']}, {k['missed_periods']}, {k['faults']}",
              "0")]
+    width = max(len(name) for name, _, _ in rows)
+    for name, value, target in rows:
+        print(f"{name:<{width}}  {value:<40} {target}")
+
+
+def print_live_view(v):
+    rows = [("(i) wake-up latency p99 without / with the page and 5 subscribers at 50 Hz (us)",
+             f"{v['without']['p99']:.0f} / {v['with_page_and_5_subscribers_at_50_hz']['p99']:.0f}, "
+             f"ratio {v['ratio_p99']:.2f}", "ratio <= 1.10"),
+            ("(i) rispa-web at 50 Hz: peak RSS, CPU share of one core",
+             f"{v['rispa_web_peak_rss_mib']:.1f} MiB, {v['rispa_web_cpu_percent_of_one_core']:.1f} %", "")]
     width = max(len(name) for name, _, _ in rows)
     for name, value, target in rows:
         print(f"{name:<{width}}  {value:<40} {target}")

@@ -21,11 +21,13 @@ add_subdirectory(control)
 add_subdirectory(drivers)
 add_subdirectory(firmware)
 add_subdirectory(bench)
+add_subdirectory(web)
 
 # The Python scripts (run-sim, bench, analyze_run, readme_results and their metrics module): pyflakes over
 # them and their pytest tests, with Debian's python3 (the one a board has), writing nothing into the sources.
 find_program(RISPA_PYFLAKES NAMES pyflakes3 pyflakes REQUIRED)
-add_test(NAME "scripts:pyflakes" COMMAND ${RISPA_PYFLAKES} ${PROJECT_SOURCE_DIR}/scripts ${PROJECT_SOURCE_DIR}/tests/python)
+add_test(NAME "scripts:pyflakes" COMMAND ${RISPA_PYFLAKES} ${PROJECT_SOURCE_DIR}/scripts ${PROJECT_SOURCE_DIR}/tests/python
+                                          ${PROJECT_SOURCE_DIR}/tests/web)
 add_test(NAME "scripts:pytest"
          COMMAND /usr/bin/python3 -B -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
 set_tests_properties("scripts:pyflakes" "scripts:pytest" PROPERTIES LABELS scripts)

@@ -11,6 +11,7 @@
 
 #include "requests.hpp"
 #include "rispa/service/command_client.hpp"
+#include "watch.hpp"
 
 namespace {
 
@@ -84,6 +85,17 @@ int main(int argc, char** argv) {
   app.add_subcommand("stream", "send reference values (key=value... or lines from stdin)")
       ->add_option("args", stream_args, "e.g. z_mm=1,2,3,4,5");
 
+  double watch_rate_hz = 0.0;
+  std::vector<std::string> watch_fields;
+  uint64_t watch_count = 0;
+  auto* watch_command =
+      app.add_subcommand("watch", "stream samples and status lines (JSON) until interrupted");
+  watch_command->add_option("--rate", watch_rate_hz, "samples per second (default: every period)")
+      ->check(CLI::PositiveNumber);
+  watch_command->add_option("--fields", watch_fields, "e.g. position_mm,reference_mm,command_kpa")
+      ->delimiter(',');
+  watch_command->add_option("--count", watch_count, "stop after this many samples (default: never)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -93,6 +105,7 @@ int main(int argc, char** argv) {
 
   const std::string cmd = app.get_subcommands().front()->get_name();
   try {
+    if (cmd == "watch") return rispa::ctl::watch(socket_path, watch_rate_hz, watch_fields, watch_count);
     nlohmann::json request;
     const bool from_stdin = cmd == "stream" && stream_args.empty();
     if (cmd == "program") {

@@ -27,6 +27,7 @@ add_library(rispa_daemon
   src/sim_faults.cpp
   src/sim_transports.cpp
   src/state_machine.cpp
+  src/subscriptions.cpp
   src/telemetry_header.cpp
   src/telemetry_record.cpp
   src/telemetry_summary.cpp

@@ -538,6 +538,7 @@ void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns)
   record_.latency_ns = tick.latency_ns;
   record_.exec_ns = exec_ns;
   record_.missed_periods = tick.missed_periods;
+  if (services_.broadcast != nullptr) services_.broadcast->publish(record_);
   TelemetryWriter* writer = services_.telemetry;
   // Every period: the writer decimates ([telemetry] every), after the summary has seen the record.
   if (writer == nullptr) return;

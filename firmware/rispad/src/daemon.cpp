@@ -15,6 +15,7 @@
 #include "rispa/daemon/safety_hooks.hpp"
 #include "rispa/daemon/signal_policy.hpp"
 #include "rispa/daemon/sim_transports.hpp"
+#include "rispa/daemon/subscriptions.hpp"
 #include "rispa/daemon/telemetry_header.hpp"
 #include "rispa/daemon/telemetry_record.hpp"
 #include "rispa/daemon/telemetry_summary.hpp"
@@ -62,6 +63,7 @@ struct Runtime {
   service::Notifier notifier;
   std::unique_ptr<service::PeriodicClock> clock;
   std::unique_ptr<ControlLoop> loop;
+  std::unique_ptr<RecordBroadcast> broadcast = std::make_unique<RecordBroadcast>();  // for subscriptions
   service::RtReport rt_report;
   std::atomic<bool> rt_done{false};
   // The machine's real-time readiness (rispad --check-rt without the measurement), read once at start.
@@ -284,8 +286,8 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     }
   }
 
-  LoopServices services{rt.log.get(),    rt.telemetry.get(), &rt.notifier,
-                        rt.timing.get(), &g_shutdown,        &rt.exception};
+  LoopServices services{rt.log.get(), rt.telemetry.get(), &rt.notifier,      rt.timing.get(),
+                        &g_shutdown,  &rt.exception,      rt.broadcast.get()};
   LoopOptions loop_options;
   loop_options.duration_s = options.duration_s;
   loop_options.arm_at_start = configuration.daemon.program.arm_at_start;
@@ -305,6 +307,20 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
              rt.rt_report.summary() + (refuse ? "): refusing to arm" : "): running degraded"));
   }
 
+  const double loop_hz = 1e9 / static_cast<double>(configuration.daemon.loop.period_ns);
+  SubscriptionOptions subscription_options;
+  subscription_options.loop_hz = loop_hz;
+  subscription_options.hcs_count = configuration.hcs_count();
+  // Status lines are the status command's reply (under its lock, as on the socket) and the loop timing.
+  SubscriptionServer subscriptions(
+      *rt.broadcast,
+      [&commands, &rt] {
+        nlohmann::json status = commands.handle("status", nlohmann::json::object()).reply;
+        status["stats"] = stats(rt);
+        return status;
+      },
+      subscription_options);
+  SubscribingCommands socket_commands(commands, subscriptions, loop_hz);
   std::unique_ptr<service::CommandServer> server;
   try {
     service::CommandServerOptions server_options;
@@ -315,7 +331,8 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     server_options.max_request_bytes =
         static_cast<std::size_t>(configuration.daemon.socket.max_request_bytes);
     server_options.idle_timeout = std::chrono::seconds(configuration.daemon.socket.idle_timeout_s);
-    server = std::make_unique<service::CommandServer>(server_options, commands);
+    server_options.commands.push_back("subscribe");
+    server = std::make_unique<service::CommandServer>(server_options, socket_commands);
   } catch (const std::exception& error) {
     // The loop keeps the rig vented; without a socket nobody could arm or stop it, so end.
     log_line(std::string("command socket: ") + error.what());
@@ -333,6 +350,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   set_last_resort_hardware(nullptr);
   rt.notifier.stopping();
   if (server) server->stop();
+  subscriptions.stop();  // subscribers see the end of the stream: rispad is gone
   if (rt.telemetry) rt.telemetry->stop();
   if (rt.summary) rt.summary->finish();
   report_summary(rt, true);

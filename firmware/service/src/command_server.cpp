@@ -26,6 +26,7 @@ struct CommandServer::Client {
   bool awaiting = false;   // its reply is being worked out on the worker thread
   bool closing = false;    // send `out`, then hang up (oversized request, reserve reply)
   bool peer_done = false;  // the peer shut down its sending side: answer what it sent, then close
+  std::function<void(int fd)> handover;                 // once `out` is sent, the socket goes to it
   std::chrono::steady_clock::time_point last_activity;  // a request received or a reply taken
 };
 
@@ -195,7 +196,7 @@ CommandServer::Clock::time_point CommandServer::deadline_of(const Client& client
 }
 
 bool CommandServer::wants_input(const Client& client) const {
-  return !client.closing && !client.peer_done && !client.awaiting &&
+  return !client.closing && !client.peer_done && !client.awaiting && !client.handover &&
          client.out.size() < options_.max_output_bytes && client.in.find('\n') == std::string::npos;
 }
 
@@ -239,6 +240,14 @@ void CommandServer::run() {
       if (keep && (revents & POLLOUT) != 0) keep = write_client(client);
       // Nothing sent and nothing taken for too long (a reply being worked out does not count).
       if (keep && !client.awaiting && now >= deadline_of(client)) keep = false;
+      if (keep && client.handover && client.out.empty()) {
+        try {
+          client.handover(client.fd);  // not closed: it is the new owner's now
+        } catch (...) {
+          ::close(client.fd);  // the new owner could not take it (out of memory)
+        }
+        continue;
+      }
       if (keep) {
         kept.push_back(std::move(client));
       } else {
@@ -308,7 +317,8 @@ bool CommandServer::read_client(Client& client) {
 }
 
 void CommandServer::serve(Client& client) {
-  while (!client.awaiting && !client.closing && client.out.size() < options_.max_output_bytes) {
+  while (!client.awaiting && !client.closing && !client.handover &&
+         client.out.size() < options_.max_output_bytes) {
     const auto end = client.in.find('\n');
     if (end == std::string::npos) {
       // No newline within the limit: it will never be a valid request, so stop buffering now.
@@ -353,11 +363,18 @@ void CommandServer::dispatch(Client& client, const std::string& line) {
     return answer(error_reply("too many clients: this connection may only send " + allowed));
   }
   std::function<nlohmann::json()> work;
+  std::function<void(int)> handover;
   const nlohmann::json reply = checked_reply([&] {
     CommandResult result = handler_.handle(name, request);
     work = std::move(result.work);
-    return work ? nlohmann::json::object() : std::move(result.reply);
+    handover = std::move(result.handover);
+    return work || handover ? nlohmann::json::object() : std::move(result.reply);
   });
+  if (handover) {
+    client.handover = std::move(handover);
+    client.in.clear();
+    return;
+  }
   if (!work) return answer(reply);
   client.awaiting = true;
   {

@@ -3,7 +3,7 @@
 rispa_add_test(NAME daemon_unit_tests LABEL firmware
   SOURCES test_state_machine.cpp test_envelope_guard.cpp test_output_shaper.cpp test_program_request.cpp
           test_program_bounds.cpp test_mailbox.cpp test_inject_command.cpp test_metrics_fixture.cpp
-          test_protocol_file.cpp test_driver_sections.cpp test_saturation_monitor.cpp
+          test_protocol_file.cpp test_driver_sections.cpp test_saturation_monitor.cpp test_subscriptions.cpp
   LIBS rispa_daemon)
 
 rispa_add_test(NAME daemon_e2e_tests LABEL firmware

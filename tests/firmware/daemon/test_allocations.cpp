@@ -3,17 +3,21 @@
 // with a program switch, a stop into hold, faults and every run-time fault injection along the way, count
 // zero heap allocations.
 
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
+#include <thread>
 
 #include "alloc_counter.hpp"
 #include "process.hpp"
 #include "rispa/daemon/marker_book.hpp"
+#include "rispa/daemon/subscriptions.hpp"
 #include "rispa/daemon/telemetry_record.hpp"
 #include "rispa/daemon/telemetry_summary.hpp"
 #include "rispa/service/notifier.hpp"
 #include "sim_rig.hpp"
+#include "subscriber.hpp"
 
 using rispa::daemon::State;
 
@@ -139,4 +143,50 @@ TEST_CASE("protocol phases switch at their period, vented and re-armed, without 
   CHECK(json["phases"][2]["actuated_records"] ==
         100);  // the regulation ends at its time_s: the phase with it
   CHECK_THAT(rispa::testing::read_text(scratch.file("t.csv")), Catch::Contains(",3,meal\n"));
+}
+
+TEST_CASE("the control loop does not allocate with five subscribers streaming every period",
+          "[daemon][alloc][subscribe]") {
+  auto broadcast = std::make_unique<rispa::daemon::RecordBroadcast>();
+  rispa::daemon::LoopServices services;
+  services.broadcast = broadcast.get();
+  rispa::testing::SimRig rig(R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":15})", services);
+  REQUIRE(rig.step_until(State::running, 100) > 0);
+  rispa::daemon::SubscriptionOptions options;
+  options.hcs_count = rig.configuration().hcs_count();
+  rispa::daemon::SubscriptionServer server(
+      *broadcast,
+      [] {
+        return nlohmann::json{{"state", "running"}};
+      },
+      options);
+  std::vector<std::unique_ptr<rispa::testing::Subscriber>> subscribers;
+  std::vector<std::thread> readers;
+  std::vector<int> samples(5, 0);
+  std::atomic<bool> done{false};
+  for (std::size_t i = 0; i < 5; ++i) {
+    subscribers.push_back(std::make_unique<rispa::testing::Subscriber>());
+    server.add(subscribers[i]->give(), rispa::daemon::parse_subscription(
+                                           nlohmann::json::parse(R"({"rate_hz":50,"status_hz":10})"), 50.0));
+    readers.emplace_back([&, i] {
+      while (!done.load()) {
+        const auto line = subscribers[i]->next(std::chrono::milliseconds(100));
+        if (line && (*line)["type"] == "sample") ++samples[i];
+      }
+    });
+  }
+  uint64_t allocations = 0;
+  for (int period = 0; period < 3000; ++period) {
+    {
+      const rispa::testing::AllocationCounter counter;
+      rig.step();
+      allocations += counter.allocations();
+    }
+    if (period % 10 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));  // let them stream
+  }
+  done.store(true);
+  for (auto& reader : readers) reader.join();
+  CHECK(server.subscribers() == 5);
+  for (const int count : samples) CHECK(count > 500);  // they were streaming meanwhile
+  CHECK(allocations == 0);
 }

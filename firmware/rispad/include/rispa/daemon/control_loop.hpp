@@ -21,6 +21,7 @@
 #include "rispa/daemon/mailbox.hpp"
 #include "rispa/daemon/output_shaper.hpp"
 #include "rispa/daemon/published_status.hpp"
+#include "rispa/daemon/record_broadcast.hpp"
 #include "rispa/daemon/saturation_monitor.hpp"
 #include "rispa/daemon/state_machine.hpp"
 #include "rispa/daemon/telemetry_record.hpp"
@@ -40,6 +41,7 @@ struct LoopServices {
   service::TimingStats* timing = nullptr;
   const std::atomic<bool>* shutdown = nullptr;   // set by the signal handler
   const std::atomic<bool>* exception = nullptr;  // set when another thread caught an exception
+  RecordBroadcast* broadcast = nullptr;          // every record, for subscriptions (wait-free)
 };
 
 struct LoopOptions {

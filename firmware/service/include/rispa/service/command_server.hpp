@@ -14,6 +14,8 @@
 //     requests wait for it (replies keep request order), other connections are served meanwhile;
 //   - a client with more than max_output_bytes of replies it has not read is not read from any
 //     more (back-pressure: its own writes block), so its replies cannot grow without bound;
+//   - a command answered with CommandResult::handing_over takes the connection out of the server
+//     (what the client sent after it is discarded): a subscriber never counts against max_clients;
 //   - a client that neither sends a request nor takes its replies for idle_timeout is closed;
 //   - with max_clients connected, a new connection takes one of reserve_clients reserve slots:
 //     it may send one of reserve_commands (status, stop, disarm) within reserve_timeout, gets the
@@ -54,9 +56,17 @@ struct CommandResult {
     result.work = std::move(work);
     return result;
   }
+  // The connection leaves the server: once the replies before it are sent, `take` gets the socket
+  // (and owns it from then on; it sends its own reply). A subscription streams on it (subscriptions.hpp).
+  [[nodiscard]] static CommandResult handing_over(std::function<void(int fd)> take) {
+    CommandResult result(nlohmann::json{});
+    result.handover = std::move(take);
+    return result;
+  }
 
   nlohmann::json reply;
   std::function<nlohmann::json()> work;
+  std::function<void(int fd)> handover;
 };
 
 class CommandHandler {
