@@ -13,8 +13,8 @@
       the second hour's), RMSE per simulated hour
       (from the per-phase summary, which sums every period), overruns
   (i) live view: rispad's wake-up latency p99 with rispa-web's page open (an event stream reading it) and 5 more
-      subscribers at 50 Hz against the same run without them (one run each, one after the other), and rispa-web's
-      peak RSS and CPU share while subscribed at 50 Hz
+      subscribers at 50 Hz against without them, in one rispad run with the load on and off in alternating 5 s
+      windows (marked in its telemetry), and rispa-web's peak RSS and CPU share while subscribed at 50 Hz
 The benchmark executables print one JSON object each; this script runs them and collects their figures.
 Called by scripts/bench, which builds the binaries first.
 """
@@ -103,6 +103,7 @@ def rispad_real_time(build, duration_s, out_dir, while_running=None):
     rt_line = next((line for line in log.splitlines() if "real-time set-up" in line), "")
     if extra:
         extra.close()
+        return extra.split(columns), rt_line
     return latency, {"peak_rss_mib": peak_kib / 1024.0}, rt_line
 
 
@@ -110,12 +111,7 @@ class LiveViewLoad:
     """rispa-web subscribed at 50 Hz with its page's event stream open, and 5 subscribers at 50 Hz."""
 
     def __init__(self, build, socket_path, out_dir):
-        for _ in range(200):  # rispad's socket appears once its loop runs
-            if os.path.exists(socket_path):
-                break
-            time.sleep(0.05)
         self.stop = threading.Event()
-        self.lines = [0] * 5
         token = os.path.join(out_dir, "web.token")
         with open(token, "w", encoding="utf-8") as handle:
             handle.write("bench-token-0123456789abcdef\n")
@@ -125,61 +121,109 @@ class LiveViewLoad:
         self.web = subprocess.Popen([f"{build}/firmware/web/rispa-web", "--socket", socket_path, "--listen",
                                      f"127.0.0.1:{port}", "--token-file", token, "--rate", "50"],
                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        self.started = time.monotonic()
         self.peak_kib = 0
 
-        def subscriber(k):
+        def subscriber():
             with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
                 s.connect(socket_path)
                 s.sendall(b'{"cmd":"subscribe","rate_hz":50}\n')
                 lines = s.makefile("r")
                 while not self.stop.is_set() and lines.readline():
-                    self.lines[k] += 1
+                    pass
 
         def page():
-            for _ in range(100):
+            while not self.stop.is_set():
                 try:
                     with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/events", timeout=5) as events:
                         while not self.stop.is_set() and events.readline():
                             pass
-                    return
                 except OSError:
-                    time.sleep(0.1)
+                    time.sleep(0.05)
 
         def watch_memory():
             while not self.stop.is_set():
                 self.peak_kib = max(self.peak_kib, proc_status_kib(self.web.pid, "VmHWM:"))
                 time.sleep(0.2)
 
-        self.threads = [threading.Thread(target=subscriber, args=(k,), daemon=True) for k in range(5)]
-        self.threads += [threading.Thread(target=page, daemon=True), threading.Thread(target=watch_memory, daemon=True)]
+        self.threads = [threading.Thread(target=subscriber) for _ in range(5)]
+        self.threads += [threading.Thread(target=page), threading.Thread(target=watch_memory)]
         for thread in self.threads:
             thread.start()
 
     def close(self):
+        """Stops it; returns rispa-web's CPU seconds and peak RSS (KiB)."""
         with open(f"/proc/{self.web.pid}/stat", encoding="utf-8") as handle:
             fields = handle.read().rsplit(")", 1)[1].split()
         cpu_s = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
-        wall_s = time.monotonic() - self.started
         self.stop.set()
         self.web.terminate()
         self.web.wait(timeout=10)
-        self.figures = {"rispa_web_peak_rss_mib": self.peak_kib / 1024.0,
-                        "rispa_web_cpu_percent_of_one_core": cpu_s / wall_s * 100.0,
-                        "subscriber_lines": self.lines}
+        return cpu_s, self.peak_kib
+
+
+class AlternatingLoad:
+    """One rispad run, the live-view load on and off in alternating windows, each switch marked in rispad's
+    telemetry (`mark`): both halves see the same machine, minute-to-minute noise of a shared machine included."""
+
+    def __init__(self, build, socket_path, out_dir, window_s):
+        for _ in range(200):  # rispad's socket appears once its loop runs
+            if os.path.exists(socket_path):
+                break
+            time.sleep(0.05)
+        time.sleep(1.0)  # self-test and arming
+        self.done = threading.Event()
+        self.cpu_s, self.on_s, self.peak_kib = 0.0, 0.0, 0
+
+        def mark(text):
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
+                s.connect(socket_path)
+                s.sendall(json.dumps({"cmd": "mark", "text": text}).encode() + b"\n")
+                s.makefile("r").readline()
+
+        def alternate():
+            on = False
+            while not self.done.is_set():
+                try:
+                    if on:
+                        mark("load on")
+                        started, load = time.monotonic(), LiveViewLoad(build, socket_path, out_dir)
+                        self.done.wait(window_s)
+                        cpu_s, peak_kib = load.close()
+                        self.cpu_s, self.on_s = self.cpu_s + cpu_s, self.on_s + time.monotonic() - started
+                        self.peak_kib = max(self.peak_kib, peak_kib)
+                    else:
+                        mark("load off")
+                        self.done.wait(window_s)
+                except OSError:  # rispad ended
+                    return
+                on = not on
+
+        self.thread = threading.Thread(target=alternate)
+        self.thread.start()
+
+    def close(self):
+        self.done.set()
+        self.thread.join()
+
+    def split(self, columns):
+        state, on = None, []
+        for text in columns["marker"]:
+            state = text if text else state
+            on.append(state == "load on")
+        on = np.array(on)
+        marked = np.array([text in ("load on", "load off") for text in columns["marker"]]).cumsum() > 0
+        return {"without": percentiles(columns["latency_us"][marked & ~on]),
+                "with_page_and_5_subscribers_at_50_hz": percentiles(columns["latency_us"][marked & on]),
+                "rispa_web_peak_rss_mib": self.peak_kib / 1024.0,
+                "rispa_web_cpu_percent_of_one_core": self.cpu_s / max(self.on_s, 1e-9) * 100.0}
 
 
 def live_view(build, duration_s, out_dir):
-    without, _, _ = rispad_real_time(build, duration_s, out_dir)
-    loads = []
-
-    def start_load(socket_path):
-        loads.append(LiveViewLoad(build, socket_path, out_dir))
-        return loads[0]
-
-    with_load, _, _ = rispad_real_time(build, duration_s, out_dir, start_load)
-    return {"without": without, "with_page_and_5_subscribers_at_50_hz": with_load,
-            "ratio_p99": with_load["p99"] / max(without["p99"], 1.0), **loads[0].figures}
+    figures, _ = rispad_real_time(build, duration_s, out_dir,
+                                  lambda path: AlternatingLoad(build, path, out_dir, window_s=5.0))
+    figures["ratio_p99"] = figures["with_page_and_5_subscribers_at_50_hz"]["p99"] / max(figures["without"]["p99"], 1.0)
+    figures["windows_s"] = 5.0
+    return figures
 
 
 def proc_status_kib(pid, field):
@@ -314,7 +358,7 @@ def main():
     parser.add_argument("--json", default=os.path.join(ROOT, "results", "bench", "bench.json"))
     parser.add_argument("--latency-s", type=float, default=30.0)
     parser.add_argument("--soak-h", type=int, default=24, help="simulated hours of the soak (h); 0: none")
-    parser.add_argument("--live-view-s", type=float, default=30.0, help="each of the two runs of (i); 0: none")
+    parser.add_argument("--live-view-s", type=float, default=60.0, help="the run of (i); 0: none")
     parser.add_argument("--live-view-only", action="store_true", help="(i) alone, into results/bench/live_view.json")
     parser.add_argument("--soak-only", action="store_true", help="only the soak (h), into SOAK.json beside --json")
     args = parser.parse_args()
@@ -360,7 +404,7 @@ def main():
     print("bench: (g) calibration lookup ...", flush=True)
     report["calibration"] = calibration_lookup(args.build)
     if args.live_view_s > 0:
-        print(f"bench: (i) live view, two runs of {args.live_view_s:g} s ...", flush=True)
+        print(f"bench: (i) live view, {args.live_view_s:g} s ...", flush=True)
         report["live_view"] = live_view(args.build, args.live_view_s, out_dir)
     if args.soak_h > 0:
         report["soak"] = run_soak(args)
