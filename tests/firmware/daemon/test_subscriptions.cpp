@@ -173,15 +173,23 @@ TEST_CASE("a slow subscriber is decimated and never holds the loop back", "[daem
   CHECK(produced_s < 10.0);
   // The sleeper wakes up: what piled up, then (once drained) samples saying how many it missed.
   uint64_t before_gap = 0;
-  while (auto line = sleeper.next(std::chrono::milliseconds(300)))
-    before_gap = line->value("seq", before_gap);
+  uint64_t received = 0;
+  std::optional<uint64_t> first;
+  while (auto line = sleeper.next(std::chrono::milliseconds(300))) {
+    if ((*line)["type"] != "sample") continue;
+    before_gap = (*line)["seq"];
+    if (!first) first = before_gap;
+    ++received;
+  }
+  REQUIRE(first);
   CHECK(before_gap < 3000);
   std::thread more([&] { publish(*ring, 50, std::chrono::microseconds(1000)); });
   const auto after = sleeper.next_sample();
   more.join();
   REQUIRE(after);
   CHECK((*after)["seq"].get<uint64_t>() >= 4000);
-  CHECK((*after)["skipped"].get<uint64_t>() == (*after)["seq"].get<uint64_t>() - before_gap - 1);
+  // Every period since the first it got is either a sample it got or counted as skipped.
+  CHECK((*after)["skipped"].get<uint64_t>() == (*after)["seq"].get<uint64_t>() - *first + 1 - (received + 1));
   CHECK(server.subscribers() == 2);
 }
 
