@@ -28,4 +28,5 @@ add_dependencies(service_tests rispactl)
 target_compile_definitions(service_tests PRIVATE
   RISPACTL_PATH="$<TARGET_FILE:rispactl>"
   RISPAD_UNIT_PATH="${PROJECT_SOURCE_DIR}/config/rispad.service"
+  RISPA_WEB_UNIT_PATH="${PROJECT_SOURCE_DIR}/config/rispa-web.service"
   RISPA_SANITIZED=$<OR:$<BOOL:${RISPA_SANITIZE}>,$<BOOL:${RISPA_TSAN}>>)

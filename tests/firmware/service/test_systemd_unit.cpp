@@ -1,5 +1,6 @@
 // config/rispad.service: systemd-analyze verify must pass and the offline security exposure must
-// stay <= 3.0, without hardening away what the daemon needs (real time, I2C/GPIO, CAN).
+// stay <= 3.0, without hardening away what the daemon needs (real time, I2C/GPIO, CAN). The same for
+// config/rispa-web.service, which must stay unprivileged, non-real-time and on loopback.
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdio>
@@ -59,36 +60,44 @@ void require_systemd_analyze() {
   }
 }
 
-}  // namespace
-
-TEST_CASE("rispad.service passes systemd-analyze verify") {
+// verify checks that ExecStart's binary exists; /usr/bin/rispad is not installed on a build machine, so a
+// copy with ExecStart=/bin/true (same arguments) is verified instead. No warnings about the unit either.
+void check_verifies(const std::string& unit_path, const std::string& name, const std::string& binary) {
   require_systemd_analyze();
-  // verify checks that ExecStart's binary exists; /usr/bin/rispad is not installed on a build
-  // machine, so a copy with ExecStart=/bin/true (same arguments) is verified instead.
   rispa::testing::ScratchDir dir;
-  std::string rewritten = rispa::testing::read_file(RISPAD_UNIT_PATH);
-  const std::string exec_start = "\nExecStart=/usr/bin/rispad ";
+  std::string rewritten = rispa::testing::read_file(unit_path);
+  const std::string exec_start = "\nExecStart=" + binary + " ";
   const auto at = rewritten.find(exec_start);
   REQUIRE(at != std::string::npos);
   rewritten.replace(at, exec_start.size(), "\nExecStart=/bin/true ");
-  const std::string copy = dir.file("rispad.service");
+  const std::string copy = dir.file(name);
   std::ofstream(copy) << rewritten;
   const Output out = run("systemd-analyze verify " + copy);
   INFO(out.text);
   CHECK(out.exit_code == 0);
-  CHECK(out.text.find("rispad.service:") == std::string::npos);  // no warnings about the unit
+  CHECK(out.text.find(name + ":") == std::string::npos);
 }
 
-TEST_CASE("rispad.service security exposure is at most 3.0") {
+double exposure_of(const std::string& unit_path, const std::string& name) {
   require_systemd_analyze();
-  const Output out = run(std::string("systemd-analyze security --offline=true ") + RISPAD_UNIT_PATH);
-  const std::string overall = "Overall exposure level for rispad.service: ";
+  const Output out = run("systemd-analyze security --offline=true " + unit_path);
+  const std::string overall = "Overall exposure level for " + name + ": ";
   INFO(out.text);
   const auto at = out.text.find(overall);
   REQUIRE(at != std::string::npos);
   const double exposure = std::stod(out.text.substr(at + overall.size()));
-  std::printf("rispad.service exposure: %.1f (systemd-analyze security --offline=true)\n", exposure);
-  CHECK(exposure <= 3.0);
+  std::printf("%s exposure: %.1f (systemd-analyze security --offline=true)\n", name.c_str(), exposure);
+  return exposure;
+}
+
+}  // namespace
+
+TEST_CASE("rispad.service passes systemd-analyze verify") {
+  check_verifies(RISPAD_UNIT_PATH, "rispad.service", "/usr/bin/rispad");
+}
+
+TEST_CASE("rispad.service security exposure is at most 3.0") {
+  CHECK(exposure_of(RISPAD_UNIT_PATH, "rispad.service") <= 3.0);
 }
 
 TEST_CASE("rispad.service keeps real time, devices and CAN") {
@@ -134,4 +143,19 @@ TEST_CASE("rispad.service gives \"other\" no access to the command socket") {
   CHECK(has("UMask=0027"));
   CHECK(has("Group=rispa"));
   CHECK(has("ProtectProc=invisible"));
+}
+
+TEST_CASE("rispa-web.service passes systemd-analyze verify, exposure at most 3.0") {
+  check_verifies(RISPA_WEB_UNIT_PATH, "rispa-web.service", "/usr/bin/rispa-web");
+  CHECK(exposure_of(RISPA_WEB_UNIT_PATH, "rispa-web.service") <= 3.0);
+}
+
+TEST_CASE("rispa-web.service is unprivileged, never real-time, and serves loopback only") {
+  const std::string unit = rispa::testing::read_file(RISPA_WEB_UNIT_PATH);
+  CHECK_THAT(unit, Catch::Contains("\nUser=rispa\n") && Catch::Contains("\nRestrictRealtime=yes\n") &&
+                       Catch::Contains("\nCapabilityBoundingSet=\n") &&
+                       Catch::Contains("\nIPAddressDeny=any\n") &&
+                       Catch::Contains("\nIPAddressAllow=localhost\n") &&
+                       Catch::Contains("--listen 127.0.0.1:8080 --token-file /etc/rispa/web.token"));
+  CHECK_THAT(unit, !Catch::Contains("CPUSchedulingPolicy") && !Catch::Contains("LimitRTPRIO"));
 }
