@@ -58,12 +58,12 @@ TEST_CASE("the history keeps its window, serves what is new, and forgets a resta
   REQUIRE(all.samples.size() == 601);
   CHECK(all.samples.front()["seq"] == 400);
   CHECK(all.last_seq == 1000);
-  history.add(sample(1001));
+  history.add(sample(1001));  // the window now starts at 401
   const auto next = history.wait(all.version, 1000, std::chrono::milliseconds(1000));
   REQUIRE(next.samples.size() == 1);
   CHECK(next.samples[0]["seq"] == 1001);
   CHECK_THAT(history.csv(), Catch::StartsWith("t_s,state,pos_mm1,pos_mm2,ref_mm1,ref_mm2,cmd_kpa1,cmd_kpa2,"
-                                              "p_kpa1,p_kpa2\n40.000,running,1,2,1.5,2.5,10,20,9,19\n"));
+                                              "p_kpa1,p_kpa2\n40.100,running,1,2,1.5,2.5,10,20,9,19\n"));
   history.add(sample(5));  // rispad restarted: numbering from the start again
   CHECK(history.wait(0, 0, std::chrono::milliseconds(0)).samples.size() == 1);
 }

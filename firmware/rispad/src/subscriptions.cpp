@@ -206,7 +206,6 @@ void SubscriptionServer::take_new() {
                               {"loop_hz", options_.loop_hz}});
     subscribers_.push_back(std::move(subscriber));
   }
-  count_.store(subscribers_.size(), std::memory_order_relaxed);
 }
 
 void SubscriptionServer::offer(const TelemetryRecord& record, uint64_t sequence) {
@@ -270,14 +269,12 @@ void SubscriptionServer::run() {
     }
     const int timeout_ms = static_cast<int>(options_.poll_interval.count());
     if (::poll(fds.data(), fds.size(), timeout_ms) < 0 && errno != EINTR) return;
-    if (fds[0].revents != 0) {
+    const bool woken = fds[0].revents != 0;
+    if (woken) {
       uint64_t count = 0;
       (void)!::read(wake_fd_, &count, sizeof(count));
-      {
-        const std::lock_guard lock(new_mutex_);
-        if (stopping_) return;
-      }
-      take_new();
+      const std::lock_guard lock(new_mutex_);
+      if (stopping_) return;
     }
     std::vector<bool> gone(subscribers_.size(), false);
     for (std::size_t i = 0; i < subscribers_.size(); ++i) {
@@ -306,6 +303,7 @@ void SubscriptionServer::run() {
       }
     }
     subscribers_ = std::move(kept);
+    if (woken) take_new();  // after the round: fds matched the subscribers polled
     count_.store(subscribers_.size(), std::memory_order_relaxed);
   }
 }
