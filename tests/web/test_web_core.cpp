@@ -26,7 +26,7 @@ TEST_CASE("the read-only view needs no token only from loopback naming a loopbac
   CHECK_FALSE(may_read("", "", "192.168.1.20", "board:8080"));
 }
 
-TEST_CASE("--listen is HOST:PORT", "[web]") {
+TEST_CASE("the listen address is HOST:PORT", "[web]") {
   CHECK(parse_listen("127.0.0.1:8080").host == "127.0.0.1");
   CHECK(parse_listen("127.0.0.1:8080").port == 8080);
   CHECK(parse_listen("[::1]:9000").host == "::1");

@@ -316,6 +316,7 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
       {"status", {}},
       {"stats", {}},
       {"mark", {}},
+      {"watch", {}},
       {"program", to_running},
       {"stream", to_running},
       {"arm", {"protocol abort", "inject clear", "reset", "disarm"}},
