@@ -45,10 +45,13 @@ def main():
     args = parser.parse_args()
 
     control = Rispad(args.socket)
-    for request in ({"cmd": "program", "type": "preset", "name": args.preset}, {"cmd": "arm"}):
-        reply = control.request(**request)
+    reply = control.request(cmd="program", type="preset", name=args.preset)  # while running: takes over at once
+    if not reply.get("ok"):
+        sys.exit(f"program: {reply.get('error')}")
+    if reply["state"] != "running":
+        reply = control.request(cmd="arm")
         if not reply.get("ok"):
-            sys.exit(f"{request['cmd']}: {reply.get('error')}")
+            sys.exit(f"arm: {reply.get('error')}")
 
     stream = Rispad(args.socket, timeout_s=5.0)
     subscribed = stream.request(cmd="subscribe", rate_hz=args.rate, status_hz=0,
