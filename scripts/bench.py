@@ -12,6 +12,9 @@
       [telemetry] every = 50: speed, peak RSS, RSS growth after the first simulated hour (a later hour's peak above
       the second hour's), RMSE per simulated hour
       (from the per-phase summary, which sums every period), overruns
+  (i) live view: rispad's wake-up latency p99 with rispa-web's page open (an event stream reading it) and 5 more
+      subscribers at 50 Hz against without them, in one rispad run with the load on and off in alternating 5 s
+      windows (marked in its telemetry), and rispa-web's peak RSS and CPU share while subscribed at 50 Hz
 The benchmark executables print one JSON object each; this script runs them and collects their figures.
 Called by scripts/bench, which builds the binaries first.
 """
@@ -21,10 +24,13 @@ import json
 import os
 import platform
 import re  # cyclictest prints text, not JSON
+import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+import urllib.request
 
 import numpy as np
 
@@ -70,7 +76,7 @@ def percentiles(samples_us):
             "p99": float(np.percentile(samples, 99)), "max": float(samples.max()), "count": int(samples.size)}
 
 
-def rispad_real_time(build, duration_s, out_dir):
+def rispad_real_time(build, duration_s, out_dir, while_running=None):
     telemetry = os.path.join(out_dir, "rispad_rt.csv")
     config = os.path.join(out_dir, "bench_sim.toml")
     with open(os.path.join(ROOT, "config", "sim.toml"), encoding="utf-8") as source:
@@ -79,9 +85,11 @@ def rispad_real_time(build, duration_s, out_dir):
         sys.exit(f"bench: config/sim.toml no longer sets [rt] priority = {PRIORITY}")
     with open(config, "w", encoding="utf-8") as handle:
         handle.write(text)
+    socket_path = private_socket_path("bench")
     command = [f"{build}/firmware/rispad/rispad", "--config", config, "--duration", str(duration_s),
-               "--telemetry", telemetry, "--socket", private_socket_path("bench")]
+               "--telemetry", telemetry, "--socket", socket_path]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    extra = while_running(socket_path) if while_running else None
     peak_kib = 0
     while process.poll() is None:  # VmHWM: the process's own peak resident set, read while it runs
         peak_kib = max(peak_kib, proc_status_kib(process.pid, "VmHWM:"))
@@ -93,7 +101,129 @@ def rispad_real_time(build, duration_s, out_dir):
     running = columns["t"] > 0.5  # after self-test and arming
     latency = percentiles(columns["latency_us"][running])
     rt_line = next((line for line in log.splitlines() if "real-time set-up" in line), "")
+    if extra:
+        extra.close()
+        return extra.split(columns), rt_line
     return latency, {"peak_rss_mib": peak_kib / 1024.0}, rt_line
+
+
+class LiveViewLoad:
+    """rispa-web subscribed at 50 Hz with its page's event stream open, and 5 subscribers at 50 Hz."""
+
+    def __init__(self, build, socket_path, out_dir):
+        self.stop = threading.Event()
+        token = os.path.join(out_dir, "web.token")
+        with open(token, "w", encoding="utf-8") as handle:
+            handle.write("bench-token-0123456789abcdef\n")
+        with socket.socket() as probe:
+            probe.bind(("127.0.0.1", 0))
+            port = probe.getsockname()[1]
+        self.web = subprocess.Popen([f"{build}/firmware/web/rispa-web", "--socket", socket_path, "--listen",
+                                     f"127.0.0.1:{port}", "--token-file", token, "--rate", "50"],
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.peak_kib = 0
+
+        def subscriber():
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
+                s.connect(socket_path)
+                s.sendall(b'{"cmd":"subscribe","rate_hz":50}\n')
+                lines = s.makefile("r")
+                while not self.stop.is_set() and lines.readline():
+                    pass
+
+        def page():
+            while not self.stop.is_set():
+                try:
+                    with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/events", timeout=5) as events:
+                        while not self.stop.is_set() and events.readline():
+                            pass
+                except OSError:
+                    time.sleep(0.05)
+
+        def watch_memory():
+            while not self.stop.is_set():
+                self.peak_kib = max(self.peak_kib, proc_status_kib(self.web.pid, "VmHWM:"))
+                time.sleep(0.2)
+
+        self.threads = [threading.Thread(target=subscriber) for _ in range(5)]
+        self.threads += [threading.Thread(target=page), threading.Thread(target=watch_memory)]
+        for thread in self.threads:
+            thread.start()
+
+    def close(self):
+        """Stops it; returns rispa-web's CPU seconds and peak RSS (KiB)."""
+        with open(f"/proc/{self.web.pid}/stat", encoding="utf-8") as handle:
+            fields = handle.read().rsplit(")", 1)[1].split()
+        cpu_s = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
+        self.stop.set()
+        self.web.terminate()
+        self.web.wait(timeout=10)
+        return cpu_s, self.peak_kib
+
+
+class AlternatingLoad:
+    """One rispad run, the live-view load on and off in alternating windows, each switch marked in rispad's
+    telemetry (`mark`): both halves see the same machine, minute-to-minute noise of a shared machine included."""
+
+    def __init__(self, build, socket_path, out_dir, window_s):
+        for _ in range(200):  # rispad's socket appears once its loop runs
+            if os.path.exists(socket_path):
+                break
+            time.sleep(0.05)
+        time.sleep(1.0)  # self-test and arming
+        self.done = threading.Event()
+        self.cpu_s, self.on_s, self.peak_kib = 0.0, 0.0, 0
+
+        def mark(text):
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
+                s.connect(socket_path)
+                s.sendall(json.dumps({"cmd": "mark", "text": text}).encode() + b"\n")
+                s.makefile("r").readline()
+
+        def alternate():
+            on = False
+            while not self.done.is_set():
+                try:
+                    if on:
+                        mark("load on")
+                        started, load = time.monotonic(), LiveViewLoad(build, socket_path, out_dir)
+                        self.done.wait(window_s)
+                        cpu_s, peak_kib = load.close()
+                        self.cpu_s, self.on_s = self.cpu_s + cpu_s, self.on_s + time.monotonic() - started
+                        self.peak_kib = max(self.peak_kib, peak_kib)
+                    else:
+                        mark("load off")
+                        self.done.wait(window_s)
+                except OSError:  # rispad ended
+                    return
+                on = not on
+
+        self.thread = threading.Thread(target=alternate)
+        self.thread.start()
+
+    def close(self):
+        self.done.set()
+        self.thread.join()
+
+    def split(self, columns):
+        state, on = None, []
+        for text in columns["marker"]:
+            state = text if text else state
+            on.append(state == "load on")
+        on = np.array(on)
+        marked = np.array([text in ("load on", "load off") for text in columns["marker"]]).cumsum() > 0
+        return {"without": percentiles(columns["latency_us"][marked & ~on]),
+                "with_page_and_5_subscribers_at_50_hz": percentiles(columns["latency_us"][marked & on]),
+                "rispa_web_peak_rss_mib": self.peak_kib / 1024.0,
+                "rispa_web_cpu_percent_of_one_core": self.cpu_s / max(self.on_s, 1e-9) * 100.0}
+
+
+def live_view(build, duration_s, out_dir):
+    figures, _ = rispad_real_time(build, duration_s, out_dir,
+                                  lambda path: AlternatingLoad(build, path, out_dir, window_s=5.0))
+    figures["ratio_p99"] = figures["with_page_and_5_subscribers_at_50_hz"]["p99"] / max(figures["without"]["p99"], 1.0)
+    figures["windows_s"] = 5.0
+    return figures
 
 
 def proc_status_kib(pid, field):
@@ -228,6 +358,8 @@ def main():
     parser.add_argument("--json", default=os.path.join(ROOT, "results", "bench", "bench.json"))
     parser.add_argument("--latency-s", type=float, default=30.0)
     parser.add_argument("--soak-h", type=int, default=24, help="simulated hours of the soak (h); 0: none")
+    parser.add_argument("--live-view-s", type=float, default=60.0, help="the run of (i); 0: none")
+    parser.add_argument("--live-view-only", action="store_true", help="(i) alone, into results/bench/live_view.json")
     parser.add_argument("--soak-only", action="store_true", help="only the soak (h), into SOAK.json beside --json")
     args = parser.parse_args()
     out_dir = os.path.dirname(args.json)
@@ -237,6 +369,13 @@ def main():
         with open(os.path.join(out_dir, "soak.json"), "w", encoding="utf-8") as handle:
             json.dump(report, handle, indent=2)
         print_soak(report["soak"])
+        return
+
+    if args.live_view_only:
+        report = {"live_view": live_view(args.build, args.live_view_s, out_dir)}
+        with open(os.path.join(out_dir, "live_view.json"), "w", encoding="utf-8") as handle:
+            json.dump(report, handle, indent=2)
+        print_live_view(report["live_view"])
         return
 
     report = {"machine": {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count(),
@@ -264,11 +403,16 @@ def main():
     report["loop"] = loop_allocations(args.build)
     print("bench: (g) calibration lookup ...", flush=True)
     report["calibration"] = calibration_lookup(args.build)
+    if args.live_view_s > 0:
+        print(f"bench: (i) live view, {args.live_view_s:g} s ...", flush=True)
+        report["live_view"] = live_view(args.build, args.live_view_s, out_dir)
     if args.soak_h > 0:
         report["soak"] = run_soak(args)
     with open(args.json, "w", encoding="utf-8") as handle:
         json.dump(report, handle, indent=2)
     print_table(report)
+    if "live_view" in report:
+        print_live_view(report["live_view"])
     if "soak" in report:
         print_soak(report["soak"])
     print(f"bench: figures in {os.path.relpath(args.json, ROOT)}")
@@ -290,6 +434,17 @@ def print_soak(k):
              f"{k['hourly_rmse_spread_percent']:.2f} %", "within 5 %"),
             ("(h) soak overruns, missed periods, faults", f"{k['overruns']}, {k['missed_periods']}, {k['faults']}",
              "0")]
+    width = max(len(name) for name, _, _ in rows)
+    for name, value, target in rows:
+        print(f"{name:<{width}}  {value:<40} {target}")
+
+
+def print_live_view(v):
+    rows = [("(i) wake-up latency p99 without / with the page and 5 subscribers at 50 Hz (us)",
+             f"{v['without']['p99']:.0f} / {v['with_page_and_5_subscribers_at_50_hz']['p99']:.0f}, "
+             f"ratio {v['ratio_p99']:.2f}", "ratio <= 1.10"),
+            ("(i) rispa-web at 50 Hz: peak RSS, CPU share of one core",
+             f"{v['rispa_web_peak_rss_mib']:.1f} MiB, {v['rispa_web_cpu_percent_of_one_core']:.1f} %", "")]
     width = max(len(name) for name, _, _ in rows)
     for name, value, target in rows:
         print(f"{name:<{width}}  {value:<40} {target}")

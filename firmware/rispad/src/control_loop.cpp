@@ -548,6 +548,7 @@ void ControlLoop::push_telemetry(const service::TickInfo& tick, int64_t exec_ns)
   record_.can_tx_errors = status_.can.tx_errors.get();
   record_.can_rx_errors = status_.can.rx_errors.get();
   record_.can_tx_enobufs = measurement_.can_tx_enobufs;
+  if (services_.broadcast != nullptr) services_.broadcast->publish(record_);
   TelemetryWriter* writer = services_.telemetry;
   // Every period: the writer decimates ([telemetry] every), after the summary has seen the record.
   if (writer == nullptr) return;
