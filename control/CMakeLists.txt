@@ -6,6 +6,7 @@ add_library(rispa_control
   src/controller.cpp
   src/controller_config.cpp
   src/estimator.cpp
+  src/excitation.cpp
   src/plan_builder.cpp
   src/plan_design.cpp
   src/program_plan.cpp
@@ -19,3 +20,8 @@ target_link_libraries(rispa_control PUBLIC rispa::model Threads::Threads PRIVATE
 add_library(rispa_continuous_riccati src/continuous_riccati.cpp)
 add_library(rispa::continuous_riccati ALIAS rispa_continuous_riccati)
 target_link_libraries(rispa_continuous_riccati PUBLIC rispa::control PRIVATE rispa_warnings)
+
+# Model identification (the fit): rispa-design, rispactl and their tests; the daemon only runs the excitation.
+add_library(rispa_identification src/identification.cpp)
+add_library(rispa::identification ALIAS rispa_identification)
+target_link_libraries(rispa_identification PUBLIC rispa::control PRIVATE rispa_warnings)

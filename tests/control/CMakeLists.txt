@@ -17,3 +17,7 @@ rispa_add_test(NAME control_sim_tests LABEL sim
   SOURCES test_closed_loop.cpp
   LIBS rispa::control)
 target_compile_definitions(control_sim_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+
+rispa_add_test(NAME identification_tests LABEL sim
+  SOURCES test_identification.cpp
+  LIBS rispa::identification)

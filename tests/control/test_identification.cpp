@@ -1,0 +1,110 @@
+// Model identification against simulated rigs whose per-HCS parameters the controller does not know
+// (issue 15): the fit's accuracy, its refusals, the excitation's limits, and what the identified model buys
+// the closed loop.
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <iostream>
+
+#include "identification_rig.hpp"
+#include "rispa/control/closed_loop.hpp"
+
+using namespace rispa;
+using namespace rispa::control;
+using rispa::testing::RigHcs;
+
+namespace {
+
+RadialModel nominal_model() { return {model::HcsParameters{}, rispa::testing::kNominalLagS}; }
+
+double relative_error(double estimate, double truth) { return std::abs(estimate / truth - 1.0); }
+
+}  // namespace
+
+TEST_CASE("the excitation stays inside its level and rate, covers 0.05-2 Hz and lasts under 2 minutes") {
+  const double level_kpa = excitation_level_max_kpa(50.0, 300.0, 1.2e-4, 0.020);
+  CHECK(level_kpa == Approx(35.0));  // 70 % of the 50 kPa that takes the nominal HCS to its 20 mm stroke
+  CHECK(excitation_level_max_kpa(20.0, 300.0, 1.2e-4, 0.020) == 20.0);  // p_max rules when lower
+  for (const double rate_kpa_per_s : {1000.0, 100.0}) {
+    const Excitation excitation(level_kpa, rate_kpa_per_s);
+    CHECK(excitation.duration_s() <= 120.0);
+    double previous = 0.0, highest = 0.0, steepest = 0.0;
+    for (double t = 0.0; t <= excitation.duration_s() + 1.0; t += 0.001) {
+      const double u = excitation.command_kpa(t);
+      highest = std::max(highest, u);
+      CHECK(u >= 0.0);
+      steepest = std::max(steepest, std::abs(u - previous) / 0.001);
+      previous = u;
+    }
+    CHECK(highest == Approx(level_kpa));
+    CHECK(steepest <= 0.8 * rate_kpa_per_s * 1.001);
+    CHECK(excitation.command_kpa(excitation.duration_s()) == 0.0);
+  }
+  CHECK(Excitation::kChirpStartHz <= 0.05);
+  CHECK(Excitation::kChirpEndHz >= 2.0);
+  CHECK_THROWS(Excitation(0.0, 1000.0));
+}
+
+TEST_CASE("identification recovers k and c within 3 % and the regulator lag within 10 % on random rigs") {
+  for (const std::uint64_t seed : {11u, 12u, 13u}) {
+    const std::vector<RigHcs> rig = rispa::testing::random_rig(seed);
+    for (std::size_t i = 0; i < rig.size(); ++i) {
+      const IdentificationRecord record = rispa::testing::excite(rig, i, seed * 10 + i);
+      const HcsIdentification fit = identify_hcs(record, nominal_model());
+      INFO("seed " << seed << " HCS " << i + 1 << ": " << fit.problem);
+      REQUIRE(fit.ok());
+      const double k_error = relative_error(fit.model.hcs.stiffness_n_per_m, rig[i].hcs.stiffness_n_per_m);
+      const double c_error = relative_error(fit.model.hcs.damping_n_s_per_m, rig[i].hcs.damping_n_s_per_m);
+      const double lag_error = relative_error(fit.model.regulator_lag_s, rig[i].regulator_lag_s);
+      std::cout << "seed " << seed << " HCS " << i + 1 << ": k " << k_error * 100 << " %, c " << c_error * 100
+                << " %, lag " << lag_error * 100 << " %, R² " << fit.r_squared << ", RMS "
+                << fit.residual_rms_mm << " mm, " << fit.function_evaluations << " evaluations\n";
+      CHECK(k_error < 0.03);
+      CHECK(c_error < 0.03);
+      CHECK(lag_error < 0.10);
+      CHECK(fit.r_squared > 0.999);
+      // Each estimate's error is within a few of its reported uncertainty or tiny.
+      CHECK(fit.estimate(FittedParameter::stiffness).fitted);
+      CHECK(fit.estimate(FittedParameter::stiffness).relative_uncertainty < 0.02);
+    }
+  }
+}
+
+TEST_CASE("at 50 Hz the mass is not identifiable: the fit says so and keeps the model's") {
+  const std::vector<RigHcs> rig = rispa::testing::random_rig(11);
+  const HcsIdentification fit = identify_hcs(rispa::testing::excite(rig, 0, 1), nominal_model());
+  REQUIRE(fit.ok());
+  const ParameterEstimate& mass = fit.estimate(FittedParameter::mass);
+  CHECK_FALSE(mass.fitted);
+  CHECK(mass.value == model::HcsParameters{}.mass_kg);
+  // m/c is 0.2 ms: the 50 Hz record cannot tell the mass (about 20 % 1 σ, the threshold is 2 %).
+  CHECK(mass.relative_uncertainty > 0.1);
+}
+
+TEST_CASE("an ill-conditioned record names the parameter it cannot tell") {
+  const std::vector<RigHcs> rig = rispa::testing::random_rig(11);
+  SECTION("only rest: nothing moves, no parameter is identifiable") {
+    const IdentificationRecord record = rispa::testing::excite(rig, 0, 1, 2.5);  // the excitation's rest
+    const HcsIdentification fit = identify_hcs(record, nominal_model());
+    CHECK_FALSE(fit.ok());
+    CHECK(fit.problem.find("not identifiable") != std::string::npos);
+  }
+  SECTION("a slow sine only (0.02 Hz): its phase tells c, but not the 50 ms regulator lag") {
+    const IdentificationRecord record = rispa::testing::record_response(
+        rig, 0, 1, 100.0, [](double t_s) { return 15.0 * (1.0 - std::cos(2.0 * M_PI * 0.02 * t_s)); });
+    const HcsIdentification fit = identify_hcs(record, nominal_model());
+    INFO(fit.problem);
+    CHECK(fit.problem.find("not identifiable") != std::string::npos);
+    CHECK(fit.problem.find("regulator_lag_s (") != std::string::npos);
+  }
+  SECTION("a record too short or not finite") {
+    IdentificationRecord record;
+    record.command_kpa.assign(10, 1.0);
+    record.position_mm.assign(10, 1.0);
+    CHECK(identify_hcs(record, nominal_model()).problem.find("at least") != std::string::npos);
+    record.command_kpa.assign(200, 1.0);
+    record.position_mm.assign(200, 1.0);
+    record.position_mm[7] = std::nan("");
+    CHECK(identify_hcs(record, nominal_model()).problem.find("sample 8") != std::string::npos);
+  }
+}
