@@ -108,3 +108,53 @@ TEST_CASE("an ill-conditioned record names the parameter it cannot tell") {
     CHECK(identify_hcs(record, nominal_model()).problem.find("sample 8") != std::string::npos);
   }
 }
+
+namespace {
+
+// Peristalsis at 0.5 Hz (15 mm travelling wave, 3 periods, RMSE after the first) of one rig HCS, the
+// controller designed on `belief` (its parameters and lag); the RMSE averaged over a ring of five copies.
+double peristalsis_rmse_mm(const RigHcs& truth, const RadialModel& belief) {
+  model::PeristalsisSettings wave;
+  wave.frequency_hz = 0.5;
+  wave.amplitude_m = 0.015;
+  const model::PeristalsisReference reference(model::kHcsPerRing, wave);
+  ControllerConfig config;  // the shipped controller's keys are its defaults
+  config.regulator_lag_s = belief.regulator_lag_s;
+  model::PlantRealism realism;
+  realism.regulator_time_constant_s = truth.regulator_lag_s;
+  ClosedLoopOptions options;
+  options.duration_s = 3.0 / wave.frequency_hz;
+  options.metrics_from_s = 1.0 / wave.frequency_hz;
+  options.keep_log = false;
+  const ClosedLoopResult r =
+      run_closed_loop(rispa::testing::ring_of(belief.hcs), rispa::testing::ring_of(truth.hcs), realism,
+                      config, reference, options);
+  REQUIRE(r.error.empty());
+  REQUIRE(r.metrics.failed_ticks == 0);
+  return r.metrics.mean_rmse_m * 1e3;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "peristalsis at 0.5 Hz with the identified model: within 5 % of the true model, better than nominal") {
+  const std::uint64_t seed = 11;
+  const std::vector<RigHcs> rig = rispa::testing::random_rig(seed);
+  double identified_sum = 0.0, true_sum = 0.0, nominal_sum = 0.0;
+  for (std::size_t i = 0; i < rig.size(); ++i) {
+    const HcsIdentification fit =
+        identify_hcs(rispa::testing::excite(rig, i, seed * 10 + i), nominal_model());
+    REQUIRE(fit.ok());
+    const double identified = peristalsis_rmse_mm(rig[i], fit.model);
+    const double truth = peristalsis_rmse_mm(rig[i], {rig[i].hcs, rig[i].regulator_lag_s});
+    const double nominal = peristalsis_rmse_mm(rig[i], nominal_model());
+    std::cout << "HCS " << i + 1 << " peristalsis 0.5 Hz RMSE: identified " << identified << " mm, true "
+              << truth << " mm, nominal " << nominal << " mm\n";
+    CHECK(std::abs(identified / truth - 1.0) < 0.05);
+    identified_sum += identified;
+    true_sum += truth;
+    nominal_sum += nominal;
+  }
+  CHECK(std::abs(identified_sum / true_sum - 1.0) < 0.05);
+  CHECK(identified_sum < nominal_sum);
+}
