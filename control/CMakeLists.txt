@@ -22,6 +22,6 @@ add_library(rispa::continuous_riccati ALIAS rispa_continuous_riccati)
 target_link_libraries(rispa_continuous_riccati PUBLIC rispa::control PRIVATE rispa_warnings)
 
 # Model identification (the fit): rispa-design, rispactl and their tests; the daemon only runs the excitation.
-add_library(rispa_identification src/identification.cpp)
+add_library(rispa_identification src/identification.cpp src/identification_report.cpp)
 add_library(rispa::identification ALIAS rispa_identification)
-target_link_libraries(rispa_identification PUBLIC rispa::control PRIVATE rispa_warnings)
+target_link_libraries(rispa_identification PUBLIC rispa::control nlohmann_json::nlohmann_json PRIVATE rispa_warnings)

@@ -7,5 +7,6 @@ namespace rispa::design {
 void register_step_command(CLI::App& app, int& exit_code);
 void register_riccati_command(CLI::App& app, int& exit_code);
 void register_gains_command(CLI::App& app, int& exit_code);
+void register_identify_command(CLI::App& app, int& exit_code);
 
 }  // namespace rispa::design

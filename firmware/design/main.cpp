@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   rispa::design::register_step_command(app, exit_code);
   rispa::design::register_riccati_command(app, exit_code);
   rispa::design::register_gains_command(app, exit_code);
+  rispa::design::register_identify_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

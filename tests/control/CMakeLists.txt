@@ -19,5 +19,7 @@ rispa_add_test(NAME control_sim_tests LABEL sim
 target_compile_definitions(control_sim_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
 rispa_add_test(NAME identification_tests LABEL sim
-  SOURCES test_identification.cpp
+  SOURCES test_identification.cpp test_identify_cli.cpp
   LIBS rispa::identification)
+target_compile_definitions(identification_tests PRIVATE RISPA_DESIGN_EXE="$<TARGET_FILE:rispa-design>")
+add_dependencies(identification_tests rispa-design)

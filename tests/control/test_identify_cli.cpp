@@ -1,0 +1,99 @@
+// rispa-design identify on a recorded identification run: the telemetry of five HCS excited one after
+// the other (phases 1..5, program.type = "identify"), as `rispactl identify` records it.
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "../support/scratch_dir.hpp"
+#include "identification_rig.hpp"
+
+using rispa::testing::RigHcs;
+
+namespace {
+
+std::filesystem::path temp_dir() {
+  static const rispa::testing::ScratchDir dir("rispa-identify-cli");
+  return dir.path();
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A telemetry file of `records` run one after the other (HCS i's in phase i + 1, the others at 0 kPa).
+void write_telemetry(const std::filesystem::path& file,
+                     const std::vector<rispa::control::IdentificationRecord>& records) {
+  std::ofstream out(file);
+  out << "# program.type = \"identify\"\n# telemetry.every = 1\n# model.hcs1.stiffness_n_per_m = 300\n";
+  out << "t,state";
+  for (const char* column : {"meas", "cmd"})
+    for (std::size_t i = 1; i <= records.size(); ++i) out << ',' << column << i;
+  out << ",phase,marker\n";
+  std::size_t row = 0;
+  for (std::size_t h = 0; h < records.size(); ++h)
+    for (std::size_t k = 0; k < records[h].command_kpa.size(); ++k, ++row) {
+      out << static_cast<double>(row) * 0.02 << ",running";
+      for (std::size_t i = 0; i < records.size(); ++i)
+        out << ',' << (i == h ? records[h].position_mm[k] : 0.0);
+      for (std::size_t i = 0; i < records.size(); ++i)
+        out << ',' << (i == h ? records[h].command_kpa[k] : 0.0);
+      out << ',' << h + 1 << ",\n";
+    }
+}
+
+int run_identify(const std::filesystem::path& telemetry, const std::filesystem::path& output,
+                 std::string& out) {
+  const auto log = temp_dir() / "identify.out";
+  const std::string cmd = std::string("'") + RISPA_DESIGN_EXE + "' identify --telemetry '" +
+                          telemetry.string() + "' --output '" + output.string() + "' --json '" +
+                          output.string() + ".json' >'" + log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  out = slurp(log);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace
+
+TEST_CASE("rispa-design identify writes the identified model of a recorded run, or nothing") {
+  const std::vector<RigHcs> rig = rispa::testing::random_rig(21);
+  std::vector<rispa::control::IdentificationRecord> records;
+  for (std::size_t i = 0; i < rig.size(); ++i) records.push_back(rispa::testing::excite(rig, i, 100 + i));
+  const auto telemetry = temp_dir() / "identify.csv";
+  const auto output = temp_dir() / "identified_model.toml";
+
+  SECTION("every HCS identified: the file holds their [[model.hcs]] tables") {
+    write_telemetry(telemetry, records);
+    std::string log;
+    REQUIRE(run_identify(telemetry, output, log) == 0);
+    CHECK(log.find("include = [\"identified_model.toml\"]") != std::string::npos);
+    const std::string toml = slurp(output);
+    INFO(toml);
+    CHECK(toml.rfind("# AUTO-GENERATED", 0) == 0);
+    CHECK(toml.find("mass_kg kept from the previous model") != std::string::npos);
+    for (std::size_t i = 0; i < rig.size(); ++i) {
+      const std::size_t table = toml.find("[[model.hcs]]\nindex = " + std::to_string(i + 1) + "\n");
+      REQUIRE(table != std::string::npos);
+      const std::size_t at = toml.find("stiffness_n_per_m = ", table);
+      const double k = std::stod(toml.substr(at + 20));
+      CHECK(std::abs(k / rig[i].hcs.stiffness_n_per_m - 1.0) < 0.03);
+    }
+    CHECK(slurp(output.string() + ".json").find("\"r_squared\"") != std::string::npos);
+  }
+  SECTION("one HCS's record cannot tell its lag: that HCS is named, nothing is written") {
+    records[1] = rispa::testing::record_response(
+        rig, 1, 7, 100.0, [](double t_s) { return 15.0 * (1.0 - std::cos(2.0 * M_PI * 0.02 * t_s)); });
+    write_telemetry(telemetry, records);
+    std::filesystem::remove(output);
+    std::string log;
+    CHECK(run_identify(telemetry, output, log) == 1);
+    CHECK(log.find("HCS 2: not identifiable") != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(output));
+  }
+}
