@@ -85,6 +85,18 @@ TEST_CASE("rispa-design identify writes the identified model of a recorded run, 
       CHECK(std::abs(k / rig[i].hcs.stiffness_n_per_m - 1.0) < 0.03);
     }
     CHECK(slurp(output.string() + ".json").find("\"r_squared\"") != std::string::npos);
+    // The Bode plots of the report (scripts/identification_bode.py, Debian's python3 and matplotlib).
+    const std::string bode = std::string("/usr/bin/python3 '") + RISPA_SOURCE_DIR +
+                             "/scripts/identification_bode.py' --report '" + output.string() +
+                             ".json' --telemetry '" + telemetry.string() + "' --out-dir '" +
+                             temp_dir().string() + "' >/dev/null";
+    REQUIRE(std::system(bode.c_str()) == 0);
+    for (std::size_t i = 1; i <= rig.size(); ++i)
+      CHECK(std::filesystem::file_size(temp_dir() / ("bode_hcs" + std::to_string(i) + ".png")) > 10000);
+    if (const char* keep = std::getenv("RISPA_KEEP_IDENTIFICATION"))  // for the README's figures
+      std::filesystem::copy(
+          temp_dir(), keep,
+          std::filesystem::copy_options::overwrite_existing | std::filesystem::copy_options::recursive);
   }
   SECTION("one HCS's record cannot tell its lag: that HCS is named, nothing is written") {
     records[1] = rispa::testing::record_response(
