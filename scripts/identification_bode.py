@@ -6,7 +6,7 @@
 REPORT.json is `rispa-design identify --json` (or `rispactl identify --json`) of RUN.csv. For each HCS the
 report names the record's span (from_s..to_s); the measured frequency response is the cross-spectral estimate
 H = sum(Y U*) / sum(U U*) of position (meas, mm) over command (cmd, kPa) in bands of 1/12 decade from 0.05 to
-2 Hz, over the bands the excitation fills. The models are the radial model of control/README.md,
+2 Hz, over the bands the excitation fills. The models are the radial model of README.md "Identifying the model",
 H(s) = A_b 1e6 / (m s^2 + c s + k) / (tau s + 1) in mm/kPa, times the zero-order hold's half-period delay.
 Writes DIR/bode_hcs<N>.png (DIR: beside the report).
 """

@@ -1,4 +1,4 @@
-// rispa-design identify: fits each HCS's model from a recorded telemetry CSV (control/README.md,
+// rispa-design identify: fits each HCS's model from a recorded telemetry CSV (README.md,
 // "Identifying the model") and writes the identified-model file the configuration includes.
 //
 // The record of HCS i: in a `rispactl identify` run (header program.type = "identify"), the running rows of

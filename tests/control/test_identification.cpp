@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include "identification_rig.hpp"
@@ -56,9 +57,16 @@ TEST_CASE("identification recovers k and c within 3 % and the regulator lag with
       const double k_error = relative_error(fit.model.hcs.stiffness_n_per_m, rig[i].hcs.stiffness_n_per_m);
       const double c_error = relative_error(fit.model.hcs.damping_n_s_per_m, rig[i].hcs.damping_n_s_per_m);
       const double lag_error = relative_error(fit.model.regulator_lag_s, rig[i].regulator_lag_s);
-      std::cout << "seed " << seed << " HCS " << i + 1 << ": k " << k_error * 100 << " %, c " << c_error * 100
-                << " %, lag " << lag_error * 100 << " %, R² " << fit.r_squared << ", RMS "
-                << fit.residual_rms_mm << " mm, " << fit.function_evaluations << " evaluations\n";
+      const double m_error = relative_error(fit.model.hcs.mass_kg, rig[i].hcs.mass_kg);
+      std::printf(
+          "seed %d HCS %zu: k %+.1f %% off nominal, error %.3f %%; c %+.1f %%, %.3f %%; lag %+.1f %%, %.2f "
+          "%%; "
+          "m %+.1f %%, %.1f %% (kept); R² %.6f, RMS %.4f mm, %d evaluations\n",
+          static_cast<int>(seed), i + 1, (rig[i].hcs.stiffness_n_per_m / 300.0 - 1.0) * 100, k_error * 100,
+          (rig[i].hcs.damping_n_s_per_m / 150.0 - 1.0) * 100, c_error * 100,
+          (rig[i].regulator_lag_s / 0.05 - 1.0) * 100, lag_error * 100,
+          (rig[i].hcs.mass_kg / 0.025 - 1.0) * 100, m_error * 100, fit.r_squared, fit.residual_rms_mm,
+          fit.function_evaluations);
       CHECK(k_error < 0.03);
       CHECK(c_error < 0.03);
       CHECK(lag_error < 0.10);

@@ -1,5 +1,5 @@
 #pragma once
-// The open-loop pressure excitation of one HCS for model identification (control/README.md, "Identifying the
+// The open-loop pressure excitation of one HCS for model identification (README.md, "Identifying the
 // model"): rest, pressure steps at several levels, a logarithmic chirp from 0.05 to 2 Hz, rest. Every command
 // lies in [0, level_max_kpa] and changes by at most 80 % of the rate limit per second, so the daemon's output
 // shaper never has to clip it (what the fit sees is what the valve got). Pure and allocation-free: the

@@ -1,5 +1,5 @@
 #pragma once
-// Identification of one HCS's radial model from an open-loop record (control/README.md, "Identifying the
+// Identification of one HCS's radial model from an open-loop record (README.md, "Identifying the
 // model"): bounded nonlinear least squares on the simulation error (output error) of
 //     m r'' + c r' + k r = A_b p,     tau p' + p = u      (r measured, u the pressure command)
 // sampled exactly (zero-order hold of u over each period). Free: k, c, tau and a sensor offset; the mass is

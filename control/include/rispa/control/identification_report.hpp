@@ -1,5 +1,5 @@
 #pragma once
-// What an identification reports (control/README.md, "Identifying the model"): the identified-model file
+// What an identification reports (README.md, "Identifying the model"): the identified-model file
 // the daemon's configuration includes, and the report as text and as JSON.
 
 #include <nlohmann/json.hpp>
