@@ -5,6 +5,7 @@
 // phase i; otherwise the first span of running rows. Either way from the row before it (the vented rest the
 // run starts from). The previous model comes from the telemetry header ([model] and the regulator lag).
 
+#include <charconv>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -89,7 +90,10 @@ int run_identify(const IdentifyOptions& options) {
   const TelemetryTable header_only(path, {}, {});
   const std::size_t hcs_count = hcs_columns(header_only, path);
   std::vector<std::string> numeric{"t"};
-  if (header_only.has_column("phase")) numeric.emplace_back("phase");
+  if (header_only.has_column("phase"))
+    numeric.emplace_back("phase");
+  else if (header_only.header("program.type") == std::optional<std::string>("identify"))
+    throw std::runtime_error(path + ": an identify run without a phase column");
   for (std::size_t i = 1; i <= hcs_count; ++i) {
     numeric.push_back("cmd" + std::to_string(i));
     numeric.push_back("meas" + std::to_string(i));
@@ -102,9 +106,10 @@ int run_identify(const IdentifyOptions& options) {
   if (options.hcs == "all") {
     for (std::size_t i = 1; i <= hcs_count; ++i) indices.push_back(i);
   } else {
-    const std::size_t index = std::stoul(options.hcs);
-    if (index < 1 || index > hcs_count)
-      throw std::runtime_error("--hcs " + options.hcs + ": the telemetry has HCS 1.." +
+    std::size_t index = 0;
+    const char* end = options.hcs.data() + options.hcs.size();
+    if (std::from_chars(options.hcs.data(), end, index).ptr != end || index < 1 || index > hcs_count)
+      throw std::runtime_error("--hcs " + options.hcs.substr(0, 20) + ": expected all or 1.." +
                                std::to_string(hcs_count));
     indices.push_back(index);
   }

@@ -98,6 +98,26 @@ TEST_CASE("rispa-design identify writes the identified model of a recorded run, 
           temp_dir(), keep,
           std::filesystem::copy_options::overwrite_existing | std::filesystem::copy_options::recursive);
   }
+  SECTION("bad arguments and files are named, nothing is written") {
+    write_telemetry(telemetry, records);
+    std::filesystem::remove(output);
+    const auto run = [&](const std::string& arguments) {
+      const auto log = temp_dir() / "bad.out";
+      const std::string cmd = std::string("'") + RISPA_DESIGN_EXE + "' identify " + arguments +
+                              " --output '" + output.string() + "' >'" + log.string() + "' 2>&1";
+      const int status = std::system(cmd.c_str());
+      CHECK(WIFEXITED(status));
+      CHECK(WEXITSTATUS(status) == 1);
+      return slurp(log);
+    };
+    CHECK(run("--telemetry '" + telemetry.string() + "' --hcs 6").find("--hcs 6: expected all or 1..5") !=
+          std::string::npos);
+    CHECK(run("--telemetry '" + telemetry.string() + "' --hcs x").find("--hcs x") != std::string::npos);
+    CHECK(run("--telemetry /nonexistent.csv").find("/nonexistent.csv: cannot open it") != std::string::npos);
+    std::ofstream(telemetry, std::ios::app) << "1e9,running,zz\n";
+    CHECK(run("--telemetry '" + telemetry.string() + "'").find("identify.csv:") != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(output));
+  }
   SECTION("one HCS's record cannot tell its lag: that HCS is named, nothing is written") {
     records[1] = rispa::testing::record_response(
         rig, 1, 7, 100.0, [](double t_s) { return 15.0 * (1.0 - std::cos(2.0 * M_PI * 0.02 * t_s)); });
