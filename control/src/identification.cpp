@@ -56,7 +56,6 @@ double& member(RadialModel& m, FittedParameter p) {
       return m.regulator_lag_s;
   }
 }
-double value_of(const RadialModel& m, FittedParameter p) { return member(const_cast<RadialModel&>(m), p); }
 
 // The free parameters and how a solver vector z maps onto them: z[i] for free[i], the offset last.
 struct Parametrisation {
@@ -68,7 +67,7 @@ struct Parametrisation {
     RadialModel m = prior;
     for (std::size_t i = 0; i < free.size(); ++i) {
       const double zi = z(static_cast<Eigen::Index>(i));
-      member(m, free[i]) = value_of(prior, free[i]) * std::exp(kBoundLog * std::tanh(zi / kBoundLog));
+      member(m, free[i]) = parameter_value(prior, free[i]) * std::exp(kBoundLog * std::tanh(zi / kBoundLog));
     }
     return m;
   }
@@ -77,7 +76,8 @@ struct Parametrisation {
   [[nodiscard]] Eigen::VectorXd solver_vector(const RadialModel& m, double offset_mm) const {
     Eigen::VectorXd z(static_cast<Eigen::Index>(size()));
     for (std::size_t i = 0; i < free.size(); ++i) {
-      const double share = std::log(value_of(m, free[i]) / value_of(prior, free[i])) / kBoundLog;
+      const double share =
+          std::log(parameter_value(m, free[i]) / parameter_value(prior, free[i])) / kBoundLog;
       z(static_cast<Eigen::Index>(i)) = kBoundLog * std::atanh(std::clamp(share, -0.999999, 0.999999));
     }
     z(z.size() - 1) = offset_mm;
@@ -217,7 +217,8 @@ std::string fit_problem(const HcsIdentification& result, std::span<const FittedP
            " is not identifiable from this record";
   }
   for (const FittedParameter p : free)
-    if (std::abs(std::log(result.estimate(p).value / value_of(result.prior, p))) > kAtBoundShare * kBoundLog)
+    if (std::abs(std::log(result.estimate(p).value / parameter_value(result.prior, p))) >
+        kAtBoundShare * kBoundLog)
       return key(p) + " is at its bound (a quarter or four times the prior model's)";
   std::string unidentifiable;
   for (const FittedParameter p : free) {
@@ -234,6 +235,11 @@ std::string fit_problem(const HcsIdentification& result, std::span<const FittedP
 }
 
 }  // namespace
+
+double parameter_value(const RadialModel& model, FittedParameter p) {
+  RadialModel copy = model;  // member() is the one map from FittedParameter to the field
+  return member(copy, p);
+}
 
 std::vector<double> simulate_position_mm(const RadialModel& model, double offset_mm, double sample_period_s,
                                          std::span<const double> command_kpa) {
@@ -257,7 +263,7 @@ HcsIdentification identify_hcs(const IdentificationRecord& record, const RadialM
   result.model = prior;
   result.samples = record.position_mm.size();
   for (std::size_t p = 0; p < kParameterCount; ++p)
-    result.estimates[p].value = value_of(prior, static_cast<FittedParameter>(p));
+    result.estimates[p].value = parameter_value(prior, static_cast<FittedParameter>(p));
   if (const std::optional<std::string> problem = record_problem(record)) {
     result.problem = *problem;
     return result;
@@ -296,7 +302,7 @@ HcsIdentification identify_hcs(const IdentificationRecord& record, const RadialM
   const Uncertainty u =
       uncertainty(log_jacobian(best.model, best.offset_mm, record, parametrisation.free), variance(best));
   for (std::size_t p = 0; p < kParameterCount; ++p)
-    result.estimates[p].value = value_of(best.model, static_cast<FittedParameter>(p));
+    result.estimates[p].value = parameter_value(best.model, static_cast<FittedParameter>(p));
   result.estimates[static_cast<std::size_t>(FittedParameter::mass)].relative_uncertainty = mass_uncertainty;
   for (std::size_t i = 0; i < parametrisation.free.size(); ++i) {
     ParameterEstimate& e = result.estimates[static_cast<std::size_t>(parametrisation.free[i])];

@@ -19,18 +19,7 @@ std::string key_of(FittedParameter p) {
   return std::string(kFittedParameterKeys[static_cast<std::size_t>(p)]);
 }
 
-double prior_value(const HcsIdentification& fit, FittedParameter p) {
-  switch (p) {
-    case FittedParameter::stiffness:
-      return fit.prior.hcs.stiffness_n_per_m;
-    case FittedParameter::damping:
-      return fit.prior.hcs.damping_n_s_per_m;
-    case FittedParameter::mass:
-      return fit.prior.hcs.mass_kg;
-    default:
-      return fit.prior.regulator_lag_s;
-  }
-}
+double prior_value(const HcsIdentification& fit, FittedParameter p) { return parameter_value(fit.prior, p); }
 
 std::string quality(const IdentifiedHcs& h) {
   return "HCS " + std::to_string(h.index) + ": R² " + format("%.6f", h.fit.r_squared) + ", residual RMS " +

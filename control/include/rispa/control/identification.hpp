@@ -44,6 +44,8 @@ struct IdentificationRecord {
 enum class FittedParameter : std::size_t { stiffness, damping, mass, regulator_lag, count };
 inline constexpr std::array<std::string_view, 4> kFittedParameterKeys{
     "stiffness_n_per_m", "damping_n_s_per_m", "mass_kg", "regulator_lag_s"};
+// A FittedParameter's value in a model.
+[[nodiscard]] double parameter_value(const RadialModel& model, FittedParameter p);
 
 struct ParameterEstimate {
   double value = 0.0;
