@@ -1,9 +1,10 @@
 // rispa-design identify: fits each HCS's model from a recorded telemetry CSV (README.md,
 // "Identifying the model") and writes the identified-model file the configuration includes.
 //
-// The record of HCS i: in a `rispactl identify` run (header program.type = "identify"), the running rows of
-// phase i; otherwise the first span of running rows. Either way from the row before it (the vented rest the
-// run starts from). The previous model comes from the telemetry header ([model] and the regulator lag).
+// The record of HCS i: in an identify run (header program.type = "identify", HCS i excited in phase i), the
+// running rows of phase i; otherwise the first span of running rows. Either way from the row before it (the
+// vented rest the run starts from). The previous model comes from the telemetry header ([model] and the
+// regulator lag).
 
 #include <charconv>
 #include <filesystem>
