@@ -17,6 +17,8 @@ class LinuxCanSocket final : public CanSocket {
   ~LinuxCanSocket() override;
   LinuxCanSocket(const LinuxCanSocket&) = delete;
   LinuxCanSocket& operator=(const LinuxCanSocket&) = delete;
+  LinuxCanSocket(LinuxCanSocket&&) = delete;
+  LinuxCanSocket& operator=(LinuxCanSocket&&) = delete;
 
   IoStatus send(const CanFrame& frame) noexcept override;
   IoStatus receive(CanFrame& frame) noexcept override;

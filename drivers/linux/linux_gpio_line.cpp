@@ -30,8 +30,8 @@ bool gpio_chip_exists(const std::string& name_or_path) noexcept {
   return true;
 }
 
-LinuxGpioChip::LinuxGpioChip(const std::string& name_or_path) {
-  chip_ = ::gpiod_chip_open_lookup(name_or_path.c_str());
+LinuxGpioChip::LinuxGpioChip(const std::string& name_or_path)
+    : chip_(::gpiod_chip_open_lookup(name_or_path.c_str())) {
   if (chip_ == nullptr) throw_errno("GPIO chip " + name_or_path);
 }
 

@@ -21,6 +21,8 @@ class LinuxGpioChip {
   ~LinuxGpioChip();
   LinuxGpioChip(const LinuxGpioChip&) = delete;
   LinuxGpioChip& operator=(const LinuxGpioChip&) = delete;
+  LinuxGpioChip(LinuxGpioChip&&) = delete;
+  LinuxGpioChip& operator=(LinuxGpioChip&&) = delete;
   [[nodiscard]] gpiod_chip* handle() const noexcept { return chip_; }
 
  private:
@@ -30,13 +32,15 @@ class LinuxGpioChip {
 class LinuxGpioLine final : public GpioLine {
  public:
   // Throw std::system_error naming the line on failure (non-RT, at start-up).
-  static std::unique_ptr<LinuxGpioLine> output(LinuxGpioChip& chip, const gpio::LineConfig& line,
+  static std::unique_ptr<LinuxGpioLine> output(LinuxGpioChip& chip, const gpio::LineConfig& config,
                                                const std::string& consumer, bool initial_active);
-  static std::unique_ptr<LinuxGpioLine> edge_input(LinuxGpioChip& chip, const gpio::LineConfig& line,
+  static std::unique_ptr<LinuxGpioLine> edge_input(LinuxGpioChip& chip, const gpio::LineConfig& config,
                                                    const std::string& consumer, bool pull_up);
   ~LinuxGpioLine() override;
   LinuxGpioLine(const LinuxGpioLine&) = delete;
   LinuxGpioLine& operator=(const LinuxGpioLine&) = delete;
+  LinuxGpioLine(LinuxGpioLine&&) = delete;
+  LinuxGpioLine& operator=(LinuxGpioLine&&) = delete;
 
   IoStatus set_value(bool active) noexcept override;
   IoResult<bool> get_value() noexcept override;

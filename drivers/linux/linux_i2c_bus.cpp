@@ -21,8 +21,8 @@ constexpr unsigned long kRequiredFunctions = I2C_FUNC_SMBUS_READ_BYTE | I2C_FUNC
                                              I2C_FUNC_SMBUS_READ_WORD_DATA | I2C_FUNC_SMBUS_WRITE_WORD_DATA;
 }
 
-LinuxI2cBus::LinuxI2cBus(std::string path) : path_(std::move(path)) {
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CLOEXEC);
+LinuxI2cBus::LinuxI2cBus(std::string path)
+    : path_(std::move(path)), fd_(::open(path_.c_str(), O_RDWR | O_CLOEXEC)) {
   if (fd_ < 0) throw std::system_error(errno, std::generic_category(), "open " + path_);
   unsigned long functions = 0;
   if (::ioctl(fd_, I2C_FUNCS, &functions) < 0) {

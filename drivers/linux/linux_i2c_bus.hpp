@@ -17,6 +17,8 @@ class LinuxI2cBus final : public I2cBus {
   ~LinuxI2cBus() override;
   LinuxI2cBus(const LinuxI2cBus&) = delete;
   LinuxI2cBus& operator=(const LinuxI2cBus&) = delete;
+  LinuxI2cBus(LinuxI2cBus&&) = delete;
+  LinuxI2cBus& operator=(LinuxI2cBus&&) = delete;
 
   IoStatus write_byte(std::uint8_t address, std::uint8_t value) noexcept override;
   IoResult<std::uint8_t> read_byte(std::uint8_t address) noexcept override;

@@ -26,6 +26,8 @@ class PlantPort {
   PlantPort() = default;
   PlantPort(const PlantPort&) = default;
   PlantPort& operator=(const PlantPort&) = default;
+  PlantPort(PlantPort&&) = default;
+  PlantPort& operator=(PlantPort&&) = default;
   ~PlantPort() = default;
 };
 

@@ -40,6 +40,9 @@ class SimBoard {
   SimBoard(std::span<const vcnl4040::SensorConfig> sensors, const ValveNodeSimConfig& node, PlantPort& plant);
   SimBoard(const SimBoard&) = delete;
   SimBoard& operator=(const SimBoard&) = delete;
+  SimBoard(SimBoard&&) = delete;
+  SimBoard& operator=(SimBoard&&) = delete;
+  ~SimBoard() = default;
 
   // valve_enable gates the regulators' power; then every device catches up to `now`.
   void advance_to(std::chrono::nanoseconds now) noexcept;

@@ -50,7 +50,7 @@ class SimI2cBus final : public I2cBus {
 
  private:
   struct Mux {
-    std::uint8_t address;
+    std::uint8_t address = 0;
     std::uint8_t control = 0;
     bool failed = false;
   };

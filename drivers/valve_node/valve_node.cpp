@@ -1,6 +1,7 @@
 #include "drivers/valve_node/valve_node.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -215,18 +216,18 @@ PressureFeedback ValveNode::feedback(std::size_t channel) const noexcept {
 
 std::string ValveNode::status() const {
   std::ostringstream out;
-  char id[8];
-  std::snprintf(id, sizeof id, "0x%02x", unsigned{config_.node_id});
-  out << "valve node " << id << " on " << config_.interface << ": " << to_string(published_status_.get())
-      << ", last EMCY 0x" << std::hex << last_emcy_code_.get() << std::dec << ", polls " << polls_.get()
-      << ", frames received " << frames_received_.get() << ", RPDOs sent " << rpdos_sent_.get()
-      << ", missed actuations " << missed_actuations_.get() << ", write errors " << write_errors_.get()
-      << ", sends dropped by a full transmit queue (ENOBUFS) " << tx_enobufs_.get() << ", heartbeats "
-      << heartbeats_.get() << ", heartbeat timeouts " << heartbeat_timeouts_.get() << ", NMT starts "
-      << nmt_starts_.get() << ", EMCYs " << emcys_.get() << ", bus-off " << bus_offs_.get()
-      << ", error-passive " << error_passives_.get() << ", error frames " << error_frames_.get()
-      << ", stuck-open events " << stuck_open_events_.get() << ", writes later than the node's RPDO timeout "
-      << late_writes_.get();
+  std::array<char, 8> id{};
+  std::snprintf(id.data(), id.size(), "0x%02x", unsigned{config_.node_id});
+  out << "valve node " << id.data() << " on " << config_.interface << ": "
+      << to_string(published_status_.get()) << ", last EMCY 0x" << std::hex << last_emcy_code_.get()
+      << std::dec << ", polls " << polls_.get() << ", frames received " << frames_received_.get()
+      << ", RPDOs sent " << rpdos_sent_.get() << ", missed actuations " << missed_actuations_.get()
+      << ", write errors " << write_errors_.get() << ", sends dropped by a full transmit queue (ENOBUFS) "
+      << tx_enobufs_.get() << ", heartbeats " << heartbeats_.get() << ", heartbeat timeouts "
+      << heartbeat_timeouts_.get() << ", NMT starts " << nmt_starts_.get() << ", EMCYs " << emcys_.get()
+      << ", bus-off " << bus_offs_.get() << ", error-passive " << error_passives_.get() << ", error frames "
+      << error_frames_.get() << ", stuck-open events " << stuck_open_events_.get()
+      << ", writes later than the node's RPDO timeout " << late_writes_.get();
   return out.str();
 }
 

@@ -3,6 +3,7 @@
 // Every register is a 16-bit word, low byte first on the wire (SMBus word data); two 8-bit
 // "registers" share one command code: 0x03 = PS_CONF1 (low) | PS_CONF2 (high),
 // 0x04 = PS_CONF3 (low) | PS_MS (high). Registers are always written whole.
+#include <array>
 #include <cstdint>
 
 namespace rispa::drivers::vcnl4040 {
@@ -104,11 +105,11 @@ struct PsConf3Ms {
 
 // Physical values, for the simulated sensor and the bus-time figures.
 [[nodiscard]] constexpr double integration_time_factor(IntegrationTime it) noexcept {
-  constexpr double kFactors[] = {1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 8.0};
+  constexpr std::array<double, 8> kFactors{1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 8.0};
   return kFactors[static_cast<unsigned>(it) & 0x7U];
 }
 [[nodiscard]] constexpr double led_current_ma(LedCurrent led) noexcept {
-  constexpr double kMilliamps[] = {50.0, 75.0, 100.0, 120.0, 140.0, 160.0, 180.0, 200.0};
+  constexpr std::array<double, 8> kMilliamps{50.0, 75.0, 100.0, 120.0, 140.0, 160.0, 180.0, 200.0};
   return kMilliamps[static_cast<unsigned>(led) & 0x7U];
 }
 [[nodiscard]] constexpr unsigned pulse_count(MultiPulse mp) noexcept {

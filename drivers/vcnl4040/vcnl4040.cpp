@@ -31,7 +31,7 @@ Vcnl4040::Vcnl4040(SensorConfig config, I2cBus& bus, tca9548a::Tca9548a* mux)
   published_status_.set(SensorStatus::not_initialised);
 }
 
-SensorStatus Vcnl4040::from_io(IoStatus status) const noexcept {
+SensorStatus Vcnl4040::from_io(IoStatus status) noexcept {
   switch (status) {
     case IoStatus::ok:
       return SensorStatus::ok;

@@ -39,7 +39,7 @@ class Vcnl4040 {
   SensorStatus select_channel() noexcept;
   void record(SensorStatus status) noexcept;
   RangeReading fail(SensorStatus status, std::uint16_t counts) noexcept;
-  [[nodiscard]] SensorStatus from_io(IoStatus status) const noexcept;
+  [[nodiscard]] static SensorStatus from_io(IoStatus status) noexcept;
 
   // Immutable after construction.
   const SensorConfig config_;

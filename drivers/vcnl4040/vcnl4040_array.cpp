@@ -1,5 +1,6 @@
 #include "drivers/vcnl4040/vcnl4040_array.hpp"
 
+#include <array>
 #include <cstdio>
 #include <stdexcept>
 #include <utility>
@@ -44,11 +45,11 @@ std::string Vcnl4040Array::status() const {
   std::string text;
   for (const auto& sensor : sensors_) text += sensor->status() + "\n";
   for (const auto& mux : muxes_) {
-    char line[96];
-    std::snprintf(line, sizeof line, "tca9548a 0x%02x: select writes %llu, errors %llu\n",
+    std::array<char, 96> line{};
+    std::snprintf(line.data(), line.size(), "tca9548a 0x%02x: select writes %llu, errors %llu\n",
                   unsigned{mux->address()}, static_cast<unsigned long long>(mux->select_writes()),
                   static_cast<unsigned long long>(mux->errors()));
-    text += line;
+    text += line.data();
   }
   return text;
 }

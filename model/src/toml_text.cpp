@@ -1,5 +1,7 @@
 #include "rispa/config/toml_text.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <optional>
@@ -16,13 +18,12 @@ struct Range {
   char32_t first;
   char32_t last;
 };
-constexpr Range kMishandled[] = {{0x00A1, 0x0499}, {0x2C5E, 0x2FFF}, {0x3001, 0x3057}, {0xFB26, 0xFEFE}};
+constexpr std::array<Range, 4> kMishandled{
+    {{0x00A1, 0x0499}, {0x2C5E, 0x2FFF}, {0x3001, 0x3057}, {0xFB26, 0xFEFE}}};
 
 bool mishandled(char32_t code) {
-  for (const Range& range : kMishandled) {
-    if (code >= range.first && code <= range.last) return true;
-  }
-  return false;
+  return std::ranges::any_of(
+      kMishandled, [code](const Range& range) { return code >= range.first && code <= range.last; });
 }
 
 // The code point starting at text[i] and its length, or nullopt for an invalid sequence (overlong,
@@ -166,11 +167,11 @@ void check_toml_text(std::string_view text, const std::string& source_name) {
     if (!decoded) throw ConfigError(source_name, line, "", "not valid UTF-8 (TOML files must be)");
     const auto [code, length] = *decoded;
     if (mishandled(code)) {
-      char name[16];
-      std::snprintf(name, sizeof(name), "U+%04X", static_cast<unsigned>(code));
+      std::array<char, 16> name{};
+      std::snprintf(name.data(), name.size(), "U+%04X", static_cast<unsigned>(code));
       throw ConfigError(
           source_name, line, "",
-          std::string("character ") + name +
+          std::string("character ") + name.data() +
               " is not supported (toml++ 3.3.0 mishandles U+00A1..U+0499, U+2C5E..U+3057, U+FB26..U+FEFE)");
     }
     if (code == U'\n') ++line;

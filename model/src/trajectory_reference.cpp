@@ -50,7 +50,7 @@ TrajectoryReference TrajectoryReference::read(const std::string& path, std::span
     times.push_back(t_s);
     values.insert(values.end(), z_m.begin(), z_m.end());
   }
-  return TrajectoryReference(hcs_count, std::move(times), std::move(values));
+  return {hcs_count, std::move(times), std::move(values)};
 }
 
 TrajectoryReference::TrajectoryReference(std::size_t hcs_count, std::vector<double> times_s,

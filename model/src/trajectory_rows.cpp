@@ -1,6 +1,7 @@
 #include "trajectory_rows.hpp"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <optional>
@@ -112,14 +113,14 @@ ReferenceSample hermite(double t_s, double t0_s, double h, double y0, double y1,
   const double u2 = u * u;
   const double u3 = u2 * u;
   // Cubic Hermite basis for the values y0, y1 and the scaled slopes h·d0, h·d1, and its u-derivatives.
-  const double b[4] = {2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u, -2 * u3 + 3 * u2, u3 - u2};
-  const double db[4] = {6 * u2 - 6 * u, 3 * u2 - 4 * u + 1, -6 * u2 + 6 * u, 3 * u2 - 2 * u};
-  const double ddb[4] = {12 * u - 6, 6 * u - 4, -12 * u + 6, 6 * u - 2};
-  const double c[4] = {y0, h * s0, y1, h * s1};
+  const std::array<double, 4> b{2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u, -2 * u3 + 3 * u2, u3 - u2};
+  const std::array<double, 4> db{6 * u2 - 6 * u, 3 * u2 - 4 * u + 1, -6 * u2 + 6 * u, 3 * u2 - 2 * u};
+  const std::array<double, 4> ddb{12 * u - 6, 6 * u - 4, -12 * u + 6, 6 * u - 2};
+  const std::array<double, 4> c{y0, h * s0, y1, h * s1};
   double z = 0.0;
   double dz = 0.0;
   double ddz = 0.0;
-  for (int j = 0; j < 4; ++j) {
+  for (std::size_t j = 0; j < 4; ++j) {
     z += b[j] * c[j];
     dz += db[j] * c[j];
     ddz += ddb[j] * c[j];

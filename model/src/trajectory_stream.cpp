@@ -64,7 +64,7 @@ double TrajectoryStream::slope(std::size_t j, std::size_t i) const noexcept {
   return trajectory::monotone_slope(h0, h1, d0, d1);
 }
 
-void TrajectoryStream::hold(const std::vector<double>& z_m, std::span<ReferenceSample> out) const noexcept {
+void TrajectoryStream::hold(const std::vector<double>& z_m, std::span<ReferenceSample> out) noexcept {
   for (std::size_t i = 0; i < std::min(out.size(), z_m.size()); ++i) out[i] = {z_m[i], 0.0, 0.0};
 }
 

@@ -43,6 +43,10 @@ class TrajectoryStream final : public ReferenceStream {
                                                               std::span<const double> stroke_m,
                                                               const FileLimits& limits = {});
   ~TrajectoryStream() override;
+  TrajectoryStream(const TrajectoryStream&) = delete;
+  TrajectoryStream& operator=(const TrajectoryStream&) = delete;
+  TrajectoryStream(TrajectoryStream&&) = delete;
+  TrajectoryStream& operator=(TrajectoryStream&&) = delete;
 
   [[nodiscard]] std::size_t hcs_count() const noexcept override { return stroke_m_.size(); }
   [[nodiscard]] double duration_s() const noexcept override { return last_t_s_; }
@@ -54,8 +58,9 @@ class TrajectoryStream final : public ReferenceStream {
   TrajectoryStream(std::span<const double> stroke_m, const std::string& path, const FileLimits& limits);
   void interpolate(double t_s, std::span<ReferenceSample> out);  // sample(), throwing FileError
   void read_row();  // appends the next row of the file to the window
-  [[nodiscard]] double slope(std::size_t window_row, std::size_t hcs) const noexcept;
-  void hold(const std::vector<double>& z_m, std::span<ReferenceSample> out) const noexcept;
+  // The slope at window row j of HCS i.
+  [[nodiscard]] double slope(std::size_t j, std::size_t i) const noexcept;
+  static void hold(const std::vector<double>& z_m, std::span<ReferenceSample> out) noexcept;
 
   std::vector<double> stroke_m_;
   std::size_t rows_ = 0;
