@@ -1,4 +1,5 @@
 add_subdirectory(service)
 add_subdirectory(rispad)
+add_subdirectory(commissioning)
 add_subdirectory(rispactl)
 add_subdirectory(design)

@@ -2,6 +2,8 @@ add_library(rispa_model
   src/bounded_text.cpp
   src/hcs_dynamics.cpp
   src/hcs_parameters.cpp
+  src/includes.cpp
+  src/include_edit.cpp
   src/irregular_peristalsis_reference.cpp
   src/overrides.cpp
   src/params_config.cpp

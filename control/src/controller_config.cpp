@@ -18,8 +18,6 @@ std::optional<std::string> validate(const ControllerConfig& c) {
   if (!positive(c.sample_period_s) || c.sample_period_s > 1.0) return "sample_period_s: must be in (0, 1] s";
   if (!positive(c.horizon_s) || c.horizon_s < c.sample_period_s || c.horizon_s > 3600.0)
     return "horizon_s: must be in [sample_period_s, 3600] s";
-  if (!non_negative(c.regulator_lag_s) || c.regulator_lag_s > 1.0)
-    return "regulator_lag_s: must be in [0, 1] s";
   if (c.grid_points < 2 || c.grid_points > 101) return "grid_points: must be in [2, 101]";
   if (!std::isfinite(c.grid_r_min_m) || !std::isfinite(c.grid_r_max_m) || !(c.grid_r_max_m > c.grid_r_min_m))
     return "grid_r_max_m: must be > grid_r_min_m";
@@ -47,7 +45,10 @@ ControllerConfig load_controller_config(config::SectionReader& s) {
   c.f_v = s.number_or("f_v", c.f_v, 0.0, 1e12);
   c.horizon_s = s.number_or("horizon_s", c.horizon_s, 1e-3, 3600.0);
   c.sample_period_s = s.number_or("sample_period_s", c.sample_period_s, 1e-4, 1.0);
-  c.regulator_lag_s = s.number_or("regulator_lag_s", c.regulator_lag_s, 0.0, 1.0);
+  if (s.has("regulator_lag_s")) {
+    s.fail("regulator_lag_s",
+           "moved to the model: set [model] regulator_lag_s (every HCS) or [[model.hcs]] regulator_lag_s");
+  }
   const std::string terminal = s.choice_or("periodic_terminal", "cost_to_go", {"cost_to_go", "weight_f"});
   c.periodic_terminal = terminal == "weight_f" ? PeriodicTerminal::weight_f : PeriodicTerminal::cost_to_go;
   c.preview = s.boolean_or("preview", c.preview);

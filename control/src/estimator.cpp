@@ -14,7 +14,7 @@ EstimatorModel::EstimatorModel(const std::vector<model::HcsParameters>& hcs, con
   for (std::size_t i = 0; i < hcs.size(); ++i) {
     for (int j = 0; j < c.grid_points; ++j) {
       // [x5, d], d entering like the pressure.
-      const DesignModel m = design_model(hcs[i], grid_r_mm(c, j) * 1e-3, 0.0, c.regulator_lag_s);
+      const DesignModel m = design_model(hcs[i], grid_r_mm(c, j) * 1e-3, 0.0);
       EstimatorMatrix a6 = EstimatorMatrix::Zero();
       a6.topLeftCorner<kDesignStates, kDesignStates>() = m.a;
       a6.block<kDesignStates, 1>(0, kDesignStates) = m.a.block<kDesignStates, 1>(0, 4);

@@ -34,11 +34,12 @@ struct SweepStart {
 
 // The tracker's backward recursion over samples [from, to) of one cell, from `start` at `to`; refs[k -
 // refs_first] is the reference point of sample k. Writes the entries that fall in `out`; returns g at `from`.
-DesignVector sweep(const CellModel& m, const ControllerConfig& c, const DesignMatrix& q,
-                   const std::vector<RefPoint>& refs, std::int64_t refs_first, const SweepStart& start,
-                   std::int64_t from, std::int64_t to, const CellEntries& out) {
+DesignVector sweep(const CellModel& m, const ControllerConfig& c, const std::vector<RefPoint>& refs,
+                   std::int64_t refs_first, const SweepStart& start, std::int64_t from, std::int64_t to,
+                   const CellEntries& out) {
   const Discrete& d = m.d;
-  const RateForm form = rate_form(c);
+  const DesignMatrix& q = m.q;
+  const RateForm& form = m.form;
   const double rw = form.input_weight;
   const double s_ss = rw + d.b.dot(m.p_ss * d.b);
   const DesignMatrix a_cl_ss = d.a - d.b * m.k_ss;
@@ -118,8 +119,6 @@ PlanBuilder::PlanBuilder(std::vector<model::HcsParameters> hcs, const Controller
       input_(std::move(input)),
       horizon_(horizon),
       regulation_(dynamic_cast<const model::RegulationReference*>(input_.reference)),
-      alpha_(lag_factor(c)),
-      q_(weight_q(c)),
       f_(weight_f(c)),
       buffer_(hcs_.size()) {
   const std::int64_t span =
@@ -131,14 +130,18 @@ PlanBuilder::PlanBuilder(std::vector<model::HcsParameters> hcs, const Controller
 }
 
 std::optional<std::string> PlanBuilder::prepare() {
-  const double input_weight = rate_form(config_).input_weight;
-  const Eigen::Matrix<double, 1, 1> r_mat = Eigen::Matrix<double, 1, 1>::Constant(input_weight);
   cells_.clear();
+  // Every HCS from its own parameters (its regulator lag too): HCS with equal parameters get equal cells.
   for (std::size_t i = 0; i < hcs_.size(); ++i) {
+    const RateForm form = rate_form(config_, hcs_[i].regulator_lag_s);
+    const double input_weight = form.input_weight;
+    const Eigen::Matrix<double, 1, 1> r_mat = Eigen::Matrix<double, 1, 1>::Constant(input_weight);
     for (int j = 0; j < config_.grid_points; ++j) {
       CellModel m;
+      m.form = form;
+      m.q = weight_q(config_, hcs_[i].regulator_lag_s);
       m.d = design_discrete(hcs_[i], grid_r_mm(config_, j) * 1e-3, 0.0, config_);
-      const auto dare = solve_dare<kDesignStates, 1>(m.d.a, m.d.b, q_, r_mat);
+      const auto dare = solve_dare<kDesignStates, 1>(m.d.a, m.d.b, m.q, r_mat);
       if (!dare.ok()) {
         std::ostringstream msg;
         msg << "HCS " << i + 1 << " at r = " << grid_r_mm(config_, j) << " mm: " << describe(dare.status);
@@ -193,7 +196,8 @@ RefPoint PlanBuilder::ref_point(std::size_t i, std::int64_t k) const noexcept {
   rp.a << rp.z_mm, now.z_dot_m_s * 1e3,
       h.lever_arm_m * h.bellows_area_m2 * p_now * 1e3 / h.torsional_stiffness_n_m_per_rad, 0.0, p_now;
   // Discrete inversion of the lag: p_{k+1} = alpha p_k + (1 - alpha) u_k.
-  const double u = (p_next - alpha_ * p_now) / (1.0 - alpha_);
+  const double alpha = lag_factor(config_, h.regulator_lag_s);
+  const double u = (p_next - alpha * p_now) / (1.0 - alpha);
   // Not clipped to the pressure limits: the limits bound the command u = v - d, not the design model's
   // effective pressure v, and d (the rig against the model) is unknown here. A clipped b next to the
   // unclipped pressure state of rp.a is no equilibrium of the model: the hold then settles short of a target
@@ -210,8 +214,8 @@ void PlanBuilder::points(std::size_t i, std::int64_t first, std::int64_t last) {
   for (std::int64_t k = first; k <= last; ++k) refs_.push_back(ref_point(i, k));
 }
 
-void PlanBuilder::rate_form_points() {
-  const RateForm form = rate_form(config_);
+void PlanBuilder::rate_form_points(std::size_t i) {
+  const RateForm form = rate_form(config_, hcs_[i].regulator_lag_s);
   for (RefPoint& point : refs_) to_rate_form(form, point);
 }
 
@@ -258,7 +262,7 @@ void PlanBuilder::fill_periodic(ProgramPlan::Chunk& out, std::vector<double>& ho
   for (std::size_t i = 0; i < hcs; ++i) {
     points(i, 0, n);
     feasible_.apply(i, hcs_, config_, refs_, static_cast<std::size_t>(w));
-    rate_form_points();
+    rate_form_points(i);
     store_references(i, 0, n, 0, out);
     store_hold(i, refs_.back(), hold_uff, hold_ref_mm);
     for (std::size_t j = 0; j < grid; ++j) {
@@ -266,20 +270,20 @@ void PlanBuilder::fill_periodic(ProgramPlan::Chunk& out, std::vector<double>& ho
       const CellModel& m = cells_[cell];
       const CellEntries entries = entries_of(out, cell);
       if (config_.periodic_terminal == PeriodicTerminal::weight_f) {
-        sweep(m, config_, q_, refs_, 0, {f_, f_ * refs_.back().a, false}, 0, n, entries);
+        sweep(m, config_, refs_, 0, {f_, f_ * refs_.back().a, false}, 0, n, entries);
         continue;
       }
       // Periodic solution: P = P_ss, g(t_f) = g(W) of the next period; iterate sweeps over [W, N) to the
       // fixed point, then go on backwards through the start-up [0, W).
       DesignVector g_end = m.p_ss * refs_[static_cast<std::size_t>(w)].a;
       for (int it = 0; it < 200; ++it) {
-        const DesignVector g_w = sweep(m, config_, q_, refs_, 0, {m.p_ss, g_end, true}, w, n, {});
+        const DesignVector g_w = sweep(m, config_, refs_, 0, {m.p_ss, g_end, true}, w, n, {});
         const double change = (g_w - g_end).norm();
         g_end = g_w;
         if (change <= 1e-12 * std::max(1.0, g_w.norm())) break;
       }
-      const DesignVector g_w = sweep(m, config_, q_, refs_, 0, {m.p_ss, g_end, true}, w, n, entries);
-      sweep(m, config_, q_, refs_, 0, {m.p_ss, g_w, true}, 0, w, entries);
+      const DesignVector g_w = sweep(m, config_, refs_, 0, {m.p_ss, g_end, true}, w, n, entries);
+      sweep(m, config_, refs_, 0, {m.p_ss, g_w, true}, 0, w, entries);
     }
   }
 }
@@ -296,7 +300,7 @@ void PlanBuilder::fill_chunk(std::int64_t first, std::int64_t count, std::int64_
   const auto grid = static_cast<std::size_t>(config_.grid_points);
   for (std::size_t i = 0; i < hcs_.size(); ++i) {
     points(i, first, end);
-    rate_form_points();
+    rate_form_points(i);
     store_references(i, first, out.count, first, out);
     if (end == n) store_hold(i, refs_.back(), hold_uff, hold_ref_mm);
     for (std::size_t j = 0; j < grid; ++j) {
@@ -306,7 +310,7 @@ void PlanBuilder::fill_chunk(std::int64_t first, std::int64_t count, std::int64_
       // At the program's true end the terminal weight F; before it, the stationary solution.
       const SweepStart start =
           end == n ? SweepStart{f_, f_ * a_end, false} : SweepStart{m.p_ss, m.p_ss * a_end, true};
-      sweep(m, config_, q_, refs_, first, start, first, end, entries_of(out, cell));
+      sweep(m, config_, refs_, first, start, first, end, entries_of(out, cell));
     }
   }
 }

@@ -16,8 +16,8 @@
 
 namespace rispa::control {
 
-// e^{-dt/lag}: the lag state's decay over one period.
-double lag_factor(const ControllerConfig& c);
+// e^{-dt/lag}: the lag state's decay over one period (lag: the HCS's regulator_lag_s).
+double lag_factor(const ControllerConfig& c, double lag_s);
 
 // The command-rate weight folded into a standard tracker. With rho = r_rate (1 - alpha)^2 the running cost
 // r (u - b)^2 + rho (u - p)^2 equals, for u = u' + sigma p with sigma = rho / R and R = r + rho,
@@ -30,11 +30,11 @@ struct RateForm {
   double sigma = 0.0;         // rho / R
   double p_weight = 0.0;      // r rho / R
 };
-RateForm rate_form(const ControllerConfig& c);
+RateForm rate_form(const ControllerConfig& c, double lag_s);
 // The law's gain (on the physical state) from the tracker's.
 GainRow law_gain(const GainRow& design_gain, const RateForm& form);
 
-DesignMatrix weight_q(const ControllerConfig& c);  // with the rate form's p weight
+DesignMatrix weight_q(const ControllerConfig& c, double lag_s);  // with the rate form's p weight
 DesignMatrix weight_f(const ControllerConfig& c);
 
 // The design model sampled at the loop period (ZOH).
@@ -57,9 +57,11 @@ struct RefPoint {
 // (a, b) in the rate form (no change when r_rate = 0).
 void to_rate_form(const RateForm& form, RefPoint& point);
 
-// One cell (HCS x grid point): its sampled model (rate form) and stationary solution (k_ss: the tracker's
-// gain).
+// One cell (HCS x grid point): its sampled model (rate form, with its HCS's regulator lag) and stationary
+// solution (k_ss: the tracker's gain).
 struct CellModel {
+  RateForm form;
+  DesignMatrix q;  // weight_q at its HCS's lag
   Discrete d;
   DesignMatrix p_ss;
   GainRow k_ss;
@@ -132,8 +134,9 @@ struct PlanBuilder {
   [[nodiscard]] const model::ReferenceSample& planned(std::int64_t k, std::size_t i) const noexcept;
   [[nodiscard]] RefPoint ref_point(std::size_t i, std::int64_t k) const noexcept;
   void points(std::size_t i, std::int64_t first,
-              std::int64_t last);  // refs_[k - first] for k in [first, last]
-  void rate_form_points();  // refs_ in the rate form (after any feasible-reference fit, which is physical)
+              std::int64_t last);        // refs_[k - first] for k in [first, last]
+  void rate_form_points(std::size_t i);  // refs_ of HCS i in the rate form (after any feasible-reference fit,
+                                         // which is physical)
   void store_references(std::size_t i, std::int64_t first, std::int64_t count, std::int64_t refs_first,
                         ProgramPlan::Chunk& out) const;
   void store_hold(std::size_t i, const RefPoint& final_point, std::vector<double>& hold_uff,
@@ -144,8 +147,7 @@ struct PlanBuilder {
   PlanInput input_;
   Horizon horizon_;
   const model::RegulationReference* regulation_ = nullptr;
-  double alpha_ = 0.0;  // e^{-dt/lag}
-  DesignMatrix q_, f_;
+  DesignMatrix f_;
   std::vector<CellModel> cells_;
   // Samples [window_first_, window_first_ + window size) of the reference as planned, and as sampled (mm).
   std::int64_t window_first_ = 0;

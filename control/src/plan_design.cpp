@@ -14,8 +14,8 @@ double effective_lag(double lag_s) { return std::max(lag_s, kMinLagS); }
 
 }  // namespace
 
-RateForm rate_form(const ControllerConfig& c) {
-  const double one_minus_alpha = 1.0 - lag_factor(c);
+RateForm rate_form(const ControllerConfig& c, double lag_s) {
+  const double one_minus_alpha = 1.0 - lag_factor(c, lag_s);
   const double rho = c.r_rate * one_minus_alpha * one_minus_alpha;
   RateForm f;
   f.input_weight = c.r + rho;
@@ -36,9 +36,9 @@ void to_rate_form(const RateForm& form, RefPoint& point) {
   point.b *= 1.0 - form.sigma;  // r / R
 }
 
-DesignMatrix weight_q(const ControllerConfig& c) {
+DesignMatrix weight_q(const ControllerConfig& c, double lag_s) {
   DesignVector d;
-  d << c.q_r, c.q_v, c.q_theta, c.q_omega, rate_form(c).p_weight;
+  d << c.q_r, c.q_v, c.q_theta, c.q_omega, rate_form(c, lag_s).p_weight;
   return d.asDiagonal();
 }
 
@@ -48,7 +48,7 @@ DesignMatrix weight_f(const ControllerConfig& c) {
   return d.asDiagonal();
 }
 
-DesignModel design_model(const model::HcsParameters& hcs, double r_m, double theta_dot_rad_s, double lag_s) {
+DesignModel design_model(const model::HcsParameters& hcs, double r_m, double theta_dot_rad_s) {
   const model::HcsDynamics dyn(hcs);
   model::HcsState x = model::HcsState::Zero();
   x(model::kRadial) = r_m;
@@ -62,7 +62,7 @@ DesignModel design_model(const model::HcsParameters& hcs, double r_m, double the
     for (int j = 0; j < 4; ++j) m.a(i, j) = s(i) * a_si(i, j) / s(j);
     m.a(i, 4) = s(i) * b_si(i) * 1e3;
   }
-  const double lag = effective_lag(lag_s);
+  const double lag = effective_lag(hcs.regulator_lag_s);
   m.a(4, 4) = -1.0 / lag;
   m.b(4) = 1.0 / lag;
   return m;
@@ -70,7 +70,7 @@ DesignModel design_model(const model::HcsParameters& hcs, double r_m, double the
 
 Discrete discretise(const model::HcsParameters& hcs, double r_m, double theta_dot,
                     const ControllerConfig& c) {
-  const DesignModel m = design_model(hcs, r_m, theta_dot, c.regulator_lag_s);
+  const DesignModel m = design_model(hcs, r_m, theta_dot);
   Discrete d;
   Eigen::Matrix<double, kDesignStates, 1> bd;
   zoh_discretise<kDesignStates, 1>(m.a, m.b, c.sample_period_s, d.a, bd);
@@ -81,12 +81,12 @@ Discrete discretise(const model::HcsParameters& hcs, double r_m, double theta_do
 Discrete design_discrete(const model::HcsParameters& hcs, double r_m, double theta_dot,
                          const ControllerConfig& c) {
   Discrete d = discretise(hcs, r_m, theta_dot, c);
-  d.a.col(4) += rate_form(c).sigma * d.b;
+  d.a.col(4) += rate_form(c, hcs.regulator_lag_s).sigma * d.b;
   return d;
 }
 
-double lag_factor(const ControllerConfig& c) {
-  return std::exp(-c.sample_period_s / effective_lag(c.regulator_lag_s));
+double lag_factor(const ControllerConfig& c, double lag_s) {
+  return std::exp(-c.sample_period_s / effective_lag(lag_s));
 }
 
 GridPosition grid_position(const ControllerConfig& c, double r_mm) noexcept {
@@ -105,9 +105,10 @@ double grid_r_mm(const ControllerConfig& c, int j) noexcept {
 bool online_gain(const model::HcsParameters& hcs, const ControllerConfig& config, double r_m,
                  double theta_dot_rad_s, int steps_to_go, GainRow& gain) noexcept {
   const Discrete d = design_discrete(hcs, r_m, theta_dot_rad_s, config);
-  const RateForm form = rate_form(config);
+  const RateForm form = rate_form(config, hcs.regulator_lag_s);
   const Eigen::Matrix<double, 1, 1> r_w = Eigen::Matrix<double, 1, 1>::Constant(form.input_weight);
-  const auto dre = DiscreteDre<kDesignStates, 1>::create(d.a, d.b, weight_q(config), r_w, weight_f(config));
+  const auto dre = DiscreteDre<kDesignStates, 1>::create(d.a, d.b, weight_q(config, hcs.regulator_lag_s), r_w,
+                                                         weight_f(config));
   if (!dre.ok()) return false;
   const DesignMatrix p = steps_to_go <= 0 ? dre.value.p_ss() : dre.value.p(steps_to_go - 1);
   const double s = form.input_weight + d.b.dot(p * d.b);

@@ -88,7 +88,7 @@ PlanResult PlanFactory::make(const std::vector<model::HcsParameters>& hcs, const
     return result;
   }
   p.k_ss_.clear();
-  for (const CellModel& m : builder->cells()) p.k_ss_.push_back(law_gain(m.k_ss, rate_form(c)));
+  for (const CellModel& m : builder->cells()) p.k_ss_.push_back(law_gain(m.k_ss, m.form));
   p.hold_uff_.assign(cells, 0.0);
   p.hold_ref_mm_.assign(hcs.size(), 0.0);
   p.estimator_ = EstimatorModel(hcs, c);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "rispa/config/includes.hpp"
 #include "rispa/config/section_reader.hpp"
 #include "rispa/control/controller_config.hpp"
 #include "rispa/control/program_plan.hpp"
@@ -29,7 +30,7 @@ struct GainsOptions {
 };
 
 int run_gains(const GainsOptions& options) {
-  const toml::table root = config::parse_file(options.config_path);
+  const toml::table root = config::parse_file_with_includes(options.config_path);
   config::SectionReader reader(root, options.config_path, "");
   std::optional<config::SectionReader> model_section = reader.table_if("model");
   const model::RingParameters ring =

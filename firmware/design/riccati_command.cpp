@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "rispa/config/includes.hpp"
 #include "rispa/config/section_reader.hpp"
 #include "rispa/control/continuous_riccati.hpp"
 
@@ -75,7 +76,7 @@ Eigen::MatrixXd read_matrix(const toml::table& root, const std::string& file, co
 
 int run(const std::string& path) {
   try {
-    const toml::table root = config::parse_file(path);
+    const toml::table root = config::parse_file_with_includes(path);
     for (const auto& [key, node] : root) {
       const std::string k(key.str());
       if (k != "A" && k != "B" && k != "Q" && k != "R" && k != "F" && k != "taus")

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "rispa/config/includes.hpp"
 #include "rispa/config/section_reader.hpp"
 #include "rispa/model/params_config.hpp"
 #include "rispa/model/simulated_plant.hpp"
@@ -26,7 +27,7 @@ struct StepOptions {
 
 model::PlantConfiguration plant_configuration(const std::string& config_path) {
   if (config_path.empty()) return {model::RingParameters::defaults(), model::PlantRealism{}};
-  const toml::table root = config::parse_file(config_path);
+  const toml::table root = config::parse_file_with_includes(config_path);
   config::SectionReader reader(root, config_path, "");
   std::optional<config::SectionReader> model_section = reader.table_if("model");
   const model::RingParameters model =

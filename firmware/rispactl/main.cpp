@@ -9,6 +9,7 @@
 #include <system_error>
 #include <vector>
 
+#include "calibrate_sensors.hpp"
 #include "requests.hpp"
 #include "rispa/service/command_client.hpp"
 
@@ -80,6 +81,36 @@ int main(int argc, char** argv) {
   app.add_subcommand("mark", "write a time-stamped marker into the telemetry (at most 120 bytes)")
       ->add_option("text", mark_text, "e.g. \"meal added\"")
       ->required();
+  rispa::commissioning::CalibrateSensorsOptions calibration;
+  auto* calibrate =
+      app.add_subcommand("calibrate", "commissioning: calibrate the rig (rispad idle and healthy)");
+  calibrate->require_subcommand(1);
+  auto* sensors = calibrate->add_subcommand(
+      "sensors",
+      "fit every sensor's counts-to-mm curve at gauge positions; write and include calibration.toml");
+  sensors
+      ->add_option("--points", calibration.points_mm, "gauge positions in mm (default: 11 over the stroke)")
+      ->delimiter(',');
+  sensors->add_option("--samples", calibration.samples, "counts averaged per point")
+      ->check(CLI::Range(10, 1000))
+      ->capture_default_str();
+  sensors->add_option("--settle-s", calibration.settle_s, "wait before collecting a point")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  sensors
+      ->add_option("--max-noise-counts", calibration.thresholds.max_noise_counts,
+                   "reject a point whose counts' standard deviation is larger")
+      ->capture_default_str();
+  sensors
+      ->add_option("--max-drift-counts", calibration.thresholds.max_drift_counts,
+                   "reject a point whose mean moves more from its first to its last third")
+      ->capture_default_str();
+  sensors->add_option("--output", calibration.output,
+                      "only write this file (default: calibration.toml beside rispad's configuration, "
+                      "which then includes it)");
+  bool non_interactive = false;
+  sensors->add_flag("--non-interactive", non_interactive,
+                    "never prompt (scripts: the gauge blocks are in place when each point is collected)");
   std::vector<std::string> stream_args;
   app.add_subcommand("stream", "send reference values (key=value... or lines from stdin)")
       ->add_option("args", stream_args, "e.g. z_mm=1,2,3,4,5");
@@ -93,6 +124,19 @@ int main(int argc, char** argv) {
 
   const std::string cmd = app.get_subcommands().front()->get_name();
   try {
+    if (cmd == "calibrate") {
+      // Each point collects for about (settle + samples) periods: a generous reply timeout.
+      constexpr int kCalibrationTimeoutMs = 120000;
+      calibration.interactive = !non_interactive;
+      rispa::service::CommandClient client(
+          socket_path,
+          std::chrono::milliseconds(timeout_option->count() ? timeout_ms : kCalibrationTimeoutMs));
+      return rispa::commissioning::calibrate_sensors(
+                 [&client](const nlohmann::json& request) { return client.request(request); }, calibration,
+                 std::cin, std::cout) == 0
+                 ? kOk
+                 : kErrorReply;
+    }
     nlohmann::json request;
     const bool from_stdin = cmd == "stream" && stream_args.empty();
     if (cmd == "program") {

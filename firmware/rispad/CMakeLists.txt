@@ -11,6 +11,7 @@ add_library(rispa_daemon
   src/fault.cpp
   src/hardware_factory.cpp
   src/inject_command.cpp
+  src/calibrate_command.cpp
   src/linux_transports.cpp
   src/log_messages.cpp
   src/mailbox.cpp

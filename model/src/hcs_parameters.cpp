@@ -31,6 +31,9 @@ std::optional<ParameterError> validate(const HcsParameters& p) {
     return ParameterError{"lever_arm_m",
                           "must be a finite value >= 0 (0 leaves the lateral mode uncontrolled)"};
   }
+  if (!std::isfinite(p.regulator_lag_s) || p.regulator_lag_s < 0.0 || p.regulator_lag_s > 1.0) {
+    return ParameterError{"regulator_lag_s", "must be in [0, 1] s, got " + std::to_string(p.regulator_lag_s)};
+  }
   if (p.inner_radius_m >= p.outer_radius_m) {
     return ParameterError{"inner_radius_m", "must be smaller than outer_radius_m (a0 < b)"};
   }

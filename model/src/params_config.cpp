@@ -24,11 +24,27 @@ struct MemberSetting {
 };
 using MemberSettings = std::array<MemberSetting, kMembers.size()>;
 
-MemberSettings read_settings(SectionReader& reader, bool scales_allowed) {
+// The per-HCS keys of PlantRealism in [[plant.hcs]] (load_plant_realism reads them).
+constexpr std::array<std::string_view, 3> kHcsRealismKeys{"regulator_time_constant_s", "sensor_gain",
+                                                          "sensor_offset_mm"};
+
+// `plant`: a [plant] table, where <member>_scale is allowed and the regulator lag has its own key.
+MemberSettings read_settings(SectionReader& reader, bool plant) {
+  const bool scales_allowed = plant;
   MemberSettings settings;
   for (std::size_t m = 0; m < kMembers.size(); ++m) {
     const std::string_view key = kMembers[m].key;
     const std::string scale = scale_key(key);
+    if (plant && key == kRegulatorLagKey) {
+      for (const std::string& given : {std::string(key), scale}) {
+        if (reader.has(given)) {
+          reader.fail(given,
+                      "the simulated regulator's lag is regulator_time_constant_s ([plant] or "
+                      "[[plant.hcs]]); regulator_lag_s is the controller's model ([model])");
+        }
+      }
+      continue;
+    }
     if (reader.has(key)) settings[m].absolute = reader.number(key, kLowest, kHighest);
     if (scales_allowed && reader.has(scale)) {
       if (settings[m].absolute)
@@ -65,6 +81,9 @@ std::vector<Override> read_overrides(SectionReader& section, std::size_t hcs_cou
       }
     }
     MemberSettings settings = read_settings(table, scales_allowed);
+    if (scales_allowed) {
+      for (std::string_view key : kHcsRealismKeys) (void)table.number_or(key, 0.0, kLowest, kHighest);
+    }
     table.reject_unknown_keys();
     overrides.push_back({table, index - 1, settings});
   }
@@ -124,7 +143,7 @@ RingParameters load_plant_parameters(SectionReader& plant_section, const RingPar
   return plant;
 }
 
-PlantRealism load_plant_realism(SectionReader& plant_section) {
+PlantRealism load_plant_realism(SectionReader& plant_section, std::size_t hcs_count) {
   PlantRealism r;
   r.regulator_time_constant_s =
       plant_section.number_or("regulator_time_constant_s", r.regulator_time_constant_s, 0.0, 10.0);
@@ -134,6 +153,17 @@ PlantRealism load_plant_realism(SectionReader& plant_section) {
   r.seed = static_cast<std::uint64_t>(
       plant_section.integer_or("seed", static_cast<int64_t>(r.seed), 0, std::numeric_limits<int64_t>::max()));
   r.integration_step_s = plant_section.number_or("integration_step_s", r.integration_step_s, 0.0, 0.01);
+  for (SectionReader& table : plant_section.table_array("hcs")) {
+    if (r.hcs.empty()) r.hcs.assign(hcs_count, HcsRealism{r.regulator_time_constant_s, 1.0, 0.0});
+    const auto index = static_cast<std::size_t>(table.integer("index", 1, static_cast<int64_t>(hcs_count)));
+    HcsRealism& h = r.hcs[index - 1];
+    h.regulator_time_constant_s = table.number_or(kHcsRealismKeys[0], h.regulator_time_constant_s, 0.0, 10.0);
+    h.sensor_gain = table.number_or(kHcsRealismKeys[1], h.sensor_gain, 0.5, 2.0);
+    h.sensor_offset_m = table.number_or(kHcsRealismKeys[2], h.sensor_offset_m * 1e3, -10.0, 10.0) * 1e-3;
+    if (auto error = validate_per_hcs(r); error && error->hcs_index == index - 1) {
+      table.fail(error->error.field, error->error.message);
+    }
+  }
   std::optional<SectionReader> sensor = plant_section.table_if("sensor");
   if (sensor) {
     SensorCurveParameters& s = r.sensor;
@@ -142,6 +172,10 @@ PlantRealism load_plant_realism(SectionReader& plant_section) {
     s.baseline_counts = sensor->number_or("baseline_counts", s.baseline_counts, 0.0, 65535.0);
     s.rest_distance_m = sensor->number_or("rest_distance_m", s.rest_distance_m, 0.0, 1.0);
     sensor->reject_unknown_keys();
+  }
+  if (auto error = validate_per_hcs(r); error && error->hcs_index) {
+    plant_section.fail("hcs", "HCS " + std::to_string(*error->hcs_index + 1) + ": " + error->error.field +
+                                  ": " + error->error.message);
   }
   if (auto error = validate(r)) {
     constexpr std::string_view kSensorPrefix = "sensor.";
@@ -156,7 +190,11 @@ PlantRealism load_plant_realism(SectionReader& plant_section) {
 
 PlantConfiguration load_plant(SectionReader& plant_section, const RingParameters& model) {
   PlantConfiguration configuration{load_plant_parameters(plant_section, model),
-                                   load_plant_realism(plant_section)};
+                                   load_plant_realism(plant_section, model.hcs_count())};
+  // The plant's parameters hold the truth: its regulators' lags too (the simulation reads the realism's).
+  for (std::size_t i = 0; i < configuration.parameters.hcs_count(); ++i) {
+    configuration.parameters.hcs[i].regulator_lag_s = configuration.realism.of(i).regulator_time_constant_s;
+  }
   plant_section.reject_unknown_keys();
   return configuration;
 }

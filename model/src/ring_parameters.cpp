@@ -25,6 +25,43 @@ std::optional<RingParameterError> validate(const RingParameters& parameters) {
   return std::nullopt;
 }
 
+namespace {
+
+// 1/τ enters the exponential of the linear part: a denormal τ makes it infinite and the whole plant NaN.
+// Below a microsecond the lag is invisible at any substep: give 0 for "no lag".
+std::optional<ParameterError> check_regulator(double time_constant_s) {
+  if (!std::isfinite(time_constant_s) || time_constant_s < 0.0 || time_constant_s > 10.0) {
+    return ParameterError{"regulator_time_constant_s",
+                          "must be in [0, 10] s, got " + std::to_string(time_constant_s)};
+  }
+  if (time_constant_s > 0.0 && time_constant_s < 1e-6) {
+    return ParameterError{"regulator_time_constant_s",
+                          "must be 0 (no lag) or at least 1e-6 s, got " + std::to_string(time_constant_s)};
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<RealismError> validate_per_hcs(const PlantRealism& realism) {
+  if (auto error = validate(realism)) return RealismError{std::nullopt, *std::move(error)};
+  for (std::size_t i = 0; i < realism.hcs.size(); ++i) {
+    const HcsRealism& h = realism.hcs[i];
+    if (auto error = check_regulator(h.regulator_time_constant_s)) return RealismError{i, *error};
+    if (!std::isfinite(h.sensor_gain) || !(h.sensor_gain > 0.0)) {
+      return RealismError{
+          i, {"sensor_gain", "must be a finite value > 0, got " + std::to_string(h.sensor_gain)}};
+    }
+    const SensorCurveParameters curve = realism.sensor_of(i);
+    // The target must stay in front of the sensor at rest (the curve has a pole where the gap is 0).
+    if (!std::isfinite(h.sensor_offset_m) || !(curve.rest_distance_m > 0.0)) {
+      return RealismError{
+          i, {"sensor_offset_mm", "leaves no distance between the sensor and its target at rest"}};
+    }
+  }
+  return std::nullopt;
+}
+
 std::optional<ParameterError> validate(const PlantRealism& realism) {
   const auto finite_at_least = [](const char* field, double value, double min,
                                   bool strict) -> std::optional<ParameterError> {
@@ -52,11 +89,8 @@ std::optional<ParameterError> validate(const PlantRealism& realism) {
   if (s.baseline_counts >= kSensorFullScaleCounts) {
     return ParameterError{"sensor.baseline_counts", "must be below the 16-bit full scale (65535)"};
   }
-  // 1/τ enters the exponential of the linear part: a denormal τ makes it infinite and the whole plant
-  // NaN. Below a microsecond the lag is invisible at any substep: give 0 for "no lag".
-  if (realism.regulator_time_constant_s > 0.0 && realism.regulator_time_constant_s < 1e-6) {
-    return ParameterError{"regulator_time_constant_s", "must be 0 (no lag) or at least 1e-6 s, got " +
-                                                           std::to_string(realism.regulator_time_constant_s)};
+  if (realism.regulator_time_constant_s > 0.0) {
+    if (auto error = check_regulator(realism.regulator_time_constant_s)) return error;
   }
   // The nonlinear remainder is explicit; beyond 10 ms its own stiffness (≈ 300 s⁻¹) limits stability.
   if (realism.integration_step_s > 0.01) {

@@ -14,6 +14,11 @@ namespace {
 
 int64_t line_of_node(const toml::node& node) { return static_cast<int64_t>(node.source().begin.line); }
 
+// The file a value came from (an included file's values keep theirs), else the reader's file.
+const std::string& file_of_node(const toml::node& node, const std::string& fallback) {
+  return node.source().path && !node.source().path->empty() ? *node.source().path : fallback;
+}
+
 std::string format_location(const std::string& file, int64_t line, const std::string& key,
                             const std::string& msg) {
   std::ostringstream out;
@@ -70,7 +75,7 @@ toml::table parse_file(const std::string& path) {
 
 SectionReader::SectionReader(const toml::table& table, std::string file, std::string path)
     : table_(&table),
-      file_(std::move(file)),
+      file_(file_of_node(table, file)),
       path_(std::move(path)),
       consumed_(std::make_shared<std::set<std::string, std::less<>>>()) {}
 
@@ -88,7 +93,9 @@ int64_t SectionReader::line_of(std::string_view key) const {
 }
 
 void SectionReader::fail(std::string_view key, const std::string& message) const {
-  throw ConfigError(file_, line_of(key), key_path(key), message);
+  const toml::node* node = table_->get(key);
+  throw ConfigError(node != nullptr ? file_of_node(*node, file_) : file_, line_of(key), key_path(key),
+                    message);
 }
 
 const toml::node* SectionReader::find(std::string_view key) {
@@ -233,7 +240,7 @@ std::vector<SectionReader> SectionReader::table_array(std::string_view key) {
 void SectionReader::reject_unknown_keys() const {
   for (const auto& [key, node] : *table_) {
     if (!consumed_->contains(key.str())) {
-      throw ConfigError(file_, line_of_node(node), key_path(key.str()), "unknown key");
+      throw ConfigError(file_of_node(node, file_), line_of_node(node), key_path(key.str()), "unknown key");
     }
   }
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -50,12 +51,18 @@ HcsState lift(const Eigen::Vector2d& n) noexcept { return HcsState(0.0, n(0), 0.
 SimulatedPlant::SimulatedPlant(const RingParameters& plant, const PlantRealism& realism)
     : parameters_(plant), realism_(realism), sensor_(realism.sensor) {
   if (plant.hcs.empty()) throw std::invalid_argument("SimulatedPlant: the ring has no HCS");
-  if (auto error = validate(realism)) {
-    throw std::invalid_argument("SimulatedPlant: " + error->field + ": " + error->message);
+  if (auto error = validate_per_hcs(realism)) {
+    const std::string where = error->hcs_index ? "HCS " + std::to_string(*error->hcs_index + 1) + ": " : "";
+    throw std::invalid_argument("SimulatedPlant: " + where + error->error.field + ": " +
+                                error->error.message);
+  }
+  if (!realism.hcs.empty() && realism.hcs.size() != plant.hcs.size()) {
+    throw std::invalid_argument("SimulatedPlant: realism.hcs needs one entry per HCS");
   }
   hcs_.reserve(plant.hcs.size());
-  for (const HcsParameters& p : plant.hcs) {
-    Hcs hcs{HcsDynamics{p}};
+  for (std::size_t i = 0; i < plant.hcs.size(); ++i) {
+    const HcsParameters& p = plant.hcs[i];
+    Hcs hcs{HcsDynamics{p}, SensorCurve{realism.sensor_of(i)}, realism.of(i).regulator_time_constant_s};
     hcs.inverse_mass = 1.0 / p.mass_kg;
     hcs.inverse_reference_inertia = 1.0 / reference_inertia(hcs.dynamics);
     hcs_.push_back(hcs);
@@ -73,14 +80,14 @@ void SimulatedPlant::set_pressure_setpoints_pa(std::span<const double> setpoints
         std::isfinite(setpoints_pa[i]) ? std::clamp(setpoints_pa[i], 0.0, full_scale) : 0.0;
     Hcs& hcs = hcs_[i];
     hcs.dac_pa = std::round(requested / full_scale * levels) * full_scale / levels;
-    if (realism_.regulator_time_constant_s <= 0.0) hcs.pressure_pa = hcs.dac_pa;
+    if (hcs.regulator_time_constant_s <= 0.0) hcs.pressure_pa = hcs.dac_pa;
   }
 }
 
 void SimulatedPlant::prepare_step(double h_s) noexcept {
   for (Hcs& hcs : hcs_) {
     const ExtendedMatrix e = detail::matrix_exponential<ExtendedMatrix>(
-        linear_part(hcs.dynamics, realism_.regulator_time_constant_s) * (0.5 * h_s));
+        linear_part(hcs.dynamics, hcs.regulator_time_constant_s) * (0.5 * h_s));
     HalfStep& half = hcs.half;
     half.mechanics = e.topLeftCorner<kHcsStateSize, kHcsStateSize>();
     half.pressures = e.topRightCorner<kHcsStateSize, 2>();
@@ -144,13 +151,19 @@ void SimulatedPlant::advance(double dt_s) noexcept {
   for (long k = 0; k < count; ++k) {
     for (Hcs& hcs : hcs_) lawson_step(hcs, hcs.state, hcs.pressure_pa, h_s);
   }
+  for (Hcs& hcs : hcs_) {
+    if (!std::isnan(hcs.held_at_m)) {
+      hcs.state(kRadial) = hcs.held_at_m;
+      hcs.state(kRadialRate) = 0.0;
+    }
+  }
   time_s_ += dt_s;
 }
 
 std::uint16_t SimulatedPlant::sensor_counts(std::size_t i) noexcept {
   Hcs& hcs = hcs_[i];
   const double noise = realism_.sensor_noise_counts * hcs.noise.normal();
-  return SensorCurve::saturate(sensor_.counts(hcs.state(kRadial)) + noise);
+  return SensorCurve::saturate(hcs.sensor.counts(hcs.state(kRadial)) + noise);
 }
 
 double SimulatedPlant::energy_j(std::size_t i) const noexcept {
@@ -171,6 +184,7 @@ void SimulatedPlant::reset() noexcept {
     hcs.dac_pa = 0.0;
     hcs.pressure_pa = 0.0;
     hcs.noise = Random(stream_seed(realism_.seed, i));
+    hcs.held_at_m = std::numeric_limits<double>::quiet_NaN();
   }
   time_s_ = 0.0;
 }

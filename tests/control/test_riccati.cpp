@@ -21,7 +21,7 @@ namespace {
 void hcs_system(double r_m, double lever_arm_m, M4& a, V4& b) {
   rispa::model::HcsParameters p;
   p.lever_arm_m = lever_arm_m;
-  const DesignModel m = design_model(p, r_m, 0.0, 0.05);
+  const DesignModel m = design_model(p, r_m, 0.0);
   a = m.a.topLeftCorner<4, 4>();
   b = m.a.block<4, 1>(0, 4);
 }
@@ -200,7 +200,7 @@ TEST_CASE(
 }
 
 TEST_CASE("Discrete FH closed form equals the Riccati difference recursion; DARE residual") {
-  const DesignModel m = design_model(rispa::model::HcsParameters{}, 0.01, 0.0, 0.05);
+  const DesignModel m = design_model(rispa::model::HcsParameters{}, 0.01, 0.0);
   Eigen::Matrix<double, 5, 5> ad;
   Eigen::Matrix<double, 5, 1> bd;
   zoh_discretise<5, 1>(m.a, m.b, 0.02, ad, bd);

@@ -97,7 +97,7 @@ TEST_CASE("riccati CLI: scalar problem against the analytic P(tau) = tanh(tau)")
 }
 
 TEST_CASE("riccati CLI: the stiff 4x4 HCS problem, header row-major, equal to the library") {
-  const auto m = rispa::control::design_model(rispa::model::HcsParameters{}, 0.0, 0.0, 0.05);
+  const auto m = rispa::control::design_model(rispa::model::HcsParameters{}, 0.0, 0.0);
   const Eigen::Matrix4d a = m.a.topLeftCorner<4, 4>();
   const Eigen::Vector4d b = m.a.block<4, 1>(0, 4);
   const Eigen::Matrix4d q = Eigen::Vector4d(1.0, 1e-6, 1e-3, 1e-3).asDiagonal();

@@ -176,7 +176,7 @@ TEST_CASE("Command-rate weight: the rate form's gains equal the Riccati recursio
   const model::HcsParameters hcs{};
   const double r_m = 7e-3;
   const Discrete d = discretise(hcs, r_m, 0.0, c);
-  const double alpha = lag_factor(c);
+  const double alpha = lag_factor(c, hcs.regulator_lag_s);
   const double rho = c.r_rate * (1.0 - alpha) * (1.0 - alpha);
   DesignMatrix q = DesignMatrix::Zero();
   q.diagonal() << c.q_r, c.q_v, c.q_theta, c.q_omega, rho;
@@ -206,6 +206,6 @@ TEST_CASE("Command-rate weight: the rate form's gains equal the Riccati recursio
   // r_rate = 0 is the plain tracker: no change to the model or the weights.
   ControllerConfig plain = c;
   plain.r_rate = 0.0;
-  CHECK(rate_form(plain).sigma == 0.0);
+  CHECK(rate_form(plain, hcs.regulator_lag_s).sigma == 0.0);
   CHECK(design_discrete(hcs, r_m, 0.0, plain).a == discretise(hcs, r_m, 0.0, plain).a);
 }

@@ -1,2 +1,3 @@
 add_subdirectory(service)
 add_subdirectory(daemon)
+add_subdirectory(commissioning)

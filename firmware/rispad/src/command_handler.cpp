@@ -321,6 +321,7 @@ service::CommandResult DaemonCommands::handle(const std::string& cmd, const nloh
   if (cmd == "protocol") return protocol(request);
   if (cmd == "mark") return mark(request);
   if (cmd == "inject") return inject_command(request, sim_faults_, configuration_, status_, answer_timeout_);
+  if (cmd == "calibrate") return calibrate_command(request, calibration_, configuration_, status_);
   return service::error_reply("unknown command '" + config::bounded(cmd) + "'");
 }
 

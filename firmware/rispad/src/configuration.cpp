@@ -5,6 +5,7 @@
 #include <sstream>
 #include <vector>
 
+#include "rispa/config/includes.hpp"
 #include "rispa/config/overrides.hpp"
 #include "rispa/config/section_reader.hpp"
 #include "rispa/daemon/daemon_sections_loader.hpp"
@@ -74,7 +75,8 @@ void check_plant(SectionReader& root, const Configuration& configuration) {
 // After a set-point falls from p_max, the regulator's pressure takes lag * ln(p_max / margin) to come within
 // the stuck-open margin of it: the stuck-open window must outlast that, or healthy valves read stuck open.
 void check_regulator_lag(SectionReader& root, const Configuration& configuration, std::string_view section,
-                         std::string_view key, double lag_s) {
+                         std::string_view key, std::span<const double> lags_s) {
+  const double lag_s = *std::max_element(lags_s.begin(), lags_s.end());
   const DaemonSections& daemon = configuration.daemon;
   const double p_max_kpa = *std::max_element(daemon.limits.p_max_kpa.begin(), daemon.limits.p_max_kpa.end());
   const double settle_s = lag_s * std::log(p_max_kpa / daemon.valve_node.stuck_open_margin_kpa);
@@ -124,11 +126,13 @@ Configuration read_root(const toml::table& root_table, const std::string& file) 
   }
   check_stroke_guard(root, configuration);
   check_plant(root, configuration);
-  check_regulator_lag(root, configuration, "controller", "regulator_lag_s",
-                      configuration.controller.regulator_lag_s);
+  std::vector<double> lags_s;
+  for (const auto& hcs : configuration.model.hcs) lags_s.push_back(hcs.regulator_lag_s);
+  check_regulator_lag(root, configuration, "model", "regulator_lag_s", lags_s);
   if (configuration.plant) {
-    check_regulator_lag(root, configuration, "plant", "regulator_time_constant_s",
-                        configuration.plant->realism.regulator_time_constant_s);
+    lags_s.clear();
+    for (const auto& hcs : configuration.plant->parameters.hcs) lags_s.push_back(hcs.regulator_lag_s);
+    check_regulator_lag(root, configuration, "plant", "regulator_time_constant_s", lags_s);
   }
   check_programs(root, configuration);
   root.reject_unknown_keys();
@@ -138,7 +142,7 @@ Configuration read_root(const toml::table& root_table, const std::string& file) 
 }  // namespace
 
 Configuration load_configuration(const std::string& path, std::span<const std::string> overrides) {
-  toml::table root = config::parse_file(path);
+  toml::table root = config::parse_file_with_includes(path);
   const std::vector<config::Override> parsed = config::parse_overrides(overrides);
   config::apply_overrides(root, parsed);
   try {

@@ -579,6 +579,8 @@ void ControlLoop::publish() noexcept {
     status_.saturated_for_s[i].set(saturation_.stretch_s(i));
   }
   status_.finished.set(finished_);
+  if (services_.count_sampler != nullptr)
+    services_.count_sampler->record(std::span<const uint16_t>(measurement_.counts.data(), hcs_count_));
 }
 
 void ControlLoop::finish(int64_t now_ns) noexcept {

@@ -62,6 +62,7 @@ struct Runtime {
   service::Notifier notifier;
   std::unique_ptr<service::PeriodicClock> clock;
   std::unique_ptr<ControlLoop> loop;
+  CountSampler count_sampler;
   service::RtReport rt_report;
   std::atomic<bool> rt_done{false};
   // The machine's real-time readiness (rispad --check-rt without the measurement), read once at start.
@@ -272,6 +273,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   DaemonCommands commands(
       configuration, rt.mailbox, rt.status, [&rt] { return status_extra(rt); }, [&rt] { return stats(rt); });
   commands.set_sim_faults(rt.hardware->transports().sim_fault_requests());
+  commands.set_calibration_sampling(&rt.count_sampler, rt.hardware->transports().sim_hold_requests());
   commands.set_log(log_line);
   if (rt.telemetry) commands.set_markers(&rt.markers);
   commands.protocols().set_summary(rt.summary.get());
@@ -284,8 +286,8 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     }
   }
 
-  LoopServices services{rt.log.get(),    rt.telemetry.get(), &rt.notifier,
-                        rt.timing.get(), &g_shutdown,        &rt.exception};
+  LoopServices services{rt.log.get(), rt.telemetry.get(), &rt.notifier,     rt.timing.get(),
+                        &g_shutdown,  &rt.exception,      &rt.count_sampler};
   LoopOptions loop_options;
   loop_options.duration_s = options.duration_s;
   loop_options.arm_at_start = configuration.daemon.program.arm_at_start;

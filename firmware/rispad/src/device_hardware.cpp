@@ -35,6 +35,7 @@ void DeviceHardware::read(std::chrono::nanoseconds now, Measurement& out) noexce
   out.link = valves_.poll(now);
   for (std::size_t i = 0; i < readings_.size(); ++i) {
     out.position_mm[i] = readings_[i].distance_mm;
+    out.counts[i] = readings_[i].counts;
     out.sensor[i] = readings_[i].status;
     const drivers::PressureFeedback feedback = valves_.feedback(i);
     out.pressure_kpa[i] = feedback.pressure_kpa;

@@ -20,7 +20,7 @@ std::unique_ptr<model::SimulatedPlant> make_plant(const Configuration& configura
 
 double PlantAdapter::proximity_counts(std::size_t channel, double gain_vs_reference) {
   const double r_m = plant_->state(channel)[model::kRadial];
-  const double ideal = plant_->sensor_curve().counts(r_m);
+  const double ideal = plant_->sensor_curve(channel).counts(r_m);
   // The plant's own reading is ideal + noise, rounded and saturated; keep its noise and rounding,
   // apply the gain to the ideal part (noise after the gain, as PlantPort asks).
   const double noise = static_cast<double>(plant_->sensor_counts(channel)) - ideal;
@@ -82,6 +82,8 @@ void SimTransports::begin_period() noexcept {
   SimFault fault = SimFault::clear;
   std::size_t hcs_index = 0;
   if (fault_requests_.take(fault, hcs_index)) inject(fault, hcs_index);
+  hold_requests_.take(plant_->hcs_count(),
+                      [this](std::size_t i, double r_mm) { plant_->hold(i, r_mm * 1e-3); });
 }
 
 void SimTransports::inject(SimFault fault, std::size_t hcs_index) noexcept {

@@ -80,6 +80,11 @@ void plant_realism(Lines& lines, const model::PlantRealism& r) {
   lines.number("plant.sensor.offset_m", r.sensor.offset_m);
   lines.number("plant.sensor.baseline_counts", r.sensor.baseline_counts);
   lines.number("plant.sensor.rest_distance_m", r.sensor.rest_distance_m);
+  for (std::size_t i = 0; i < r.hcs.size(); ++i) {
+    const std::string prefix = "plant.hcs" + std::to_string(i + 1) + ".";
+    lines.number(prefix + "sensor_gain", r.hcs[i].sensor_gain);
+    lines.number(prefix + "sensor_offset_mm", r.hcs[i].sensor_offset_m * 1e3);
+  }
 }
 
 void controller(Lines& lines, const control::ControllerConfig& c) {
@@ -93,7 +98,6 @@ void controller(Lines& lines, const control::ControllerConfig& c) {
   lines.number("controller.f_v", c.f_v);
   lines.number("controller.horizon_s", c.horizon_s);
   lines.number("controller.sample_period_s", c.sample_period_s);
-  lines.number("controller.regulator_lag_s", c.regulator_lag_s);
   lines.text("controller.periodic_terminal",
              c.periodic_terminal == control::PeriodicTerminal::weight_f ? "weight_f" : "cost_to_go");
   lines.boolean("controller.preview", c.preview);

@@ -18,10 +18,13 @@ namespace rispa::testing {
 
 class RispadInstance {
  public:
-  // `name` names the socket and the captured output; `extra_args` follow --config and --socket.
+  // `name` names the socket and the captured output; `extra_args` follow --config and --socket; `config`
+  // replaces config/sim.toml.
   RispadInstance(const ScratchDir& scratch, const std::string& name,
-                 const std::vector<std::string>& extra_args = {}, const std::vector<std::string>& prefix = {})
-      : socket_(scratch.file(name + ".sock")), process_(arguments(prefix, extra_args), scratch.file(name)) {}
+                 const std::vector<std::string>& extra_args = {}, const std::vector<std::string>& prefix = {},
+                 const std::string& config = "")
+      : socket_(scratch.file(name + ".sock")),
+        process_(arguments(prefix, extra_args, config), scratch.file(name)) {}
 
   // Connects (the socket file appears at bind(), a moment before listen(): retried; a generous
   // bound, for many sanitized instances starting at once).
@@ -59,9 +62,10 @@ class RispadInstance {
 
  private:
   std::vector<std::string> arguments(const std::vector<std::string>& prefix,
-                                     const std::vector<std::string>& extra) const {
+                                     const std::vector<std::string>& extra, const std::string& config) const {
     std::vector<std::string> args = prefix;
-    args.insert(args.end(), {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",
+    args.insert(args.end(), {RISPAD_PATH, "--config",
+                             config.empty() ? std::string(RISPA_SOURCE_DIR) + "/config/sim.toml" : config,
                              "--socket", socket_});
     args.insert(args.end(), extra.begin(), extra.end());
     return args;

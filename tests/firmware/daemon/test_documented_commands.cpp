@@ -148,7 +148,7 @@ std::vector<std::string> expand_optional(const std::string& command) {
 }
 
 struct Values {
-  std::string socket, telemetry, trajectory;
+  std::string socket, telemetry, trajectory, calibration;
 };
 
 // The placeholders' values: FILE by the option or word before it.
@@ -171,6 +171,7 @@ std::string substitute(std::string command, const Values& v) {
       {"z_mm=...", "z_mm=15"},
       {"inject FAULT", "inject sensor_saturated"},  // a per-HCS fault (hcs=N applies), tripping at once
       {"hcs=N", "hcs=1"},
+      {"--output FILE", "--output " + v.calibration},
   };
   for (const auto& [from, to] : replacements) {
     for (std::size_t at = command.find(from); at != std::string::npos;
@@ -261,7 +262,7 @@ std::string with_binaries(const std::string& command, const std::string& socket,
 }  // namespace
 
 TEST_CASE("documentation: the commands are found and expanded", "[daemon][docs]") {
-  const Values values{"S", "T", "W"};
+  const Values values{"S", "T", "W", "C"};
   const std::vector<std::string> commands = documented_commands(values);
   const std::set<std::string> subcommands = [&] {
     std::set<std::string> s;
@@ -303,7 +304,8 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
   rispa::testing::RispadInstance rispad(scratch, "docs");
   const std::string socket = rispad.socket();
   REQUIRE(rispad.wait_state("running")["state"] == "running");
-  const Values values{scratch.file("own.sock"), scratch.file("own.csv"), trajectory};
+  const Values values{scratch.file("own.sock"), scratch.file("own.csv"), trajectory,
+                      scratch.file("calibration.toml")};
 
   // What each rispactl subcommand needs first (its results are not checked; a command is run from that
   // state).
@@ -323,6 +325,7 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
       {"stop", to_running},
       {"reset", {"protocol abort", "inject estop", "inject clear"}},
       {"inject", {"inject clear", "reset"}},
+      {"calibrate", {"protocol abort", "inject clear", "reset", "disarm"}},
       {"protocol check", {}},
       {"protocol start", to_running},
       {"protocol pause", with(to_running, {"protocol start " + kProtocol})},

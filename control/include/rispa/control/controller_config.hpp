@@ -44,7 +44,7 @@ struct ControllerConfig {
   // a periodic program its period, a trajectory its duration).
   double horizon_s = 3.0;
   double sample_period_s = 0.02;  // loop period (50 Hz)
-  double regulator_lag_s = 0.05;  // first-order pressure lag in the design model (0: no lag state)
+  // The regulator lag of the design model is the model's, per HCS: [model] / [[model.hcs]] regulator_lag_s.
   PeriodicTerminal periodic_terminal = PeriodicTerminal::cost_to_go;
   bool preview = true;  // feed-forward g from the reference over the whole horizon
   // Periodic programs whose model inversion needs pressures outside [pressure_min, pressure_max]: track the

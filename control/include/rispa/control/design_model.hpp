@@ -18,13 +18,13 @@ using GainRow = Eigen::Matrix<double, 1, kDesignStates>;
 using EstimatorVector = Eigen::Matrix<double, kEstimatorStates, 1>;
 using EstimatorMatrix = Eigen::Matrix<double, kEstimatorStates, kEstimatorStates>;
 
-// The design model of one HCS in controller units (continuous time), with the lag state when lag_s > 0
-// (otherwise the 5th state is an unused pure integrator-free placeholder: p follows u instantly).
+// The design model of one HCS in controller units (continuous time), with the lag state of its
+// regulator_lag_s (0 is modelled as a 0.1 ms lag: p follows u within the period).
 struct DesignModel {
   DesignMatrix a = DesignMatrix::Zero();
   DesignVector b = DesignVector::Zero();
 };
-DesignModel design_model(const model::HcsParameters& hcs, double r_m, double theta_dot_rad_s, double lag_s);
+DesignModel design_model(const model::HcsParameters& hcs, double r_m, double theta_dot_rad_s);
 
 // Where r (mm) falls on the grid: between points j and j + 1, weight w on j + 1 (clamped to the grid; a
 // non-finite r reads as the grid's first point).

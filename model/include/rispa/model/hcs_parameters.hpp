@@ -20,6 +20,9 @@ struct HcsParameters {
   double torsional_damping_n_m_s_per_rad = 0.025;  // c_t
   double lever_arm_m = 0.5e-3;                     // e: lever arm of the bellows force about the ring axis
   double stroke_m = 0.020;                         // radial stroke of the HCS inner surface
+  // First-order lag of the HCS's pressure regulator in the controller's design model (0: no lag state).
+  // The simulated plant's own lag is PlantRealism's regulator_time_constant_s: load_plant copies it here.
+  double regulator_lag_s = 0.05;
 
   bool operator==(const HcsParameters&) const = default;
 };
@@ -30,7 +33,7 @@ struct HcsParameterMember {
   std::string_view key;
   double HcsParameters::*field;
 };
-inline constexpr std::array<HcsParameterMember, 10> kHcsParameterMembers{{
+inline constexpr std::array<HcsParameterMember, 11> kHcsParameterMembers{{
     {"mass_kg", &HcsParameters::mass_kg},
     {"stiffness_n_per_m", &HcsParameters::stiffness_n_per_m},
     {"damping_n_s_per_m", &HcsParameters::damping_n_s_per_m},
@@ -41,7 +44,10 @@ inline constexpr std::array<HcsParameterMember, 10> kHcsParameterMembers{{
     {"torsional_damping_n_m_s_per_rad", &HcsParameters::torsional_damping_n_m_s_per_rad},
     {"lever_arm_m", &HcsParameters::lever_arm_m},
     {"stroke_m", &HcsParameters::stroke_m},
+    {"regulator_lag_s", &HcsParameters::regulator_lag_s},
 }};
+// The member [plant] does not take by this name: the simulated regulator's lag is PlantRealism's.
+inline constexpr std::string_view kRegulatorLagKey = "regulator_lag_s";
 
 // A violated constraint: `field` is the member name above (which is also the configuration key).
 struct ParameterError {
@@ -49,7 +55,8 @@ struct ParameterError {
   std::string message;
 };
 
-// Positive mass, stiffnesses, dampings and area; a0 < b; the stroke inside the geometry (r < a0).
+// Positive mass, stiffnesses, dampings and area; a0 < b; the stroke inside the geometry (r < a0); the
+// regulator lag in [0, 1] s.
 std::optional<ParameterError> validate(const HcsParameters& parameters);
 
 }  // namespace rispa::model

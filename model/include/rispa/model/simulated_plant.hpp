@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -31,14 +32,17 @@ namespace rispa::model {
 
 class SimulatedPlant {
  public:
-  // Throws std::invalid_argument if the ring is empty or validate(realism) fails. The HCS parameters are
+  // Throws std::invalid_argument if the ring is empty, validate_per_hcs(realism) fails or realism.hcs is
+  // neither empty nor one entry per HCS. The HCS parameters are
   // not validated (the configuration loader does that): zero dampings, for instance, are accepted.
   SimulatedPlant(const RingParameters& plant, const PlantRealism& realism);
 
   [[nodiscard]] std::size_t hcs_count() const noexcept { return hcs_.size(); }
   [[nodiscard]] const RingParameters& parameters() const noexcept { return parameters_; }
   [[nodiscard]] const PlantRealism& realism() const noexcept { return realism_; }
+  // The ring's nominal sensor curve, and HCS i's true one (with its gain and offset errors).
   [[nodiscard]] const SensorCurve& sensor_curve() const noexcept { return sensor_; }
+  [[nodiscard]] const SensorCurve& sensor_curve(std::size_t i) const noexcept { return hcs_[i].sensor; }
 
   // Regulator set-points in Pa, one per HCS (extra entries are ignored, missing ones keep their value).
   // Non-finite values are treated as 0 (vent).
@@ -62,7 +66,17 @@ class SimulatedPlant {
   [[nodiscard]] double energy_j(std::size_t i) const noexcept;
   [[nodiscard]] double energy_j() const noexcept;
 
-  // Back to rest: zero state, vented, t = 0, noise streams re-seeded.
+  // Simulation only (commissioning: the gauge block of a sensor calibration): pins HCS i's radial position
+  // at r_m (at rest) after every advance() until released with NaN; the pressures keep evolving.
+  void hold(std::size_t i, double r_m) noexcept {
+    hcs_[i].held_at_m = r_m;
+    if (!std::isnan(r_m)) {
+      hcs_[i].state(kRadial) = r_m;
+      hcs_[i].state(kRadialRate) = 0.0;
+    }
+  }
+
+  // Back to rest: zero state, vented, t = 0, noise streams re-seeded, holds released.
   void reset() noexcept;
 
  private:
@@ -80,6 +94,9 @@ class SimulatedPlant {
   };
   struct Hcs {
     HcsDynamics dynamics;
+    SensorCurve sensor;
+    double regulator_time_constant_s = 0.0;
+    double held_at_m = std::numeric_limits<double>::quiet_NaN();  // NaN: free
     HcsState state = HcsState::Zero();
     double dac_pa = 0.0;
     double pressure_pa = 0.0;

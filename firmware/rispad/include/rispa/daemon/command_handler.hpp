@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "rispa/daemon/calibrate_command.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/mailbox.hpp"
 #include "rispa/daemon/marker_book.hpp"
@@ -39,6 +40,10 @@ class DaemonCommands final : public service::CommandHandler {
 
   // Enables "inject" (the simulated rig's fault requests; left null on the board: refused).
   void set_sim_faults(SimFaultRequests* requests) noexcept { sim_faults_ = requests; }
+  // Enables "calibrate" (the counts the loop copies; the simulated rig's gauge blocks, null on the board).
+  void set_calibration_sampling(CountSampler* sampler, SimHoldRequests* holds) noexcept {
+    calibration_ = {sampler, holds};
+  }
   // Where `mark` texts go (null: no telemetry file, the mark is only logged) and log lines.
   void set_markers(MarkerBook* markers) noexcept { markers_ = markers; }
   void set_log(std::function<void(const std::string&)> log) { log_ = std::move(log); }
@@ -72,6 +77,7 @@ class DaemonCommands final : public service::CommandHandler {
   ProgramSpec loaded_spec_;  // what `arm` rebuilds a regulation from (only the worker thread uses it)
   std::atomic<uint64_t> operator_stops_{0};  // stops and disarms so far
   SimFaultRequests* sim_faults_ = nullptr;
+  CalibrationSampling calibration_;
   MarkerBook* markers_ = nullptr;
   std::function<void(const std::string&)> log_;
   std::unique_ptr<ProtocolRunner> protocols_;  // last: its thread uses the members above

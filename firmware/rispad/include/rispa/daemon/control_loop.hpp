@@ -14,6 +14,7 @@
 #include <memory>
 
 #include "rispa/control/controller.hpp"
+#include "rispa/daemon/calibration_sampling.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/envelope_guard.hpp"
 #include "rispa/daemon/fault.hpp"
@@ -40,6 +41,7 @@ struct LoopServices {
   service::TimingStats* timing = nullptr;
   const std::atomic<bool>* shutdown = nullptr;   // set by the signal handler
   const std::atomic<bool>* exception = nullptr;  // set when another thread caught an exception
+  CountSampler* count_sampler = nullptr;         // raw counts for a sensor calibration
 };
 
 struct LoopOptions {

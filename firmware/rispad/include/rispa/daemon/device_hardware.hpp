@@ -13,6 +13,7 @@
 #include "drivers/hal/gpio.hpp"
 #include "drivers/valve_node/valve_node.hpp"
 #include "drivers/vcnl4040/vcnl4040_array.hpp"
+#include "rispa/daemon/calibration_sampling.hpp"
 #include "rispa/daemon/hardware.hpp"
 #include "rispa/daemon/sim_faults.hpp"
 
@@ -31,6 +32,8 @@ class Transports {
   virtual void begin_period() noexcept {}
   // Run-time fault injection: only the simulated rig has it (null on the board).
   virtual SimFaultRequests* sim_fault_requests() noexcept { return nullptr; }
+  // The simulated rig's gauge blocks for a sensor calibration (null on the board).
+  virtual SimHoldRequests* sim_hold_requests() noexcept { return nullptr; }
   [[nodiscard]] virtual bool has_truth() const noexcept { return false; }
   virtual void truth(std::span<double> position_mm) const noexcept { (void)position_mm; }
 };

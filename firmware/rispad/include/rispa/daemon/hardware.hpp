@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@ namespace rispa::daemon {
 struct Measurement {
   std::size_t hcs_count = 0;
   std::array<double, kMaxHcs> position_mm{};   // calibrated sensor reading (radial contraction)
+  std::array<uint16_t, kMaxHcs> counts{};      // the sensor's raw reading (what a calibration fits)
   std::array<double, kMaxHcs> pressure_kpa{};  // valve node feedback (regulator outlet)
   std::array<drivers::SensorStatus, kMaxHcs> sensor{};
   std::array<drivers::ChannelStatus, kMaxHcs> channel{};

@@ -44,6 +44,7 @@ class SimTransports final : public Transports {
   void advance(std::chrono::nanoseconds now, std::chrono::nanoseconds period) noexcept override;
   void begin_period() noexcept override;
   SimFaultRequests* sim_fault_requests() noexcept override { return &fault_requests_; }
+  SimHoldRequests* sim_hold_requests() noexcept override { return &hold_requests_; }
   [[nodiscard]] bool has_truth() const noexcept override { return true; }
   void truth(std::span<double> position_mm) const noexcept override;
 
@@ -72,6 +73,7 @@ class SimTransports final : public Transports {
   drivers::sim::SimBoard board_;
   std::vector<SensorRoute> routes_;  // per HCS, resolved at construction
   SimFaultRequests fault_requests_;
+  SimHoldRequests hold_requests_;
   bool error_passive_ = false;  // control thread: what `clear` has to undo
   bool emcy_raised_ = false;
   bool estop_pressed_ = false;

@@ -69,8 +69,9 @@ class CommandHandler {
 };
 
 inline const std::vector<std::string>& default_commands() {
-  static const std::vector<std::string> commands{"status", "stats", "arm",    "disarm",   "program", "stream",
-                                                 "stop",   "reset", "inject", "protocol", "mark"};
+  static const std::vector<std::string> commands{"status",  "stats",    "arm",  "disarm",
+                                                 "program", "stream",   "stop", "reset",
+                                                 "inject",  "protocol", "mark", "calibrate"};
   return commands;
 }
 
