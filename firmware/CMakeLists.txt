@@ -1,5 +1,6 @@
 add_subdirectory(service)
 add_subdirectory(rispad)
+add_subdirectory(commissioning)
 add_subdirectory(rispactl)
 add_subdirectory(design)
 add_subdirectory(web)

@@ -66,6 +66,7 @@ struct Runtime {
   std::unique_ptr<service::PeriodicClock> clock;
   std::unique_ptr<ControlLoop> loop;
   std::unique_ptr<RecordBroadcast> broadcast = std::make_unique<RecordBroadcast>();  // for subscriptions
+  CountSampler count_sampler;
   service::RtReport rt_report;
   std::atomic<bool> rt_done{false};
   // The machine's real-time readiness (rispad --check-rt without the measurement), read once at start.
@@ -295,6 +296,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   DaemonCommands commands(
       configuration, rt.mailbox, rt.status, [&rt] { return status_extra(rt); }, [&rt] { return stats(rt); });
   commands.set_sim_faults(rt.hardware->transports().sim_fault_requests());
+  commands.set_calibration_sampling(&rt.count_sampler, rt.hardware->transports().sim_hold_requests());
   commands.set_log(log_line);
   if (rt.telemetry) commands.set_markers(&rt.markers);
   commands.protocols().set_summary(rt.summary.get());
@@ -307,8 +309,8 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     }
   }
 
-  LoopServices services{rt.log.get(), rt.telemetry.get(), &rt.notifier,      rt.timing.get(),
-                        &g_shutdown,  &rt.exception,      rt.broadcast.get()};
+  LoopServices services{rt.log.get(), rt.telemetry.get(), &rt.notifier, rt.timing.get(),
+                        &g_shutdown,  &rt.exception,      rt.broadcast.get(), &rt.count_sampler};
   LoopOptions loop_options;
   loop_options.duration_s = options.duration_s;
   loop_options.arm_at_start = configuration.daemon.program.arm_at_start;
