@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "rispa/config/includes.hpp"
 #include "rispa/control/identification_report.hpp"
 #include "telemetry_table.hpp"
 
@@ -130,12 +131,20 @@ int run_identify(const IdentifyOptions& options) {
       return 1;
     }
   const std::string output = options.output_path.empty() ? default_output(table, path) : options.output_path;
-  std::ofstream out(output);
-  out << control::identified_model_toml(fits, source, control::utc_now());
-  out.close();
-  if (!out) throw std::runtime_error(output + ": cannot write it");
-  std::cout << "wrote " << output << "\nto use it, add this line at the top of the daemon's configuration:\n"
-            << "include = [\"" << std::filesystem::path(output).filename().string() << "\"]\n";
+  config::write_file_atomically(output, control::identified_model_toml(fits, source, control::utc_now()));
+  std::cout << "wrote " << output << "\n";
+  // Like `rispactl calibrate sensors`: the default output is included by the configuration the run used
+  // (SAVE_CONFIG's way); an --output elsewhere is left for the user to include.
+  const std::optional<std::string> config_file = table.header("config.file");
+  const std::string entry = std::filesystem::path(output).filename().string();
+  if (options.output_path.empty() && config_file && std::filesystem::is_regular_file(*config_file)) {
+    const bool added = config::add_include(*config_file, entry);
+    std::cout << (added ? "added it to the include list of " : "already included by ") << *config_file
+              << "\n";
+  } else {
+    std::cout << "to use it, add it to the daemon configuration's include list: include = [\"" << entry
+              << "\"]\n";
+  }
   return 0;
 }
 

@@ -10,6 +10,7 @@
 
 #include "../support/scratch_dir.hpp"
 #include "identification_rig.hpp"
+#include "rispa/config/includes.hpp"
 
 using rispa::testing::RigHcs;
 
@@ -29,9 +30,11 @@ std::string slurp(const std::filesystem::path& p) {
 
 // A telemetry file of `records` run one after the other (HCS i's in phase i + 1, the others at 0 kPa).
 void write_telemetry(const std::filesystem::path& file,
-                     const std::vector<rispa::control::IdentificationRecord>& records) {
+                     const std::vector<rispa::control::IdentificationRecord>& records,
+                     const std::string& config_file = "") {
   std::ofstream out(file);
   out << "# program.type = \"identify\"\n# telemetry.every = 1\n# model.hcs1.stiffness_n_per_m = 300\n";
+  if (!config_file.empty()) out << "# config.file = \"" << config_file << "\"\n";
   out << "t,state";
   for (const char* column : {"meas", "cmd"})
     for (std::size_t i = 1; i <= records.size(); ++i) out << ',' << column << i;
@@ -48,12 +51,14 @@ void write_telemetry(const std::filesystem::path& file,
     }
 }
 
+// Without `output`: the default file, beside the run's configuration.
 int run_identify(const std::filesystem::path& telemetry, const std::filesystem::path& output,
                  std::string& out) {
   const auto log = temp_dir() / "identify.out";
+  const std::string output_options =
+      output.empty() ? "" : " --output '" + output.string() + "' --json '" + output.string() + ".json'";
   const std::string cmd = std::string("'") + RISPA_DESIGN_EXE + "' identify --telemetry '" +
-                          telemetry.string() + "' --output '" + output.string() + "' --json '" +
-                          output.string() + ".json' >'" + log.string() + "' 2>&1";
+                          telemetry.string() + "'" + output_options + " >'" + log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   out = slurp(log);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -98,6 +103,26 @@ TEST_CASE("rispa-design identify writes the identified model of a recorded run, 
           temp_dir(), keep,
           std::filesystem::copy_options::overwrite_existing | std::filesystem::copy_options::recursive);
   }
+  SECTION("without --output: written beside the run's configuration, which then includes it") {
+    const auto config = temp_dir() / "rispa.toml";
+    std::ofstream(config) << "# the rig's own configuration\n[loop]\nperiod_ms = 20.0\n";
+    write_telemetry(telemetry, records, config.string());
+    std::string log;
+    REQUIRE(run_identify(telemetry, "", log) == 0);
+    INFO(log);
+    const std::string edited = slurp(config);
+    CHECK(edited.find("include = [\"identified_model.toml\"]") != std::string::npos);
+    CHECK(edited.find("# the rig's own configuration") != std::string::npos);
+    const toml::table merged = rispa::config::parse_file_with_includes(config.string());
+    const toml::array* hcs = merged["model"]["hcs"].as_array();
+    REQUIRE(hcs != nullptr);
+    CHECK(hcs->size() == rig.size());
+    CHECK(merged["model"]["hcs"][0]["regulator_lag_s"].value<double>().has_value());
+    REQUIRE(run_identify(telemetry, "", log) == 0);  // again: the include is there once
+    const std::string again = slurp(config);
+    CHECK(again.find("identified_model.toml") == again.rfind("identified_model.toml"));
+  }
+
   SECTION("bad arguments and files are named, nothing is written") {
     write_telemetry(telemetry, records);
     std::filesystem::remove(output);
