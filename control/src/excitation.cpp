@@ -30,7 +30,7 @@ Excitation::Excitation(double level_max_kpa, double rate_limit_kpa_per_s)
       std::min(kChirpShare * level_max_kpa, ramp_kpa_per_s_ / (2.0 * std::numbers::pi * kChirpEndHz));
 }
 
-double Excitation::duration_s() const noexcept { return steps_end_s() + kChirpS + kRestS; }
+double Excitation::duration_s() noexcept { return steps_end_s() + kChirpS + kRestS; }
 
 double Excitation::steps_kpa(double t_s) const noexcept {
   // Each level is approached from the previous one along a ramp at the ramp rate, then held.

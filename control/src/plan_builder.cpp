@@ -85,7 +85,9 @@ double PlanInput::duration_s() const noexcept {
   return reference != nullptr ? reference->duration_s() : stream->duration_s();
 }
 
-void PlanInput::sample(double t_s, std::span<model::ReferenceSample> out) {
+// Not const although clang-tidy could make it so: it advances the stream it points to.
+void PlanInput::sample(
+    double t_s, std::span<model::ReferenceSample> out) {  // NOLINT(readability-make-member-function-const)
   if (reference != nullptr) {
     reference->sample(t_s, out);
   } else {

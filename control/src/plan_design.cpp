@@ -97,9 +97,9 @@ GridPosition grid_position(const ControllerConfig& c, double r_mm) noexcept {
   return {j, pos - static_cast<double>(j)};
 }
 
-double grid_r_mm(const ControllerConfig& c, int j) noexcept {
-  const double lo = c.grid_r_min_m * 1e3, hi = c.grid_r_max_m * 1e3;
-  return lo + (hi - lo) * static_cast<double>(j) / static_cast<double>(c.grid_points - 1);
+double grid_r_mm(const ControllerConfig& config, int grid_index) noexcept {
+  const double lo = config.grid_r_min_m * 1e3, hi = config.grid_r_max_m * 1e3;
+  return lo + (hi - lo) * static_cast<double>(grid_index) / static_cast<double>(config.grid_points - 1);
 }
 
 bool online_gain(const model::HcsParameters& hcs, const ControllerConfig& config, double r_m,

@@ -99,7 +99,7 @@ PlanResult PlanFactory::make(const std::vector<model::HcsParameters>& hcs, const
   const std::int64_t chunks = (horizon.samples + p.chunk_samples_ - 1) / p.chunk_samples_;
   p.slot_count_ =
       static_cast<std::size_t>(whole || chunks <= options.ring_slots ? chunks : options.ring_slots);
-  p.slots_ = std::make_unique<ProgramPlan::Slot[]>(p.slot_count_);
+  p.slots_ = std::make_unique<ProgramPlan::Slot[]>(p.slot_count_);  // NOLINT(*-avoid-c-arrays): see slots_
   for (std::size_t s = 0; s < p.slot_count_; ++s)
     p.slots_[s].chunk.allocate(cells, hcs.size(), p.chunk_samples_);
   try {

@@ -13,7 +13,7 @@ class Excitation {
   // rate limit (> 0). Throws std::invalid_argument otherwise.
   Excitation(double level_max_kpa, double rate_limit_kpa_per_s);
 
-  [[nodiscard]] double duration_s() const noexcept;
+  [[nodiscard]] static double duration_s() noexcept;
   // The pressure set-point at time t_s from the start (0 before the start and from duration_s() on).
   [[nodiscard]] double command_kpa(double t_s) const noexcept;
 

@@ -111,6 +111,8 @@ class ProgramPlan {
   ~ProgramPlan();  // stops the builder thread (not on the control thread)
   ProgramPlan(const ProgramPlan&) = delete;
   ProgramPlan& operator=(const ProgramPlan&) = delete;
+  ProgramPlan(ProgramPlan&&) = delete;
+  ProgramPlan& operator=(ProgramPlan&&) = delete;
 
   [[nodiscard]] std::size_t hcs_count() const noexcept { return hcs_.size(); }
   [[nodiscard]] const ControllerConfig& config() const noexcept { return config_; }
@@ -177,7 +179,7 @@ class ProgramPlan {
     std::atomic<std::int64_t> index{-1};  // the chunk it holds (published after it is filled), -1: none
   };
   // The slot holding table sample k (wrapped for a periodic plan), null when it is not there.
-  [[nodiscard]] const Chunk* chunk_of(std::int64_t table_sample) const noexcept;
+  [[nodiscard]] const Chunk* chunk_of(std::int64_t k) const noexcept;
   [[nodiscard]] std::int64_t table_index(std::int64_t sample, bool& hold) const noexcept;
   [[nodiscard]] std::size_t cell(std::size_t hcs, int grid) const noexcept {
     return hcs * static_cast<std::size_t>(config_.grid_points) + static_cast<std::size_t>(grid);
@@ -197,7 +199,8 @@ class ProgramPlan {
   std::vector<double> hold_uff_;     // [cell] after t_f (P_ss, final reference)
   std::vector<double> hold_ref_mm_;  // [hcs] the final reference
   EstimatorModel estimator_;
-  std::unique_ptr<Slot[]> slots_;
+  // A Slot holds atomics, so it cannot move: an array of a size fixed at build, not a std::vector.
+  std::unique_ptr<Slot[]> slots_;  // NOLINT(cppcoreguidelines-avoid-c-arrays,modernize-avoid-c-arrays)
   std::size_t slot_count_ = 0;
   mutable std::atomic<std::int64_t> consumer_chunk_{0};  // the chunk the control thread is in
   std::atomic<bool> stop_{false};
