@@ -309,7 +309,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     }
   }
 
-  LoopServices services{rt.log.get(), rt.telemetry.get(), &rt.notifier, rt.timing.get(),
+  LoopServices services{rt.log.get(), rt.telemetry.get(), &rt.notifier,       rt.timing.get(),
                         &g_shutdown,  &rt.exception,      rt.broadcast.get(), &rt.count_sampler};
   LoopOptions loop_options;
   loop_options.duration_s = options.duration_s;
