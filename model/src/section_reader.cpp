@@ -73,7 +73,7 @@ toml::table parse_file(const std::string& path) {
   }
 }
 
-SectionReader::SectionReader(const toml::table& table, std::string file, std::string path)
+SectionReader::SectionReader(const toml::table& table, const std::string& file, std::string path)
     : table_(&table),
       file_(file_of_node(table, file)),
       path_(std::move(path)),

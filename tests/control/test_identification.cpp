@@ -126,8 +126,9 @@ double peristalsis_rmse_mm(const RigHcs& truth, const RadialModel& belief) {
   wave.frequency_hz = 0.5;
   wave.amplitude_m = 0.015;
   const model::PeristalsisReference reference(model::kHcsPerRing, wave);
-  ControllerConfig config;  // the shipped controller's keys are its defaults
-  config.regulator_lag_s = belief.regulator_lag_s;
+  const ControllerConfig config;  // the shipped controller's keys are its defaults
+  model::HcsParameters believed = belief.hcs;
+  believed.regulator_lag_s = belief.regulator_lag_s;  // the model's regulator lag, per HCS
   model::PlantRealism realism;
   realism.regulator_time_constant_s = truth.regulator_lag_s;
   ClosedLoopOptions options;
@@ -135,8 +136,8 @@ double peristalsis_rmse_mm(const RigHcs& truth, const RadialModel& belief) {
   options.metrics_from_s = 1.0 / wave.frequency_hz;
   options.keep_log = false;
   const ClosedLoopResult r =
-      run_closed_loop(rispa::testing::ring_of(belief.hcs), rispa::testing::ring_of(truth.hcs), realism,
-                      config, reference, options);
+      run_closed_loop(rispa::testing::ring_of(believed), rispa::testing::ring_of(truth.hcs), realism, config,
+                      reference, options);
   REQUIRE(r.error.empty());
   REQUIRE(r.metrics.failed_ticks == 0);
   return r.metrics.mean_rmse_m * 1e3;

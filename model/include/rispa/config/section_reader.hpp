@@ -42,7 +42,7 @@ toml::table parse_string(std::string_view text, const std::string& source_name);
 class SectionReader {
  public:
   // `table` must outlive the reader. `path` is the dotted key of the table ("" for the root).
-  SectionReader(const toml::table& table, std::string file, std::string path);
+  SectionReader(const toml::table& table, const std::string& file, std::string path);
 
   [[nodiscard]] bool has(std::string_view key) const;
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
