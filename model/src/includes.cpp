@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <set>
+#include <string_view>
 
 #include "rispa/config/bounded_text.hpp"
 #include "rispa/config/section_reader.hpp"
@@ -63,8 +64,10 @@ void merge_table(toml::table& into, toml::table& from, const std::string& prefix
     const std::string key = prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
     toml::node* existing = into.get(name.str());
     if (existing == nullptr) {
-      // `from` is consumed: its values move into `into`.
-      node.visit([&into, &name](auto& concrete) { into.insert(name.str(), std::move(concrete)); });
+      // `from` is consumed: its values move into `into`. (A structured binding cannot be captured before
+      // clang 16, hence the copy of the name.)
+      const std::string_view inserted = name.str();
+      node.visit([&into, inserted](auto& concrete) { into.insert(inserted, std::move(concrete)); });
     } else if (existing->is_table() && node.is_table()) {
       merge_table(*existing->as_table(), *node.as_table(), key, file);
     } else if (existing->is_array_of_tables() && node.is_array_of_tables()) {
