@@ -334,6 +334,19 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
       {"protocol skip", with(to_running, {"protocol start " + kProtocol})},
       {"protocol abort", with(to_running, {"protocol start " + kProtocol})},
   };
+  // A sensor cleared of an injected fault recovers for [[sensor]] recovery_periods first (a sensor_bus fault
+  // meanwhile, and reset is refused while it persists): reset until the daemon leaves the safe state.
+  // A fresh connection each time: the instance's own one has been idle longer than [socket] idle_timeout_s
+  // when the commands above run slowly (sanitizers), and rispad has closed it.
+  const auto state = [&] {
+    return rispa::service::CommandClient(socket).request({{"cmd", "status"}}).value("state", "");
+  };
+  const auto reset_until_not_safe = [&] {
+    for (int attempt = 0; attempt < 50 && state() == "safe"; ++attempt) {
+      (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " reset", scratch.file("cleanup"));
+      std::this_thread::sleep_for(100ms);
+    }
+  };
   int number = 0;
   for (const std::string& command : documented_commands(values)) {
     const std::string out = scratch.file("command" + std::to_string(++number));
@@ -344,6 +357,11 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
       for (const std::string& step : setup->second) {
         (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " " + step, out);
         std::this_thread::sleep_for(50ms);  // a fault injected trips at the next period
+      }
+      // A calibration runs only while idle and healthy: out of an injected fault's recovery first.
+      if (setup->first == "calibrate") {
+        reset_until_not_safe();
+        (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " disarm", out);
       }
     }
     const Shell result = shell(with_binaries(command, socket, values), out);
@@ -361,17 +379,7 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
     (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " " + step, scratch.file("cleanup"));
     std::this_thread::sleep_for(50ms);
   }
-  // A sensor cleared of an injected fault recovers for [[sensor]] recovery_periods first (a sensor_bus fault
-  // meanwhile, and reset is refused while it persists): reset until the daemon leaves the safe state.
-  // A fresh connection each time: the instance's own one has been idle longer than [socket] idle_timeout_s
-  // when the commands above run slowly (sanitizers), and rispad has closed it.
-  const auto state = [&] {
-    return rispa::service::CommandClient(socket).request({{"cmd", "status"}}).value("state", "");
-  };
-  for (int attempt = 0; attempt < 50 && state() == "safe"; ++attempt) {
-    (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " reset", scratch.file("cleanup"));
-    std::this_thread::sleep_for(100ms);
-  }
+  reset_until_not_safe();
   rispad.process().signal(SIGTERM);
   const int code = rispad.process().wait_for(10000ms);
   INFO("the daemon's log: " << rispa::testing::read_text(scratch.file("docs.err")).substr(0, 3000));
