@@ -36,7 +36,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus>=3.3)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle>=3.8)
 if(RISPA_FUZZ)
   # Debian builds toml++ as a shared library (TOML_HEADER_ONLY=0), without coverage or sanitizers: the fuzz
   # build compiles the parser from its headers instead, so that libFuzzer and ASan/UBSan see inside it.

@@ -38,7 +38,7 @@ add_library(rispa::daemon ALIAS rispa_daemon)
 target_include_directories(rispa_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rispa_daemon
   PUBLIC rispa::model rispa::control rispa::drivers rispa_drivers_sim rispa::service nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE OpenSSL::Crypto rispa_warnings)
+  PRIVATE PkgConfig::NETTLE rispa_warnings)
 
 # The telemetry header's firmware commit, baked in at configure time ("unknown" outside a git checkout;
 # "-dirty" with uncommitted changes then). Only telemetry_header.cpp includes it.

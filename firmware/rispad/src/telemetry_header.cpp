@@ -1,13 +1,13 @@
 #include "rispa/daemon/telemetry_header.hpp"
 
-#include <openssl/evp.h>
+#include <nettle/sha2.h>
 
 #include <array>
 #include <charconv>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <memory>
 
 #include "rispa/daemon/build_info.hpp"
 
@@ -176,22 +176,22 @@ void protocol(Lines& lines, const Protocol& p) {
 
 std::string sha256_file_hex(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  const std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> context(EVP_MD_CTX_new(), EVP_MD_CTX_free);
-  if (!in || !context || EVP_DigestInit_ex(context.get(), EVP_sha256(), nullptr) != 1) return "unreadable";
+  if (!in) return "unreadable";
+  sha256_ctx context{};
+  sha256_init(&context);
   std::array<char, 65536> buffer{};
   while (in) {
     in.read(buffer.data(), buffer.size());
     const auto n = static_cast<std::size_t>(in.gcount());
-    if (n > 0 && EVP_DigestUpdate(context.get(), buffer.data(), n) != 1) return "unreadable";
+    if (n > 0) sha256_update(&context, n, reinterpret_cast<const std::uint8_t*>(buffer.data()));
   }
   if (in.bad()) return "unreadable";
-  std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
-  unsigned int size = 0;
-  if (EVP_DigestFinal_ex(context.get(), digest.data(), &size) != 1) return "unreadable";
+  std::array<std::uint8_t, SHA256_DIGEST_SIZE> digest{};
+  sha256_digest(&context, digest.size(), digest.data());
   std::string hex;
-  for (unsigned int i = 0; i < size; ++i) {
+  for (const std::uint8_t value : digest) {
     char byte[3];
-    std::snprintf(byte, sizeof(byte), "%02x", static_cast<unsigned>(digest[i]));
+    std::snprintf(byte, sizeof(byte), "%02x", static_cast<unsigned>(value));
     hex += byte;
   }
   return hex;

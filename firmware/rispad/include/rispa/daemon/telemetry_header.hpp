@@ -20,7 +20,7 @@ struct RunDescription {
   double duration_s = 0.0;
 };
 
-// Lowercase hex SHA-256 of the file's bytes (OpenSSL EVP); "unreadable" when it cannot be read.
+// Lowercase hex SHA-256 of the file's bytes (Nettle); "unreadable" when it cannot be read.
 [[nodiscard]] std::string sha256_file_hex(const std::string& path);
 
 // The comment lines, each "# ...\n".
