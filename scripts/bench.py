@@ -12,9 +12,9 @@
       [telemetry] every = 50: speed, peak RSS, RSS growth after the first simulated hour (a later hour's peak above
       the second hour's), RMSE per simulated hour
       (from the per-phase summary, which sums every period), overruns
-  (i) live view: rispad's wake-up latency p99 with rispa-web's page open (an event stream reading it) and 5 more
-      subscribers at 50 Hz against without them, in one rispad run with the load on and off in alternating 5 s
-      windows (marked in its telemetry), and rispa-web's peak RSS and CPU share while subscribed at 50 Hz
+  (i) live view: rispad's wake-up latency p99 with rispa-web's page open in headless chromium and 5 more
+      subscribers at 50 Hz against without them, in interleaved blocks of one rispad run under the service's
+      real-time settings (scripts/live_view_bench.py), and rispa-web's peak RSS and CPU share at 50 Hz
 The benchmark executables print one JSON object each; this script runs them and collects their figures.
 Called by scripts/bench, which builds the binaries first.
 """
@@ -24,17 +24,15 @@ import json
 import os
 import platform
 import re  # cyclictest prints text, not JSON
-import socket
 import subprocess
 import sys
 import tempfile
-import threading
 import time
-import urllib.request
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import live_view_bench  # noqa: E402
 import rispa_metrics  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -76,23 +74,25 @@ def percentiles(samples_us):
             "p99": float(np.percentile(samples, 99)), "max": float(samples.max()), "count": int(samples.size)}
 
 
-def rispad_real_time(build, duration_s, out_dir, while_running=None):
+def sim_config_checked():
+    """config/sim.toml, once it is known to set the priority cyclictest runs at."""
+    config = os.path.join(ROOT, "config", "sim.toml")
+    with open(config, encoding="utf-8") as source:
+        if f"priority = {PRIORITY}" not in source.read():
+            sys.exit(f"bench: config/sim.toml no longer sets [rt] priority = {PRIORITY}")
+    return config
+
+
+def rispad_real_time(build, duration_s, out_dir):
     telemetry = os.path.join(out_dir, "rispad_rt.csv")
-    config = os.path.join(out_dir, "bench_sim.toml")
-    with open(os.path.join(ROOT, "config", "sim.toml"), encoding="utf-8") as source:
-        text = source.read()
-    if f"priority = {PRIORITY}" not in text:
-        sys.exit(f"bench: config/sim.toml no longer sets [rt] priority = {PRIORITY}")
-    with open(config, "w", encoding="utf-8") as handle:
-        handle.write(text)
     socket_path = private_socket_path("bench")
-    command = [f"{build}/firmware/rispad/rispad", "--config", config, "--duration", str(duration_s),
-               "--telemetry", telemetry, "--socket", socket_path]
+    # refuse, not sim.toml's degrade: a loop that did not get SCHED_FIFO and locked memory measures nothing
+    command = [f"{build}/firmware/rispad/rispad", "--config", sim_config_checked(), "--duration", str(duration_s),
+               "--telemetry", telemetry, "--socket", socket_path, "--set", "rt.on_failure=refuse"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    extra = while_running(socket_path) if while_running else None
     peak_kib = 0
     while process.poll() is None:  # VmHWM: the process's own peak resident set, read while it runs
-        peak_kib = max(peak_kib, proc_status_kib(process.pid, "VmHWM:"))
+        peak_kib = max(peak_kib, live_view_bench.proc_status_kib(process.pid, "VmHWM:"))
         time.sleep(0.2)
     log = process.stdout.read()
     if process.returncode != 0:
@@ -101,140 +101,11 @@ def rispad_real_time(build, duration_s, out_dir, while_running=None):
     running = columns["t"] > 0.5  # after self-test and arming
     latency = percentiles(columns["latency_us"][running])
     rt_line = next((line for line in log.splitlines() if "real-time set-up" in line), "")
-    if extra:
-        extra.close()
-        return extra.split(columns), rt_line
     return latency, {"peak_rss_mib": peak_kib / 1024.0}, rt_line
 
 
-class LiveViewLoad:
-    """rispa-web subscribed at 50 Hz with its page's event stream open, and 5 subscribers at 50 Hz."""
-
-    def __init__(self, build, socket_path, out_dir):
-        self.stop = threading.Event()
-        token = os.path.join(out_dir, "web.token")
-        with open(token, "w", encoding="utf-8") as handle:
-            handle.write("bench-token-0123456789abcdef\n")
-        with socket.socket() as probe:
-            probe.bind(("127.0.0.1", 0))
-            port = probe.getsockname()[1]
-        self.web = subprocess.Popen([f"{build}/firmware/web/rispa-web", "--socket", socket_path, "--listen",
-                                     f"127.0.0.1:{port}", "--token-file", token, "--rate", "50"],
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        self.peak_kib = 0
-
-        def subscriber():
-            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
-                s.connect(socket_path)
-                s.sendall(b'{"cmd":"subscribe","rate_hz":50}\n')
-                lines = s.makefile("r")
-                while not self.stop.is_set() and lines.readline():
-                    pass
-
-        def page():
-            while not self.stop.is_set():
-                try:
-                    with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/events", timeout=5) as events:
-                        while not self.stop.is_set() and events.readline():
-                            pass
-                except OSError:
-                    time.sleep(0.05)
-
-        def watch_memory():
-            while not self.stop.is_set():
-                self.peak_kib = max(self.peak_kib, proc_status_kib(self.web.pid, "VmHWM:"))
-                time.sleep(0.2)
-
-        self.threads = [threading.Thread(target=subscriber) for _ in range(5)]
-        self.threads += [threading.Thread(target=page), threading.Thread(target=watch_memory)]
-        for thread in self.threads:
-            thread.start()
-
-    def close(self):
-        """Stops it; returns rispa-web's CPU seconds and peak RSS (KiB)."""
-        with open(f"/proc/{self.web.pid}/stat", encoding="utf-8") as handle:
-            fields = handle.read().rsplit(")", 1)[1].split()
-        cpu_s = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
-        self.stop.set()
-        self.web.terminate()
-        self.web.wait(timeout=10)
-        return cpu_s, self.peak_kib
-
-
-class AlternatingLoad:
-    """One rispad run, the live-view load on and off in alternating windows, each switch marked in rispad's
-    telemetry (`mark`): both halves see the same machine, minute-to-minute noise of a shared machine included."""
-
-    def __init__(self, build, socket_path, out_dir, window_s):
-        for _ in range(200):  # rispad's socket appears once its loop runs
-            if os.path.exists(socket_path):
-                break
-            time.sleep(0.05)
-        time.sleep(1.0)  # self-test and arming
-        self.done = threading.Event()
-        self.cpu_s, self.on_s, self.peak_kib = 0.0, 0.0, 0
-
-        def mark(text):
-            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
-                s.connect(socket_path)
-                s.sendall(json.dumps({"cmd": "mark", "text": text}).encode() + b"\n")
-                s.makefile("r").readline()
-
-        def alternate():
-            on = False
-            while not self.done.is_set():
-                try:
-                    if on:
-                        mark("load on")
-                        started, load = time.monotonic(), LiveViewLoad(build, socket_path, out_dir)
-                        self.done.wait(window_s)
-                        cpu_s, peak_kib = load.close()
-                        self.cpu_s, self.on_s = self.cpu_s + cpu_s, self.on_s + time.monotonic() - started
-                        self.peak_kib = max(self.peak_kib, peak_kib)
-                    else:
-                        mark("load off")
-                        self.done.wait(window_s)
-                except OSError:  # rispad ended
-                    return
-                on = not on
-
-        self.thread = threading.Thread(target=alternate)
-        self.thread.start()
-
-    def close(self):
-        self.done.set()
-        self.thread.join()
-
-    def split(self, columns):
-        state, on = None, []
-        for text in columns["marker"]:
-            state = text if text else state
-            on.append(state == "load on")
-        on = np.array(on)
-        marked = np.array([text in ("load on", "load off") for text in columns["marker"]]).cumsum() > 0
-        return {"without": percentiles(columns["latency_us"][marked & ~on]),
-                "with_page_and_5_subscribers_at_50_hz": percentiles(columns["latency_us"][marked & on]),
-                "rispa_web_peak_rss_mib": self.peak_kib / 1024.0,
-                "rispa_web_cpu_percent_of_one_core": self.cpu_s / max(self.on_s, 1e-9) * 100.0}
-
-
-def live_view(build, duration_s, out_dir):
-    figures, _ = rispad_real_time(build, duration_s, out_dir,
-                                  lambda path: AlternatingLoad(build, path, out_dir, window_s=5.0))
-    figures["ratio_p99"] = figures["with_page_and_5_subscribers_at_50_hz"]["p99"] / max(figures["without"]["p99"], 1.0)
-    figures["windows_s"] = 5.0
-    return figures
-
-
-def proc_status_kib(pid, field):
-    try:
-        with open(f"/proc/{pid}/status", encoding="utf-8") as handle:
-            for line in handle:
-                if line.startswith(field):
-                    return int(line.split()[1])
-    except OSError:
-        pass
-    return 0
+def live_view(build, pairs, block_s, out_dir):
+    return live_view_bench.run(build, sim_config_checked(), out_dir, pairs=pairs, block_s=block_s)
 
 
 SOAK_EVERY = 50  # one telemetry row per second of simulated time
@@ -295,8 +166,8 @@ def soak(build, hours, out_dir):
     while process.poll() is None:
         time.sleep(0.1)
         row = rispa_metrics.last_row(telemetry)
-        rss_kib = proc_status_kib(process.pid, "VmRSS:")
-        peak_kib = max(peak_kib, proc_status_kib(process.pid, "VmHWM:"))
+        rss_kib = live_view_bench.proc_status_kib(process.pid, "VmRSS:")
+        peak_kib = max(peak_kib, live_view_bench.proc_status_kib(process.pid, "VmHWM:"))
         if row is not None and rss_kib > 0:
             samples.append((float(row[0]), rss_kib))
         if samples and time.monotonic() - shown >= 1.0:
@@ -358,7 +229,9 @@ def main():
     parser.add_argument("--json", default=os.path.join(ROOT, "results", "bench", "bench.json"))
     parser.add_argument("--latency-s", type=float, default=30.0)
     parser.add_argument("--soak-h", type=int, default=24, help="simulated hours of the soak (h); 0: none")
-    parser.add_argument("--live-view-s", type=float, default=60.0, help="the run of (i); 0: none")
+    parser.add_argument("--live-view-pairs", type=int, default=16,
+                        help="(i): blocks with the live-view load and as many without; 0: none")
+    parser.add_argument("--live-view-block-s", type=float, default=8.0, help="(i): seconds of each block")
     parser.add_argument("--live-view-only", action="store_true", help="(i) alone, into results/bench/live_view.json")
     parser.add_argument("--soak-only", action="store_true", help="only the soak (h), into SOAK.json beside --json")
     args = parser.parse_args()
@@ -372,15 +245,13 @@ def main():
         return
 
     if args.live_view_only:
-        report = {"live_view": live_view(args.build, args.live_view_s, out_dir)}
+        report = {"machine": machine(args.build), "live_view": run_live_view(args, out_dir)}
         with open(os.path.join(out_dir, "live_view.json"), "w", encoding="utf-8") as handle:
             json.dump(report, handle, indent=2)
         print_live_view(report["live_view"])
         return
 
-    report = {"machine": {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count(),
-                          "kernel": platform.release(), "load_average_1_5_15": list(os.getloadavg()),
-                          "build_type": build_type(args.build)}}
+    report = {"machine": machine(args.build)}
     # Side by side, not one after the other: a shared machine's noise changes from minute to minute, and both
     # sleep more than 99.9 % of each 20 ms period, so neither disturbs the other measurably.
     print(f"bench: (d, f) rispad real-time loop and cyclictest side by side, {args.latency_s:g} s ...", flush=True)
@@ -403,9 +274,8 @@ def main():
     report["loop"] = loop_allocations(args.build)
     print("bench: (g) calibration lookup ...", flush=True)
     report["calibration"] = calibration_lookup(args.build)
-    if args.live_view_s > 0:
-        print(f"bench: (i) live view, {args.live_view_s:g} s ...", flush=True)
-        report["live_view"] = live_view(args.build, args.live_view_s, out_dir)
+    if args.live_view_pairs > 0:
+        report["live_view"] = run_live_view(args, out_dir)
     if args.soak_h > 0:
         report["soak"] = run_soak(args)
     with open(args.json, "w", encoding="utf-8") as handle:
@@ -416,6 +286,19 @@ def main():
     if "soak" in report:
         print_soak(report["soak"])
     print(f"bench: figures in {os.path.relpath(args.json, ROOT)}")
+
+
+def machine(build):
+    return {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count(), "kernel": platform.release(),
+            "load_average_1_5_15": list(os.getloadavg()), "build_type": build_type(build)}
+
+
+def run_live_view(args, out_dir):
+    print(f"bench: (i) live view, {args.live_view_pairs} pairs of {args.live_view_block_s:g} s blocks ...", flush=True)
+    try:
+        return live_view(args.build, args.live_view_pairs, args.live_view_block_s, out_dir)
+    except (RuntimeError, ValueError) as error:
+        sys.exit(f"bench: (i) live view: {error}")
 
 
 def run_soak(args):
@@ -440,14 +323,36 @@ def print_soak(k):
 
 
 def print_live_view(v):
-    rows = [("(i) wake-up latency p99 without / with the page and 5 subscribers at 50 Hz (us)",
-             f"{v['without']['p99']:.0f} / {v['with_page_and_5_subscribers_at_50_hz']['p99']:.0f}, "
-             f"ratio {v['ratio_p99']:.2f}", "ratio <= 1.10"),
+    o, w, paired = v["without"]["block_p99_us"], v["with_page_and_5_subscribers_at_50_hz"]["block_p99_us"], \
+        v["paired_p99_ratio"]
+    low, high = paired["median_95_percent_interval"]
+    rates = v["subscriber_rate_hz"]["min_per_subscriber"]
+    rows = [("(i) real-time set-up of the loop", f"{v['rispad_rt_thread']['policy']} priority "
+             f"{v['rispad_rt_thread']['priority']}, CPU {v['rispad_rt_thread']['cpus']}, "
+             f"{v['rispad_rt_thread']['rispad_vm_locked_kib'] / 1024:.0f} MiB locked", ""),
+            (f"(i) block p99 wake-up latency (us), median [IQR] of {v['pairs']} blocks: without",
+             f"{o['median']:.0f} [{o['q25']:.0f}, {o['q75']:.0f}]", ""),
+            ("(i)   with the page and 5 subscribers at 50 Hz", f"{w['median']:.0f} [{w['q25']:.0f}, {w['q75']:.0f}]", ""),
+            ("(i) ratio of the medians", f"{v['ratio_p99']:.2f}", "<= 1.10"),
+            ("(i) paired: median of per-pair ratios [IQR], 95 % interval",
+             f"{paired['median']:.2f} [{paired['q25']:.2f}, {paired['q75']:.2f}], [{low:.2f}, {high:.2f}]", "<= 1.10"),
+            ("(i) Wilcoxon signed-rank p; pairs with above without",
+             f"{paired['wilcoxon_signed_rank_p']:.2f}; {paired['pairs_with_above_without']} of {v['pairs']}", ""),
+            ("(i) verdict", v["verdict"], ""),
             ("(i) rispa-web at 50 Hz: peak RSS, CPU share of one core",
-             f"{v['rispa_web_peak_rss_mib']:.1f} MiB, {v['rispa_web_cpu_percent_of_one_core']:.1f} %", "")]
+             f"{v['rispa_web_peak_rss_mib']:.1f} MiB, {v['rispa_web_cpu_percent_of_one_core']:.1f} %", ""),
+            ("(i) headless chromium with the page: CPU share of one core", f"{v['browser_cpu_percent_of_one_core']:.1f} %",
+             ""),
+            ("(i) delivered: each subscriber's lowest block rate (Hz); the page's median",
+             " ".join(f"{rate:.1f}" for rate in rates) + f"; {v['page_rate_hz']['median']:.1f}", "50"),
+            ("(i) machine load average (1 min) over the blocks: median [min, max]",
+             f"{v['machine_load_average_1']['median']:.1f} [{v['machine_load_average_1']['min']:.1f}, "
+             f"{v['machine_load_average_1']['max']:.1f}]", "")]
     width = max(len(name) for name, _, _ in rows)
     for name, value, target in rows:
         print(f"{name:<{width}}  {value:<40} {target}")
+    if not v["load_verified"]:
+        print("(i) WARNING: the load was not delivered at 50 Hz (see subscriber_rate_hz, page_rate_hz)")
 
 
 def cpu_model():
