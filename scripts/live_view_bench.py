@@ -38,6 +38,7 @@ WEB_NICE = 10  # rispa-web.service: Nice=10, IOSchedulingClass=idle
 OPERATOR_NICE = 0  # the browser and the other subscribers: an operator's programs at the default priority
 TOKEN = "bench-token-0123456789abcdef"
 CONDITIONS = ("without", "with")
+MIN_PAIRS = 6  # fewer, and the bootstrap interval of a median over the pairs means little
 
 
 # ---- statistics (pure; tests/python/test_live_view_bench.py) ----
@@ -80,7 +81,9 @@ def compare_blocks(blocks, limit=1.10, seed=0):
     differences = np.log(ratios)
     wilcoxon_p = (float(scipy_stats.wilcoxon(differences).pvalue)
                   if np.count_nonzero(differences) > 0 else 1.0)
-    if interval[1] <= limit:
+    if len(pairs) < MIN_PAIRS:
+        verdict = f"too few pairs ({len(pairs)} < {MIN_PAIRS}) for a verdict"
+    elif interval[1] <= limit:
         verdict = f"within {limit:.2f}: the 95 % interval of the paired ratio lies below it"
     elif interval[0] > limit:
         verdict = f"above {limit:.2f}: the 95 % interval of the paired ratio lies above it"
@@ -345,6 +348,7 @@ def run(build, config, out_dir, pairs=16, block_s=8.0, settle_s=2.0, seed=1):
     rispad = subprocess.Popen(bench_command(build, config, telemetry, socket_path, cpu),
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     order_rng = random.Random(seed)
+    started = time.monotonic()
     blocks, loads, load_average = [], [], []
     try:
         for _ in range(200):
@@ -363,8 +367,8 @@ def run(build, config, out_dir, pairs=16, block_s=8.0, settle_s=2.0, seed=1):
                 load_average.append(blocks[-1]["load_average_1"])
                 if "load" in blocks[-1]:
                     loads.append(blocks[-1]["load"])
-                print(f"  pair {pair + 1}/{pairs}: {condition:<7} (load average {load_average[-1]:.1f})", flush=True)
-                print(f"  pair {pair + 1}/{pairs} {condition:<7} load average {load_average[-1]:.1f}", flush=True)
+                print(f"  pair {pair + 1}/{pairs}: {condition:<7} (load average {load_average[-1]:.1f}, "
+                      f"{time.monotonic() - started:.0f} s)", flush=True)
     finally:
         rispad.send_signal(signal.SIGTERM)
         log = rispad.communicate(timeout=30)[0]

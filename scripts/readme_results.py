@@ -62,9 +62,10 @@ def bench_section(path):
     if "live_view" in r:
         v = r["live_view"]
         w, o = v["with_page_and_5_subscribers_at_50_hz"], v["without"]
-        rows += [("(i) wake-up latency p99 without / with rispa-web's page open and 5 subscribers at 50 Hz",
-                  f"{o['p99']:.0f} / {w['p99']:.0f} µs, ratio {v['ratio_p99']:.2f} (median {o['median']:.0f} / "
-                  f"{w['median']:.0f} µs)", "ratio ≤ 1.10"),
+        rows += [("(i) wake-up latency, median of block p99s, without / with rispa-web's page open and 5 subscribers "
+                  "at 50 Hz", f"{o['p99']:.0f} / {w['p99']:.0f} µs, ratio {v['ratio_p99']:.2f}, paired "
+                  f"{v['paired_p99_ratio']['median']:.2f} (median {o['median']:.0f} / {w['median']:.0f} µs)",
+                  "ratio ≤ 1.10"),
                  ("(i) rispa-web subscribed at 50 Hz: peak RSS, CPU share of one core",
                   f"{v['rispa_web_peak_rss_mib']:.1f} MiB, {v['rispa_web_cpu_percent_of_one_core']:.1f} %", "")]
     lines = [f"Benchmarks (`scripts/bench`, {m.get('build_type', 'Release')} build, on {m['cpu']}, {m['cores']} cores, Linux {m['kernel']}; "

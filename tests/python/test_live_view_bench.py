@@ -59,7 +59,7 @@ def test_a_load_that_doubles_the_p99_is_above_the_limit():
 def test_noise_larger_than_the_effect_is_inconclusive():
     without = [100, 200, 100, 200, 100, 200, 100, 200]
     with_load = [200, 100, 200, 100, 200, 100, 200, 100]  # ratios 2 and 0.5, half each
-    result = live_view_bench.compare_blocks(blocks_of(without, with_load))
+    result = live_view_bench.compare_blocks(blocks_of(without, with_load))  # 8 pairs: enough for a verdict
     assert result["verdict"].startswith("inconclusive")
     assert result["without"]["block_p99_us"]["median"] == 150.0
     assert result["without"]["block_p99_us"]["iqr"] == 100.0
@@ -82,3 +82,8 @@ def test_load_figures_are_rates_over_the_block():
     assert figures["subscriber_skipped"] == [0, 3]
     assert figures["web_cpu_percent"] == pytest.approx(5.0)
     assert figures["browser_cpu_percent"] == pytest.approx(25.0)
+
+
+def test_too_few_pairs_give_no_verdict():
+    result = live_view_bench.compare_blocks(blocks_of([100, 200, 150], [300, 600, 450]))
+    assert result["verdict"].startswith("too few pairs")
