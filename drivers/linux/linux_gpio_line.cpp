@@ -16,9 +16,15 @@ constexpr std::uint32_t kMaxEventsPerDrain = 64;
   throw std::system_error(errno, std::generic_category(), what);
 }
 
+// "GPIO line 27 of gpiochip0 (54 lines)": a wrong offset or chip shows in the start-up error.
+std::string describe_line(LinuxGpioChip& chip, unsigned offset) {
+  return "GPIO line " + std::to_string(offset) + " of " + ::gpiod_chip_name(chip.handle()) + " (" +
+         std::to_string(::gpiod_chip_num_lines(chip.handle())) + " lines)";
+}
+
 gpiod_line* get_line(LinuxGpioChip& chip, unsigned offset) {
   gpiod_line* line = ::gpiod_chip_get_line(chip.handle(), offset);
-  if (line == nullptr) throw_errno("GPIO line " + std::to_string(offset));
+  if (line == nullptr) throw_errno(describe_line(chip, offset));
   return line;
 }
 }  // namespace
@@ -43,7 +49,7 @@ std::unique_ptr<LinuxGpioLine> LinuxGpioLine::output(LinuxGpioChip& chip, const 
   const int flags = config.active_low ? GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW : 0;
   // The value is set by the request itself, so the line never shows anything but its safe default.
   if (::gpiod_line_request_output_flags(line, consumer.c_str(), flags, initial_active ? 1 : 0) < 0) {
-    throw_errno("request output line " + std::to_string(config.offset) + " as " + consumer);
+    throw_errno("request " + describe_line(chip, config.offset) + " as an output for " + consumer);
   }
   return std::unique_ptr<LinuxGpioLine>(new LinuxGpioLine(line));
 }
@@ -54,12 +60,12 @@ std::unique_ptr<LinuxGpioLine> LinuxGpioLine::edge_input(LinuxGpioChip& chip, co
   int flags = config.active_low ? GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW : 0;
   if (pull_up) flags |= GPIOD_LINE_REQUEST_FLAG_BIAS_PULL_UP;
   if (::gpiod_line_request_both_edges_events_flags(line, consumer.c_str(), flags) < 0) {
-    throw_errno("request edge events on line " + std::to_string(config.offset) + " as " + consumer);
+    throw_errno("request edge events on " + describe_line(chip, config.offset) + " for " + consumer);
   }
   const int fd = ::gpiod_line_event_get_fd(line);
   if (fd < 0 || ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK) < 0) {
     ::gpiod_line_release(line);
-    throw_errno("non-blocking event fd of line " + std::to_string(config.offset));
+    throw_errno("non-blocking event fd of " + describe_line(chip, config.offset));
   }
   return std::unique_ptr<LinuxGpioLine>(new LinuxGpioLine(line));
 }

@@ -1,8 +1,12 @@
-# Kernel-in-the-loop checks: the Linux SocketCAN and i2c-dev backends against Debian's kernel
-# (vcan, i2c-stub) booted under qemu by scripts/kernel-test. kernel_checks runs inside the guest,
-# one process per TEST_CASE; valve_node_peer plays the CAN valve node there.
-add_executable(kernel_checks guest_i2c_checks.cpp guest_can_checks.cpp)
-target_link_libraries(kernel_checks PRIVATE rispa_catch_main rispa::drivers rispa_warnings)
+# Kernel-in-the-loop checks: the Linux SocketCAN, i2c-dev and libgpiod backends against Debian's
+# kernel (vcan, i2c-stub, and gpio-sim built out of tree by gpio_sim/build-gpio-sim) booted under
+# qemu by scripts/kernel-test. kernel_checks runs inside the guest, one process per TEST_CASE;
+# valve_node_peer plays the CAN valve node there. The GPIO checks include rispad's control loop on
+# the simulated plant with its lines on gpio-sim (config/sim.toml, copied into the guest).
+add_executable(kernel_checks guest_i2c_checks.cpp guest_can_checks.cpp guest_gpio_checks.cpp
+               guest_daemon_gpio_checks.cpp)
+target_link_libraries(kernel_checks PRIVATE rispa_catch_main rispa::drivers rispa::daemon rispa_warnings)
+target_compile_definitions(kernel_checks PRIVATE RISPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(valve_node_peer valve_node_peer.cpp)
 target_link_libraries(valve_node_peer PRIVATE rispa_warnings)
@@ -19,6 +23,6 @@ else()
   set(rispa_kernel_test_command ${PROJECT_SOURCE_DIR}/scripts/kernel-test --checks $<TARGET_FILE:kernel_checks>
       --peer $<TARGET_FILE:valve_node_peer>)
 endif()
-add_test(NAME "kernel:linux backends under qemu (vcan0, i2c-stub)" COMMAND ${rispa_kernel_test_command})
-set_tests_properties("kernel:linux backends under qemu (vcan0, i2c-stub)" PROPERTIES
+add_test(NAME "kernel:linux backends under qemu (vcan0, i2c-stub, gpio-sim)" COMMAND ${rispa_kernel_test_command})
+set_tests_properties("kernel:linux backends under qemu (vcan0, i2c-stub, gpio-sim)" PROPERTIES
   LABELS kernel SKIP_RETURN_CODE 4 TIMEOUT 180)

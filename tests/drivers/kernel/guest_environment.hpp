@@ -4,9 +4,15 @@
 // Run anywhere else (a machine with vcan0 and i2c-stub loaded by hand), a missing device skips.
 //   RISPA_I2C_BUS  default /dev/i2c-0   (i2c-stub chip_addr=0x60,0x70)
 //   RISPA_CAN_IF   default vcan0
+//   RISPA_GPIO_CHIP, RISPA_GPIO_SIM_SYSFS   a gpio-sim chip and its platform device's sysfs directory
+//                  (.../gpio-sim.N/gpiochipM, with sim_gpioK/value and pull); no defaults
+//   RISPA_GPIO_SIM_UNAVAILABLE   set by the guest when gpio-sim could not be built or loaded: the
+//                  reason, and the GPIO checks skip with it
+//   RISPA_CONFIG   the daemon's simulated-rig configuration (default: the source tree's config/sim.toml)
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "../../support/skip.hpp"
@@ -36,6 +42,37 @@ inline void require_can() {
   if (!drivers::linux_backend::can_interface_exists(can_interface())) {
     missing("CAN interface " + can_interface() + " absent (ip link add dev vcan0 type vcan)");
   }
+}
+
+// The gpio-sim chip the guest created (lines named as config/sim.toml numbers them).
+inline std::string gpio_chip() { return env_or("RISPA_GPIO_CHIP", ""); }
+inline std::string gpio_sim_line_file(unsigned offset, const char* attribute) {
+  return env_or("RISPA_GPIO_SIM_SYSFS", "") + "/sim_gpio" + std::to_string(offset) + "/" + attribute;
+}
+inline void require_gpio_sim() {
+  const std::string unavailable = env_or("RISPA_GPIO_SIM_UNAVAILABLE", "");
+  // Not a failure in the guest either: the module is built from Debian's sources on the host, and
+  // a host without them (no linux-headers, no package registry) cannot have it.
+  if (!unavailable.empty()) rispa::testing::skip_test("gpio-sim unavailable: " + unavailable);
+  if (gpio_chip().empty() || !std::filesystem::exists(gpio_sim_line_file(0, "value"))) {
+    missing("gpio-sim chip (RISPA_GPIO_CHIP '" + gpio_chip() + "', RISPA_GPIO_SIM_SYSFS '" +
+            env_or("RISPA_GPIO_SIM_SYSFS", "") + "')");
+  }
+}
+// The line's physical level as gpio-sim holds it: an output's driven value, an input's pull.
+inline int gpio_sim_level(unsigned offset) {
+  std::ifstream file(gpio_sim_line_file(offset, "value"));
+  int level = -1;
+  file >> level;
+  return level;
+}
+// Pulls an input line up or down, as a button or a wire to ground would; gpio-sim raises the edge
+// event on the requested line when its level changes.
+inline void gpio_sim_pull(unsigned offset, bool up) {
+  std::ofstream file(gpio_sim_line_file(offset, "pull"));
+  file << (up ? "pull-up" : "pull-down");
+  file.close();
+  REQUIRE(file.good());
 }
 
 }  // namespace rispa::kernel_checks

@@ -1,0 +1,143 @@
+#pragma once
+// rispad's control loop on the simulated plant, with its three GPIO lines on the gpio-sim chip: the
+// lines are opened by LinuxTransports exactly as on the board, the sensors and the valve node are
+// the simulated rig's. The loop is stepped one period at a time on a virtual clock.
+#include <catch2/catch.hpp>
+#include <memory>
+#include <string>
+
+#include "guest_environment.hpp"
+#include "rispa/daemon/configuration.hpp"
+#include "rispa/daemon/control_loop.hpp"
+#include "rispa/daemon/device_hardware.hpp"
+#include "rispa/daemon/linux_transports.hpp"
+#include "rispa/daemon/mailbox.hpp"
+#include "rispa/daemon/program.hpp"
+#include "rispa/daemon/program_request.hpp"
+#include "rispa/daemon/published_status.hpp"
+#include "rispa/daemon/sim_transports.hpp"
+#include "rispa/service/log_channel.hpp"
+#include "rispa/service/periodic_clock.hpp"
+#include "rispa/service/timing_stats.hpp"
+
+namespace rispa::kernel_checks {
+
+// config/sim.toml's [gpio] lines; the guest's gpio-sim chip has kSimLineCount lines named after them.
+constexpr unsigned kValveEnableLine = 17;
+constexpr unsigned kStatusLine = 22;
+constexpr unsigned kEstopLine = 27;
+constexpr unsigned kSimLineCount = 32;
+
+inline daemon::Configuration gpio_configuration() {
+  auto configuration =
+      daemon::load_configuration(env_or("RISPA_CONFIG", RISPA_SOURCE_DIR "/config/sim.toml"));
+  configuration.daemon.gpio.chip = gpio_chip();
+  const auto& gpio = configuration.daemon.gpio;
+  REQUIRE(gpio.valve_enable.offset == kValveEnableLine);
+  REQUIRE(gpio.estop.offset == kEstopLine);
+  REQUIRE(gpio.status_led);
+  REQUIRE(gpio.status_led->offset == kStatusLine);
+  return configuration;
+}
+
+// valve_enable to the real line and to the simulated rig's, whose valve node powers its outputs
+// from it (the plant would otherwise see the regulators unpowered); read back from the real line.
+class TeeGpioLine final : public drivers::GpioLine {
+ public:
+  TeeGpioLine(drivers::GpioLine& real, drivers::GpioLine& simulated) noexcept
+      : real_(real), sim_(simulated) {}
+  drivers::IoStatus set_value(bool active) noexcept override {
+    (void)sim_.set_value(active);
+    return real_.set_value(active);
+  }
+  drivers::IoResult<bool> get_value() noexcept override { return real_.get_value(); }
+  drivers::IoResult<std::uint32_t> drain_edge_events() noexcept override { return real_.drain_edge_events(); }
+
+ private:
+  drivers::GpioLine& real_;
+  drivers::GpioLine& sim_;
+};
+
+class GpioSimTransports final : public daemon::Transports {
+ public:
+  explicit GpioSimTransports(const daemon::Configuration& configuration)
+      : sim_(configuration),
+        linux_(configuration),
+        valve_enable_(linux_.valve_enable(), sim_.valve_enable()) {}
+  drivers::vcnl4040::Vcnl4040Array::BusProvider bus_provider() override { return sim_.bus_provider(); }
+  drivers::CanSocket& can() override { return sim_.can(); }
+  drivers::CanBusMonitor& can_monitor() override { return sim_.can_monitor(); }
+  drivers::GpioLine& valve_enable() override { return valve_enable_; }
+  drivers::GpioLine& estop() override { return linux_.estop(); }
+  drivers::GpioLine* status_led() override { return linux_.status_led(); }
+  void advance(std::chrono::nanoseconds now, std::chrono::nanoseconds period) noexcept override {
+    sim_.advance(now, period);
+  }
+  void begin_period() noexcept override { sim_.begin_period(); }
+
+ private:
+  daemon::SimTransports sim_;
+  daemon::LinuxTransports linux_;
+  TeeGpioLine valve_enable_;
+};
+
+class GpioSimRig {
+ public:
+  // `program_json` is armed once the self-test passes.
+  explicit GpioSimRig(const std::string& program_json)
+      : configuration_(gpio_configuration()),
+        hardware_(configuration_, std::make_unique<GpioSimTransports>(configuration_)),
+        clock_(configuration_.daemon.loop.period_ns),
+        log_([](service::Severity, const std::string&) {}),
+        timing_(configuration_.daemon.loop.period_ns) {
+    const daemon::ProgramSpec spec = daemon::program_spec_from_json(nlohmann::json::parse(program_json),
+                                                                    configuration_.hcs_count(), "check");
+    auto program = daemon::ProgramBuilder(configuration_)
+                       .build(spec, std::vector<double>(configuration_.hcs_count(), 0.0));
+    const auto problems = hardware_.initialise(std::chrono::nanoseconds{clock_.now_ns()});
+    REQUIRE(problems.empty());
+    daemon::LoopServices services;
+    services.log = &log_;
+    services.timing = &timing_;
+    daemon::LoopOptions options;
+    options.arm_at_start = true;
+    options.virtual_time = true;
+    loop_ = std::make_unique<daemon::ControlLoop>(configuration_, hardware_, mailbox_, status_, services,
+                                                  options, std::move(program));
+    clock_.restart();
+    loop_->begin(clock_.now_ns());
+  }
+  ~GpioSimRig() { loop_->finish(clock_.now_ns()); }
+  GpioSimRig(const GpioSimRig&) = delete;
+  GpioSimRig& operator=(const GpioSimRig&) = delete;
+  GpioSimRig(GpioSimRig&&) = delete;
+  GpioSimRig& operator=(GpioSimRig&&) = delete;
+
+  void step(int periods = 1) {
+    for (int i = 0; i < periods; ++i) loop_->cycle(clock_.wait_next());
+  }
+  // Steps until `state` (at most max_periods); returns the periods it took, -1 if never.
+  int step_until(daemon::State state, int max_periods) {
+    for (int i = 1; i <= max_periods; ++i) {
+      step();
+      if (loop_->state() == state) return i;
+    }
+    return -1;
+  }
+  [[nodiscard]] daemon::ControlLoop& loop() noexcept { return *loop_; }
+  [[nodiscard]] daemon::Mailbox& mailbox() noexcept { return mailbox_; }
+  [[nodiscard]] daemon::PublishedStatus& status() noexcept { return status_; }
+  [[nodiscard]] daemon::DeviceHardware& hardware() noexcept { return hardware_; }
+
+ private:
+  daemon::Configuration configuration_;
+  daemon::DeviceHardware hardware_;
+  service::VirtualClock clock_;
+  service::LogChannel log_;
+  service::TimingStats timing_;
+  daemon::Mailbox mailbox_;
+  daemon::PublishedStatus status_;
+  std::unique_ptr<daemon::ControlLoop> loop_;
+};
+
+}  // namespace rispa::kernel_checks
