@@ -20,7 +20,7 @@ using rispa::kernel_checks::kEstopLine;
 using rispa::kernel_checks::kStatusLine;
 using rispa::kernel_checks::kValveEnableLine;
 
-TEST_CASE("gpio: rispad's lines requested on gpio-sim, valve_enable and status low until driven") {
+TEST_CASE("gpio: rispad's lines requested on gpio-sim with valve_enable and status low until driven") {
   rispa::kernel_checks::require_gpio_sim();
   gpio_sim_pull(kEstopLine, true);  // released
   const auto configuration = rispa::kernel_checks::gpio_configuration();
@@ -86,7 +86,7 @@ TEST_CASE("gpio: e-stop level and edges as the board lines driver polls them") {
   CHECK(lines.status().find("estop released, estop edges 4") != std::string::npos);
 }
 
-TEST_CASE("gpio: a missing chip, a line the chip lacks and a line in use refused at start") {
+TEST_CASE("gpio: a missing chip or a line the chip lacks or a line in use is refused at start") {
   rispa::kernel_checks::require_gpio_sim();
   gpio_sim_pull(kEstopLine, true);
   auto configuration = rispa::kernel_checks::gpio_configuration();
