@@ -254,10 +254,13 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
     return builder.request({{"cmd", "program"}, {"type", "trajectory"}, {"file", long_csv}});
   });
   std::this_thread::sleep_for(100ms);
+  // Each time includes starting a rispactl process (up to a second for an ASan build on a loaded 2-core
+  // machine); a socket the adversaries had blocked would answer only after rispactl's 5 s timeout.
+  constexpr auto kOperatorReplyBound = 2000ms;
   const CtlResult stop = rispactl(socket, "stop", scratch.file("stop.out"));
   INFO("rispactl stop: " << stop.out);
   CHECK(stop.code == 0);
-  CHECK(stop.took < 1000ms);
+  CHECK(stop.took < kOperatorReplyBound);
   CHECK(json::parse(stop.out)["state"] == "hold");
   const json built = build.get();
   INFO(built.dump());
@@ -267,12 +270,12 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
   std::this_thread::sleep_for(300ms);
   const CtlResult status = rispactl(socket, "status", scratch.file("status.out"));
   CHECK(status.code == 0);
-  CHECK(status.took < 1000ms);
+  CHECK(status.took < kOperatorReplyBound);
   CHECK(json::parse(status.out)["state"] == "hold");
   const CtlResult disarm = rispactl(socket, "disarm", scratch.file("disarm.out"));
   INFO("rispactl disarm: " << disarm.out);
   CHECK(disarm.code == 0);
-  CHECK(disarm.took < 1000ms);
+  CHECK(disarm.took < kOperatorReplyBound);
   WARN("with the adversaries connected: rispactl stop "
        << stop.took.count() << " ms (during a build), status " << status.took.count() << " ms, disarm "
        << disarm.took.count() << " ms");
