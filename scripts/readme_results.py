@@ -80,6 +80,15 @@ def bench_section(path):
     return lines
 
 
+def previous_bench_section(readme_text):
+    """The README's current Benchmarks subsection (up to the end marker), or nothing."""
+    start = readme_text.find("### Benchmarks")
+    end = readme_text.find(END)
+    if start < 0 or end < start:
+        return []
+    return readme_text[start:end].rstrip().splitlines() + [""]
+
+
 def main():
     os.makedirs(EVIDENCE, exist_ok=True)
     lines = [BEGIN, "", "_Written by `scripts/readme_results.py` from `results/`; plots copied to `tests/results/`._", ""]
@@ -103,16 +112,18 @@ def main():
                 shutil.copyfile(source, os.path.join(EVIDENCE, target))
                 lines.append(f"![{scenario} {plot}](tests/results/{target})")
         lines.append("")
+    readme = os.path.join(ROOT, "README.md")
+    with open(readme, encoding="utf-8") as handle:
+        text = handle.read()
     bench = os.path.join(RESULTS, "bench", "bench.json")
     if os.path.exists(bench):
         found = True
         lines += ["### Benchmarks", ""] + bench_section(bench) + [""]
+    else:  # not measured again: the section as the last scripts/bench left it
+        lines += previous_bench_section(text)
     if not found:
         sys.exit("readme_results: nothing in results/: run scripts/run-sim and scripts/bench first")
     lines.append(END)
-    readme = os.path.join(ROOT, "README.md")
-    with open(readme, encoding="utf-8") as handle:
-        text = handle.read()
     if BEGIN not in text or END not in text:
         sys.exit(f"readme_results: README.md has no {BEGIN} ... {END} markers")
     head, rest = text.split(BEGIN, 1)

@@ -52,11 +52,9 @@ ControlStatus Controller::update(const ProgramPlan& plan, double t_s, std::span<
     estimator.update(plan.estimator(), i, applied_pressure_kpa[i], measured_r_mm[i]);
     const EstimatorVector& x = estimator.state();
     plan.gains(i, sample, x(0), c.mode, g);
-    // The design model's pressure state is the effective pressure p + d (the set-point v = u + d passes the
-    // same lag), so the law is v = u_ff - K [r, r', theta, theta', p + d] and the command u = v - d.
-    DesignVector xd = x.head<kDesignStates>();
-    xd(4) += x(5);
-    const double u_kpa = g.u_ff_kpa - g.k.dot(xd) - x(5);
+    // The estimator's pressure state is the effective pressure, the lag's response to v = u + d (d enters
+    // before the lag, estimator.cpp), as the design model's: the law is v = u_ff - K x, the command v - d.
+    const double u_kpa = g.u_ff_kpa - g.k.dot(x.head<kDesignStates>()) - x(5);
     command_kpa[i] = std::clamp(u_kpa, c.pressure_min_pa * 1e-3, c.pressure_max_pa * 1e-3);
     if (!std::isfinite(command_kpa[i])) command_kpa[i] = 0.0;
   }

@@ -13,12 +13,14 @@ EstimatorModel::EstimatorModel(const std::vector<model::HcsParameters>& hcs, con
   gamma_.assign(hcs.size() * grid, EstimatorVector::Zero());
   for (std::size_t i = 0; i < hcs.size(); ++i) {
     for (int j = 0; j < c.grid_points; ++j) {
-      // [x5, d], d entering like the pressure.
+      // [x5, d], d entering like the command, before the regulator lag: x5's pressure is the effective one
+      // (the lag's response to u + d), which the design model's pressure state is. A mismatch of the rig
+      // that varies with the motion (its stiffness or damping) is then estimated as the input that, through
+      // the lag, explains it, so the law's u = v - d cancels it where it acts rather than one lag late.
       const DesignModel m = design_model(hcs[i], grid_r_mm(c, j) * 1e-3, 0.0);
       EstimatorMatrix a6 = EstimatorMatrix::Zero();
       a6.topLeftCorner<kDesignStates, kDesignStates>() = m.a;
-      a6.block<kDesignStates, 1>(0, kDesignStates) = m.a.block<kDesignStates, 1>(0, 4);
-      a6(4, 5) = 0.0;
+      a6.block<kDesignStates, 1>(0, kDesignStates) = m.b;
       EstimatorVector b6 = EstimatorVector::Zero();
       b6.head<kDesignStates>() = m.b;
       const std::size_t cell = i * grid + static_cast<std::size_t>(j);
@@ -45,11 +47,12 @@ void HcsEstimator::start(const model::HcsParameters& h, const EstimatorModel& mo
   const double p_kpa = pressure_kpa;
   x_.setZero();
   x_(0) = r_mm;
-  x_(4) = p_kpa;
-  // At rest: k r = A_b (p + d), with r in m and p in Pa: the 1e-3 of mm → m and the 1e-3 of Pa → kPa.
+  // At rest: k r = A_b p, p the effective pressure (the lag settled at u + d), with r in m and p in Pa: the
+  // 1e-3 of mm → m and the 1e-3 of Pa → kPa.
   const double p_rest_kpa = h.stiffness_n_per_m * r_mm * 1e-3 / h.bellows_area_m2 * 1e-3;
   x_(5) = model.with_disturbance() ? p_rest_kpa - p_kpa : 0.0;
-  x_(2) = h.lever_arm_m * h.bellows_area_m2 * (p_kpa + x_(5)) * 1e3 / h.torsional_stiffness_n_m_per_rad;
+  x_(4) = p_kpa + x_(5);
+  x_(2) = h.lever_arm_m * h.bellows_area_m2 * x_(4) * 1e3 / h.torsional_stiffness_n_m_per_rad;
   p_.setZero();
   p_.diagonal() << model.sensor_variance_mm2(), 1.0, 1e-4, 1e-4, 1.0, model.with_disturbance() ? 4.0 : 0.0;
 }
