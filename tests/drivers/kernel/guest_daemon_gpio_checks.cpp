@@ -43,7 +43,8 @@ void reset_and_rearm(GpioSimRig& rig) {
 }
 }  // namespace
 
-TEST_CASE("gpio: the control loop drives valve_enable high on arm and low on an e-stop press (level and edge)") {
+TEST_CASE(
+    "gpio: the control loop drives valve_enable high on arm and low on an e-stop press (level and edge)") {
   rispa::kernel_checks::require_gpio_sim();
   gpio_sim_pull(kEstopLine, true);  // released
   GpioSimRig rig(kProgram);
