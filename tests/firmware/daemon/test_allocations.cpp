@@ -166,11 +166,13 @@ TEST_CASE("the control loop does not allocate with five subscribers streaming ev
   std::atomic<bool> done{false};
   for (std::size_t i = 0; i < 5; ++i) {
     subscribers.push_back(std::make_unique<rispa::testing::Subscriber>());
-    server.add(subscribers[i]->give(), rispa::daemon::parse_subscription(
-                                           nlohmann::json::parse(R"({"rate_hz":50,"status_hz":10})"), 50.0));
-    readers.emplace_back([&, i] {
+    // The reader holds its own subscriber: the vector reallocates as the next ones are added.
+    rispa::testing::Subscriber* const subscriber = subscribers.back().get();
+    server.add(subscriber->give(), rispa::daemon::parse_subscription(
+                                       nlohmann::json::parse(R"({"rate_hz":50,"status_hz":10})"), 50.0));
+    readers.emplace_back([&, i, subscriber] {
       while (!done.load()) {
-        const auto line = subscribers[i]->next(std::chrono::milliseconds(100));
+        const auto line = subscriber->next(std::chrono::milliseconds(100));
         if (line && (*line)["type"] == "sample") ++samples[i];
       }
     });

@@ -156,9 +156,10 @@ TEST_CASE("a slow subscriber is decimated and never holds the loop back", "[daem
   server.add(reader.give(), parse_subscription(nlohmann::json::parse(R"({"status_hz":0})"), 50.0));
   server.add(sleeper.give(), parse_subscription(nlohmann::json::parse(R"({"status_hz":0})"), 50.0));
   REQUIRE(reader.next());
-  // 4000 records as fast as the producer goes: the sleeper's socket buffer and then its 64 KiB fill.
+  // 4000 records at 2 kHz, 40 times the loop's rate: the sleeper's socket buffer and then its 64 KiB fill,
+  // while a reader that reads keeps up even under ThreadSanitizer on a loaded machine (at 10 kHz it did not).
   const auto start = std::chrono::steady_clock::now();
-  std::thread producer([&] { publish(*ring, 4000, std::chrono::microseconds(100)); });
+  std::thread producer([&] { publish(*ring, 4000, std::chrono::microseconds(500)); });
   uint64_t last_seq = 0;
   int samples = 0;
   while (auto sample = reader.next_sample()) {
