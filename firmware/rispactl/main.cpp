@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "calibrate_sensors.hpp"
+#include "identify_rig.hpp"
 #include "requests.hpp"
 #include "rispa/service/command_client.hpp"
 #include "watch.hpp"
@@ -114,6 +115,19 @@ int main(int argc, char** argv) {
   bool non_interactive = false;
   sensors->add_flag("--non-interactive", non_interactive,
                     "never prompt (scripts: the gauge blocks are in place when each point is collected)");
+  rispa::commissioning::IdentifyRigOptions identification;
+  auto* identify = app.add_subcommand(
+      "identify",
+      "commissioning: identify each HCS's k, c and tau open loop (rispad idle and healthy); write and "
+      "include identified_model.toml");
+  identify->add_option("--hcs", identification.hcs, "N (1-based) or all")->capture_default_str();
+  identify->add_option("--output", identification.output,
+                       "only write this file (default: identified_model.toml beside rispad's configuration, "
+                       "which then includes it)");
+  identify->add_option("--json", identification.json, "also write the report as JSON here");
+  app.add_subcommand("reload-model",
+                     "read the configuration's model again (with its includes) and plan on it from the next "
+                     "arm (rispad disarmed)");
   std::vector<std::string> stream_args;
   app.add_subcommand("stream", "send reference values (key=value... or lines from stdin)")
       ->add_option("args", stream_args, "e.g. z_mm=1,2,3,4,5");
@@ -152,6 +166,15 @@ int main(int argc, char** argv) {
                  ? kOk
                  : kErrorReply;
     }
+    if (cmd == "identify") {
+      // Each reply is short (the record comes in pieces); the run itself is polled for.
+      rispa::service::CommandClient client(socket_path, std::chrono::milliseconds(timeout_ms));
+      return rispa::commissioning::identify_rig(
+                 [&client](const nlohmann::json& request) { return client.request(request); }, identification,
+                 std::cout) == 0
+                 ? kOk
+                 : kErrorReply;
+    }
     nlohmann::json request;
     const bool from_stdin = cmd == "stream" && stream_args.empty();
     if (cmd == "program") {
@@ -167,7 +190,8 @@ int main(int argc, char** argv) {
     } else {
       request = rispa::ctl::simple_request(cmd);
     }
-    const bool builds = cmd == "program" || cmd == "stream" || cmd == "arm" || cmd == "protocol";
+    const bool builds =
+        cmd == "program" || cmd == "stream" || cmd == "arm" || cmd == "protocol" || cmd == "reload-model";
     if (builds && timeout_option->count() == 0) timeout_ms = kBuildTimeoutMs;
     rispa::service::CommandClient client(socket_path, std::chrono::milliseconds(timeout_ms));
     return from_stdin ? stream_stdin(client) : print_reply(client.request(request));

@@ -11,6 +11,8 @@ add_library(rispa_daemon
   src/envelope_guard.cpp
   src/fault.cpp
   src/hardware_factory.cpp
+  src/identify_command.cpp
+  src/reload_model_command.cpp
   src/inject_command.cpp
   src/calibrate_command.cpp
   src/linux_transports.cpp

@@ -79,6 +79,10 @@ nlohmann::json DaemonCommands::status() const {
   reply["saturated_s"] = published(status_.saturated_s);
   reply["saturated_for_s"] = published(status_.saturated_for_s);
   reply["protocol"] = protocols_->status();
+  if (configuration_.model_in_use) {
+    const auto [file, reloads] = configuration_.model_in_use->source();
+    reply["model"] = {{"file", file}, {"reloads", reloads}};
+  }
   if (status_extra_) reply.update(status_extra_());
   return reply;
 }
@@ -322,6 +326,8 @@ service::CommandResult DaemonCommands::handle(const std::string& cmd, const nloh
   if (cmd == "mark") return mark(request);
   if (cmd == "inject") return inject_command(request, sim_faults_, configuration_, status_, answer_timeout_);
   if (cmd == "calibrate") return calibrate_command(request, calibration_, configuration_, status_);
+  if (cmd == "identify") return identify(request);
+  if (cmd == "reload-model") return reload_model(request);
   return service::error_reply("unknown command '" + config::bounded(cmd) + "'");
 }
 

@@ -136,6 +136,7 @@ Configuration read_root(const toml::table& root_table, const std::string& file) 
   }
   check_programs(root, configuration);
   root.reject_unknown_keys();
+  configuration.model_in_use = std::make_shared<ModelInUse>(configuration.model, file);
   return configuration;
 }
 

@@ -351,6 +351,13 @@ void ControlLoop::wait_for_plan(const control::ProgramPlan& plan, double t_s) no
 
 void ControlLoop::run_controller(double period_s) noexcept {
   (void)period_s;
+  if (program_->identification) {
+    // Open loop: the excitation's pressure commands, then the same shaper, guard and fault path as a
+    // controller's. The excited HCS is the telemetry's phase.
+    phase_ = program_->identification->command_kpa(program_t_s_,
+                                                   std::span<double>(law_command_kpa_.data(), hcs_count_));
+    return;
+  }
   const bool own = holding_own_plan_ || !program_->hold_plan;
   const control::ProgramPlan& plan = own ? *program_->plan : *program_->hold_plan;
   const double t_s = own ? program_t_s_ : static_cast<double>(now_ns_ - hold_start_ns_) * 1e-9;
@@ -487,6 +494,7 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
   }
   applied_kpa_ = command_kpa_;
   watch_saturation(actuating);
+  record_identification(actuating);
 
   // 8. Telemetry and status.
   if (hardware_.has_truth()) hardware_.truth(std::span<double>(truth_mm_.data(), hcs_count_));
@@ -512,6 +520,15 @@ void ControlLoop::cycle(const service::TickInfo& tick) noexcept {
 
   // 10. The period passes (simulated plant and mocks; nothing on the board).
   hardware_.advance(now, period);
+}
+
+void ControlLoop::record_identification(bool actuating) noexcept {
+  IdentificationSampler* sampler = services_.identification_sampler;
+  if (sampler == nullptr || !actuating || state_ != State::running || !program_->identification ||
+      phase_ == 0)
+    return;
+  const std::size_t i = phase_ - 1U;
+  sampler->record(phase_, command_kpa_[i], measurement_.position_mm[i]);
 }
 
 int64_t ControlLoop::exec_clock_ns() const noexcept {

@@ -6,6 +6,7 @@
 #include <system_error>
 #include <thread>
 
+#include "rispa/control/excitation.hpp"
 #include "rispa/daemon/can_bus_watch.hpp"
 #include "rispa/daemon/check_rt.hpp"
 #include "rispa/daemon/command_handler.hpp"
@@ -67,6 +68,12 @@ struct Runtime {
   std::unique_ptr<ControlLoop> loop;
   std::unique_ptr<RecordBroadcast> broadcast = std::make_unique<RecordBroadcast>();  // for subscriptions
   CountSampler count_sampler;
+  // The longest identify program's record: every HCS in turn, a period each (a little spare).
+  IdentificationSampler identification_sampler{
+      configuration.hcs_count() *
+      (static_cast<std::size_t>(control::Excitation::duration_s() * 1e9 /
+                                static_cast<double>(configuration.daemon.loop.period_ns)) +
+       2)};
   service::RtReport rt_report;
   std::atomic<bool> rt_done{false};
   // The machine's real-time readiness (rispad --check-rt without the measurement), read once at start.
@@ -297,6 +304,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
       configuration, rt.mailbox, rt.status, [&rt] { return status_extra(rt); }, [&rt] { return stats(rt); });
   commands.set_sim_faults(rt.hardware->transports().sim_fault_requests());
   commands.set_calibration_sampling(&rt.count_sampler, rt.hardware->transports().sim_hold_requests());
+  commands.set_identification_sampling(&rt.identification_sampler);
   commands.set_log(log_line);
   if (rt.telemetry) commands.set_markers(&rt.markers);
   commands.protocols().set_summary(rt.summary.get());
@@ -309,8 +317,9 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     }
   }
 
-  LoopServices services{rt.log.get(), rt.telemetry.get(), &rt.notifier,       rt.timing.get(),
-                        &g_shutdown,  &rt.exception,      rt.broadcast.get(), &rt.count_sampler};
+  LoopServices services{rt.log.get(),       rt.telemetry.get(), &rt.notifier,
+                        rt.timing.get(),    &g_shutdown,        &rt.exception,
+                        rt.broadcast.get(), &rt.count_sampler,  &rt.identification_sampler};
   LoopOptions loop_options;
   loop_options.duration_s = options.duration_s;
   loop_options.arm_at_start = configuration.daemon.program.arm_at_start;

@@ -42,6 +42,8 @@ const char* plan_length_key(ProgramKind kind) {
       return "name";
     case ProgramKind::trajectory:
       return "file";
+    case ProgramKind::identify:
+      return "hcs";
     case ProgramKind::stream:
     case ProgramKind::rest:
     case ProgramKind::hold:
@@ -123,6 +125,7 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
     case ProgramKind::stream:
     case ProgramKind::rest:
     case ProgramKind::hold:
+    case ProgramKind::identify:  // its levels stay within the stroke (excitation_level_max_kpa)
     case ProgramKind::none:
       break;
   }
@@ -154,7 +157,8 @@ std::shared_ptr<const model::Reference> ProgramBuilder::make_reference(
     case ProgramKind::stream:  // hold where the ring is; streamed set-points then move it (transition())
     case ProgramKind::hold:
       return std::make_shared<model::RegulationReference>(to_metres(start_mm), to_metres(start_mm), 0.5);
-    case ProgramKind::rest: {  // vented: the reference is the ring at rest (never tracked)
+    case ProgramKind::rest:        // vented: the reference is the ring at rest (never tracked)
+    case ProgramKind::identify: {  // open loop: the reference is the ring at rest (never tracked)
       const std::vector<double> rest_m(n, 0.0);
       return std::make_shared<model::RegulationReference>(rest_m, rest_m, 0.5);
     }
@@ -193,15 +197,37 @@ std::shared_ptr<const control::ProgramPlan> plan_or_throw(control::PlanResult re
 }
 }  // namespace
 
+std::shared_ptr<const model::RingParameters> ProgramBuilder::model_in_use() const {
+  if (configuration_->model_in_use) return configuration_->model_in_use->get();
+  return {std::shared_ptr<const model::RingParameters>(), &configuration_->model};  // not owned
+}
+
+std::shared_ptr<const IdentificationRun> ProgramBuilder::identification_run(const ProgramSpec& spec) const {
+  const std::shared_ptr<const model::RingParameters> model = model_in_use();
+  const LimitsConfig& limits = configuration_->daemon.limits;
+  std::vector<control::Excitation> excitations;
+  for (std::size_t i = 0; i < model->hcs.size(); ++i) {
+    const model::HcsParameters& hcs = model->hcs[i];
+    const double p_max_kpa = limits.p_max_kpa[std::min(i, limits.p_max_kpa.size() - 1)];
+    excitations.emplace_back(control::excitation_level_max_kpa(p_max_kpa, hcs.stiffness_n_per_m,
+                                                               hcs.bellows_area_m2, hcs.stroke_m),
+                             limits.rate_limit_kpa_per_s);
+  }
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < model->hcs.size(); ++i)
+    if (spec.identify_hcs == 0 || spec.identify_hcs == i + 1) order.push_back(i);
+  return std::make_shared<IdentificationRun>(std::move(excitations), std::move(order));
+}
+
 std::shared_ptr<const control::ProgramPlan> ProgramBuilder::make_plan(
     std::shared_ptr<const model::Reference> reference) const {
-  return plan_or_throw(control::ProgramPlan::build(configuration_->model, configuration_->controller,
+  return plan_or_throw(control::ProgramPlan::build(*model_in_use(), configuration_->controller,
                                                    std::move(reference), plan_options()));
 }
 
 std::shared_ptr<const control::ProgramPlan> ProgramBuilder::make_plan(
     std::unique_ptr<model::TrajectoryStream> stream) const {
-  return plan_or_throw(control::ProgramPlan::build(configuration_->model, configuration_->controller,
+  return plan_or_throw(control::ProgramPlan::build(*model_in_use(), configuration_->controller,
                                                    std::move(stream), plan_options()));
 }
 
@@ -253,6 +279,10 @@ std::unique_ptr<Program> ProgramBuilder::build(const ProgramSpec& spec,
     program->reference = checked_reference(spec, start_mm);
     program->plan = make_plan(program->reference);
     if (spec.kind == ProgramKind::regulation) end_s = program->reference->duration_s();
+    if (spec.kind == ProgramKind::identify) {
+      program->identification = identification_run(spec);
+      end_s = program->identification->duration_s();
+    }
   }
   if (spec.duration_s > 0.0) end_s = spec.duration_s;
   program->end_s = end_s;

@@ -264,7 +264,7 @@ SocketConfig parse_socket(SectionReader& section) {
 ProgramSpec parse_program_spec(SectionReader& section, std::size_t channel_count) {
   ProgramSpec spec;
   const std::string type = section.choice_or(
-      "type", "none", {"none", "regulation", "peristalsis", "preset", "trajectory", "stream"});
+      "type", "none", {"none", "regulation", "peristalsis", "preset", "trajectory", "stream", "identify"});
   spec.on_end =
       section.choice_or("on_end", "hold", {"hold", "idle"}) == "hold" ? ProgramEnd::hold : ProgramEnd::idle;
   spec.duration_s = section.number_or("duration_s", 0.0, 0.0, 1e7);
@@ -311,6 +311,12 @@ ProgramSpec parse_program_spec(SectionReader& section, std::size_t channel_count
   } else if (type == "trajectory") {
     spec.kind = ProgramKind::trajectory;
     spec.trajectory_file = section.string("file");
+  } else if (type == "identify") {
+    // Open loop, vented at the end whatever on_end says: nothing holds the ring without a controller.
+    spec.kind = ProgramKind::identify;
+    spec.identify_hcs =
+        static_cast<std::size_t>(section.integer_or("hcs", 0, 0, static_cast<int64_t>(channel_count)));
+    spec.on_end = ProgramEnd::idle;
   } else {
     spec.kind = ProgramKind::stream;
   }
@@ -352,6 +358,8 @@ const char* to_string(ProgramKind kind) noexcept {
       return "rest";
     case ProgramKind::hold:
       return "hold";
+    case ProgramKind::identify:
+      return "identify";
   }
   return "?";
 }

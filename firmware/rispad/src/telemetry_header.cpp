@@ -142,6 +142,9 @@ void program(Lines& lines, const std::string& prefix, const ProgramSpec& spec) {
       lines.text(prefix + "file", absolute(spec.trajectory_file));
       lines.text(prefix + "file_sha256", sha256_file_hex(spec.trajectory_file));
       break;
+    case ProgramKind::identify:
+      lines.integer(prefix + "hcs", static_cast<long long>(spec.identify_hcs));
+      break;
     case ProgramKind::none:
     case ProgramKind::stream:
     case ProgramKind::rest:

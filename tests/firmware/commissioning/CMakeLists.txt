@@ -6,7 +6,7 @@ rispa_add_test(NAME commissioning_tests LABEL firmware
 target_include_directories(commissioning_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 rispa_add_test(NAME commissioning_process_tests LABEL firmware
-  SOURCES test_calibrate_sensors.cpp
+  SOURCES test_calibrate_sensors.cpp test_identify.cpp
   LIBS rispa_daemon rispa::service)
 target_include_directories(commissioning_process_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests
   ${PROJECT_SOURCE_DIR}/tests/firmware/daemon)

@@ -172,6 +172,8 @@ std::string substitute(std::string command, const Values& v) {
       {"inject FAULT", "inject sensor_saturated"},  // a per-HCS fault (hcs=N applies), tripping at once
       {"hcs=N", "hcs=1"},
       {"--output FILE", "--output " + v.calibration},
+      {"--json FILE", "--json " + v.calibration + ".json"},
+      {"--hcs N", "--hcs 1"},
   };
   for (const auto& [from, to] : replacements) {
     for (std::size_t at = command.find(from); at != std::string::npos;
@@ -327,6 +329,8 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
       {"reset", {"protocol abort", "inject estop", "inject clear"}},
       {"inject", {"inject clear", "reset"}},
       {"calibrate", {"protocol abort", "inject clear", "reset", "disarm"}},
+      {"identify", {"protocol abort", "inject clear", "reset", "disarm"}},
+      {"reload-model", {"protocol abort", "inject clear", "reset", "disarm"}},
       {"protocol check", {}},
       {"protocol start", to_running},
       {"protocol pause", with(to_running, {"protocol start " + kProtocol})},
@@ -358,8 +362,9 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
         (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " " + step, out);
         std::this_thread::sleep_for(50ms);  // a fault injected trips at the next period
       }
-      // A calibration runs only while idle and healthy: out of an injected fault's recovery first.
-      if (setup->first == "calibrate") {
+      // A calibration or identification runs only while idle and healthy: out of an injected fault's
+      // recovery first.
+      if (setup->first == "calibrate" || setup->first == "identify") {
         reset_until_not_safe();
         (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " disarm", out);
       }

@@ -16,6 +16,7 @@
 
 #include "rispa/daemon/calibrate_command.hpp"
 #include "rispa/daemon/configuration.hpp"
+#include "rispa/daemon/identification_sampling.hpp"
 #include "rispa/daemon/mailbox.hpp"
 #include "rispa/daemon/marker_book.hpp"
 #include "rispa/daemon/program.hpp"
@@ -44,6 +45,8 @@ class DaemonCommands final : public service::CommandHandler {
   void set_calibration_sampling(CountSampler* sampler, SimHoldRequests* holds) noexcept {
     calibration_ = {sampler, holds};
   }
+  // Enables "identify" (the record the loop copies while an identify program runs).
+  void set_identification_sampling(IdentificationSampler* sampler) noexcept { identification_ = sampler; }
   // Where `mark` texts go (null: no telemetry file, the mark is only logged) and log lines.
   void set_markers(MarkerBook* markers) noexcept { markers_ = markers; }
   void set_log(std::function<void(const std::string&)> log) { log_ = std::move(log); }
@@ -57,6 +60,11 @@ class DaemonCommands final : public service::CommandHandler {
   service::CommandResult arm();
   service::CommandResult protocol(const nlohmann::json& request);
   nlohmann::json mark(const nlohmann::json& request);
+  // identify_command.cpp, reload_model_command.cpp.
+  service::CommandResult identify(const nlohmann::json& request);
+  service::CommandResult reload_model(const nlohmann::json& request);
+  // Empty when `what` (a commissioning step) may run: idle, no fault latched, no protocol.
+  [[nodiscard]] std::optional<std::string> not_idle_and_healthy(const std::string& what) const;
   // Refused while a protocol runs: it owns the program slot (abort it first).
   [[nodiscard]] std::optional<nlohmann::json> protocol_owns_programs() const;
   // Work for the worker thread; it receives the count of stops/disarms seen when it was requested.
@@ -78,6 +86,7 @@ class DaemonCommands final : public service::CommandHandler {
   std::atomic<uint64_t> operator_stops_{0};  // stops and disarms so far
   SimFaultRequests* sim_faults_ = nullptr;
   CalibrationSampling calibration_;
+  IdentificationSampler* identification_ = nullptr;
   MarkerBook* markers_ = nullptr;
   std::function<void(const std::string&)> log_;
   std::unique_ptr<ProtocolRunner> protocols_;  // last: its thread uses the members above

@@ -4,12 +4,14 @@
 // config::ConfigError naming the file, the line and the key; the daemon refuses to start.
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 
 #include "rispa/control/controller_config.hpp"
 #include "rispa/daemon/daemon_config.hpp"
+#include "rispa/daemon/model_in_use.hpp"
 #include "rispa/model/params_config.hpp"
 
 namespace rispa::daemon {
@@ -23,6 +25,9 @@ struct Configuration {
   model::RingParameters model;
   std::optional<model::PlantConfiguration> plant;  // present exactly when backend = "sim"
   control::ControllerConfig controller;
+  // What new plans are built from: `model` until `rispactl reload-model` replaces it (shared: copies of
+  // the configuration see the same reloads).
+  std::shared_ptr<ModelInUse> model_in_use;
 
   [[nodiscard]] std::size_t hcs_count() const noexcept { return model.hcs_count(); }
 };

@@ -19,6 +19,7 @@
 #include "rispa/daemon/envelope_guard.hpp"
 #include "rispa/daemon/fault.hpp"
 #include "rispa/daemon/hardware.hpp"
+#include "rispa/daemon/identification_sampling.hpp"
 #include "rispa/daemon/mailbox.hpp"
 #include "rispa/daemon/output_shaper.hpp"
 #include "rispa/daemon/published_status.hpp"
@@ -40,10 +41,11 @@ struct LoopServices {
   TelemetryWriter* telemetry = nullptr;
   service::Notifier* notifier = nullptr;
   service::TimingStats* timing = nullptr;
-  const std::atomic<bool>* shutdown = nullptr;   // set by the signal handler
-  const std::atomic<bool>* exception = nullptr;  // set when another thread caught an exception
-  RecordBroadcast* broadcast = nullptr;          // every record, for subscriptions (wait-free)
-  CountSampler* count_sampler = nullptr;         // raw counts for a sensor calibration
+  const std::atomic<bool>* shutdown = nullptr;              // set by the signal handler
+  const std::atomic<bool>* exception = nullptr;             // set when another thread caught an exception
+  RecordBroadcast* broadcast = nullptr;                     // every record, for subscriptions (wait-free)
+  CountSampler* count_sampler = nullptr;                    // raw counts for a sensor calibration
+  IdentificationSampler* identification_sampler = nullptr;  // an identify program's commands and positions
 };
 
 struct LoopOptions {
@@ -100,6 +102,8 @@ class ControlLoop {
   void run_controller(double period_s) noexcept;
   // Time at the pressure limit: the warning log line and the pressure_saturated fault.
   void watch_saturation(bool actuating) noexcept;
+  // A running identify program: this period's command (as written) and measured position of the excited HCS.
+  void record_identification(bool actuating) noexcept;
   void sample_reference(double t_s) noexcept;
   void wait_for_plan(const control::ProgramPlan& plan, double t_s) noexcept;
   void publish() noexcept;

@@ -103,7 +103,8 @@ struct SocketConfig {
 };
 
 // rest and hold exist only as protocol phases (protocol.hpp), never as [program] or `rispactl program`.
-enum class ProgramKind { none, regulation, peristalsis, preset, trajectory, stream, rest, hold };
+// identify: the open-loop excitation of model identification (identification_run.hpp), no controller.
+enum class ProgramKind { none, regulation, peristalsis, preset, trajectory, stream, rest, hold, identify };
 enum class ProgramEnd { hold, idle };
 
 struct ProgramSpec {
@@ -127,6 +128,8 @@ struct ProgramSpec {
   std::string preset;
   // trajectory
   std::string trajectory_file;
+  // identify: the HCS excited (1-based), 0 for every HCS in turn (HCS i in phase i)
+  std::size_t identify_hcs = 0;
 };
 
 struct ProgramConfig {

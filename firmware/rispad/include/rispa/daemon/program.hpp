@@ -13,6 +13,7 @@
 
 #include "rispa/control/program_plan.hpp"
 #include "rispa/daemon/configuration.hpp"
+#include "rispa/daemon/identification_run.hpp"
 #include "rispa/model/reference.hpp"
 #include "rispa/model/reference_stream.hpp"
 
@@ -24,6 +25,9 @@ struct Program {
   // reference the plan sampled (ProgramPlan::sampled_reference_mm).
   std::shared_ptr<const model::Reference> reference;
   std::shared_ptr<const control::ProgramPlan> plan;
+  // An identify program: the open-loop commands that replace the controller's (the plan is a rest plan the
+  // estimator arms on; the controller is not run).
+  std::shared_ptr<const IdentificationRun> identification;
   double end_s = std::numeric_limits<double>::infinity();  // the program ends at t >= end_s
   // After the end with on_end = hold: a periodic program switches to a constant reference at its
   // last value (precomputed here); the others keep their own plan, which holds its final reference.
@@ -113,6 +117,9 @@ class ProgramBuilder {
   [[nodiscard]] std::shared_ptr<const control::ProgramPlan> make_plan(
       std::unique_ptr<model::TrajectoryStream> stream) const;
   [[nodiscard]] control::PlanOptions plan_options() const;
+  // The model new plans are built from (Configuration::model_in_use).
+  [[nodiscard]] std::shared_ptr<const model::RingParameters> model_in_use() const;
+  [[nodiscard]] std::shared_ptr<const IdentificationRun> identification_run(const ProgramSpec& spec) const;
   [[nodiscard]] model::FileLimits trajectory_limits() const;
 
   const Configuration* configuration_;

@@ -1,0 +1,168 @@
+#include "identify_rig.hpp"
+
+#include <charconv>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "rispa/config/includes.hpp"
+#include "rispa/control/identification_report.hpp"
+
+namespace rispa::commissioning {
+namespace {
+
+class Refused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+nlohmann::json checked(const nlohmann::json& reply) {
+  if (!reply.value("ok", false)) throw Refused("rispad: " + reply.value("error", std::string("refused")));
+  return reply;
+}
+
+struct Collected {
+  std::vector<uint16_t> phase;
+  std::vector<double> command_kpa;
+  std::vector<double> position_mm;
+};
+
+std::size_t hcs_choice(const std::string& text, std::size_t hcs_count) {
+  if (text == "all") return 0;
+  std::size_t index = 0;
+  const char* end = text.data() + text.size();
+  if (std::from_chars(text.data(), end, index).ptr != end || index < 1 || index > hcs_count)
+    throw Refused("--hcs " + text.substr(0, 20) + ": expected all or 1.." + std::to_string(hcs_count));
+  return index;
+}
+
+control::RadialModel prior_of(const nlohmann::json& hcs) {
+  control::RadialModel prior;
+  for (const model::HcsParameterMember& member : model::kHcsParameterMembers)
+    prior.hcs.*member.field = hcs.at(std::string(member.key)).get<double>();
+  prior.regulator_lag_s = prior.hcs.regulator_lag_s;
+  return prior;
+}
+
+std::string fault_reason(const nlohmann::json& status) {
+  std::string text = "a fault";
+  if (const auto faults = status.find("faults"); faults != status.end() && !faults->empty())
+    text = faults->dump();
+  if (const auto reason = status.find("reason"); reason != status.end()) {
+    text = reason->value("fault", std::string("fault"));
+    if (reason->value("hcs", 0) > 0) text += " on HCS " + std::to_string(reason->value("hcs", 0));
+    text += " at t = " + std::to_string(reason->value("t_s", 0.0)) + " s";
+  }
+  return text;
+}
+
+// Polls the record until the identify program is over; throws Refused when it did not run to its end.
+Collected collect(const Requester& request, double duration_s, double period_s, std::ostream& out) {
+  Collected record;
+  const auto expected = static_cast<std::size_t>(duration_s / period_s + 0.5);
+  std::size_t reported_pct = 0;
+  for (;;) {
+    const nlohmann::json reply =
+        checked(request({{"cmd", "identify"}, {"action", "collect"}, {"from", record.phase.size()}}));
+    const nlohmann::json& samples = reply.at("samples");
+    for (const auto& p : samples.at("phase")) record.phase.push_back(p.get<uint16_t>());
+    for (const auto& u : samples.at("command_kpa")) record.command_kpa.push_back(u.get<double>());
+    for (const auto& r : samples.at("position_mm")) record.position_mm.push_back(r.get<double>());
+    const std::string state = reply.value("state", "");
+    const bool more_waiting = record.phase.size() < reply.at("collected").get<std::size_t>();
+    const std::size_t pct = expected == 0 ? 100 : 100 * std::min(record.phase.size(), expected) / expected;
+    if (pct >= reported_pct + 20) {
+      reported_pct = pct - pct % 20;
+      out << "  recorded " << reported_pct << " % (" << record.phase.size() << " periods)\n" << std::flush;
+    }
+    if (state == "safe")
+      throw Refused("identification aborted by " + fault_reason(reply) + ": rispad vented the rig");
+    if (state != "running" && !more_waiting) break;
+    if (!more_waiting) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (record.phase.size() + 1 < expected) {
+    throw Refused("identification stopped before its end (" + std::to_string(record.phase.size()) + " of " +
+                  std::to_string(expected) + " periods)");
+  }
+  return record;
+}
+
+control::IdentifiedHcs fit_one(const Collected& record, std::size_t index, double period_s,
+                               const control::RadialModel& prior) {
+  control::IdentificationRecord one;
+  one.sample_period_s = period_s;
+  std::size_t first = record.phase.size();
+  for (std::size_t k = 0; k < record.phase.size(); ++k) {
+    if (record.phase[k] != index) continue;
+    if (first == record.phase.size()) first = k;
+    one.command_kpa.push_back(record.command_kpa[k]);
+    one.position_mm.push_back(record.position_mm[k]);
+  }
+  if (one.command_kpa.empty()) throw Refused("no record of HCS " + std::to_string(index));
+  const double from_s = static_cast<double>(first) * period_s;
+  const double to_s = from_s + static_cast<double>(one.command_kpa.size() - 1) * period_s;
+  return {index, from_s, to_s, control::identify_hcs(one, prior)};
+}
+
+int run(const Requester& request, const IdentifyRigOptions& options, std::ostream& out) {
+  const nlohmann::json info = checked(request({{"cmd", "identify"}, {"action", "info"}}));
+  const auto hcs_count = info.at("hcs").get<std::size_t>();
+  const std::size_t chosen = hcs_choice(options.hcs, hcs_count);
+  const double period_s = info.at("period_s").get<double>();
+  const nlohmann::json started =
+      checked(request({{"cmd", "identify"}, {"action", "start"}, {"hcs", chosen}}));
+  const double duration_s = started.at("duration_s").get<double>();
+  out << "identify: " << (chosen == 0 ? "every HCS in turn" : "HCS " + std::to_string(chosen)) << ", "
+      << duration_s << " s of rig time (model in use: " << info.value("model_source", "?") << ")\n"
+      << std::flush;
+  const Collected record = collect(request, duration_s, period_s, out);
+
+  std::vector<control::IdentifiedHcs> fits;
+  for (std::size_t i = 1; i <= hcs_count; ++i) {
+    if (chosen != 0 && chosen != i) continue;
+    fits.push_back(fit_one(record, i, period_s, prior_of(info.at("model").at(i - 1))));
+  }
+  const std::string config = info.at("config").get<std::string>();
+  const std::string source = "rispactl identify on rispad (" + config + ")";
+  out << control::identification_text(fits);
+  if (!options.json.empty()) {
+    std::ofstream json(options.json);
+    json << control::identification_json(fits, source).dump(2) << "\n";
+    if (!json) throw Refused(options.json + ": cannot write it");
+  }
+  for (const control::IdentifiedHcs& h : fits) {
+    if (!h.fit.ok()) {
+      out << "identify: HCS " << h.index << ": " << h.fit.problem << "; nothing written\n";
+      return 1;
+    }
+  }
+  const std::string text = control::identified_model_toml(fits, source, control::utc_now());
+  if (!options.output.empty()) {
+    config::write_file_atomically(options.output, text);
+    out << "wrote " << options.output << " (not included: add it to the configuration's include = [...])\n";
+    return 0;
+  }
+  const std::filesystem::path output = std::filesystem::path(config).parent_path() / "identified_model.toml";
+  config::write_file_atomically(output.string(), text);
+  const bool included = config::add_include(config, output.filename().string());
+  out << "wrote " << output.string() << (included ? "; included it from " : "; already included from ")
+      << config << "\nrun `rispactl reload-model` to use it\n";
+  return 0;
+}
+
+}  // namespace
+
+int identify_rig(const Requester& request, const IdentifyRigOptions& options, std::ostream& out) {
+  try {
+    return run(request, options, out);
+  } catch (const std::exception& problem) {  // Refused, a configuration or a reply that does not parse
+    out << "identify: " << problem.what() << "; nothing written\n";
+  }
+  return 1;
+}
+
+}  // namespace rispa::commissioning

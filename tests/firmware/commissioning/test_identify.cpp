@@ -1,0 +1,233 @@
+// `rispactl identify` and `rispactl reload-model` against rispad (virtual time) on simulated rigs whose
+// per-HCS parameters the model does not know (random_rig.hpp): after the sensor calibration and a restart,
+// the identified model recovers each HCS's k and c within 3 % and tau within 10 %, and reload-model makes it
+// the model in use; identify is refused unless rispad is idle and healthy, a fault during it vents the rig
+// and aborts it with the reason, writing nothing; a broken model file is refused and the old model kept.
+
+#include <catch2/catch.hpp>
+#include <csignal>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "process.hpp"
+#include "random_rig.hpp"
+#include "rispa/config/includes.hpp"
+#include "rispa/daemon/configuration.hpp"
+#include "rispactl_run.hpp"
+#include "rispad_instance.hpp"
+#include "telemetry_csv.hpp"
+
+using namespace std::chrono_literals;
+
+namespace {
+
+using rispa::testing::read_file;
+using rispa::testing::RispadInstance;
+using rispa::testing::ScratchDir;
+
+const std::vector<std::string> kVirtualTime = {"--virtual-time"};
+
+double relative_error(double estimate, double truth) { return std::abs(estimate / truth - 1.0); }
+
+// Loads a 15 mm travelling wave at 0.5 Hz, arms it and disarms it after 12 s of program time.
+void run_peristalsis(RispadInstance& rispad, const ScratchDir& scratch) {
+  REQUIRE(rispa::testing::rispactl(rispad.socket(), "program peristalsis frequency_hz=0.5 amplitude_mm=15",
+                                   scratch.file("program.out"))
+              .code == 0);
+  REQUIRE(rispa::testing::rispactl(rispad.socket(), "arm", scratch.file("arm.out")).code == 0);
+  const nlohmann::json ran = rispad.wait_status(
+      [](const nlohmann::json& s) {
+        return s.value("state", "") == "running" && s.at("program").value("t_s", 0.0) > 12.0;
+      },
+      60000ms);
+  REQUIRE(ran.value("state", "") == "running");
+  REQUIRE(rispad.request({{"cmd", "disarm"}}).value("ok", false));
+  REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
+}
+
+// Per HCS, the RMSE of true - reference over the peristalsis rows (phase 0) with 2 <= program_t <= 12 s and
+// from_s <= t < to_s.
+std::vector<double> peristalsis_rmse_mm(const rispa::testing::TelemetryCsv& csv, double from_s, double to_s) {
+  std::vector<double> sum(5, 0.0);
+  std::size_t n = 0;
+  for (std::size_t row = 0; row < csv.size(); ++row) {
+    const double t = csv.number(row, "t"), program_t = csv.number(row, "program_t");
+    if (csv.text(row, "state") != "running" || csv.number(row, "phase") != 0.0 || t < from_s || t >= to_s ||
+        program_t < 2.0 || program_t > 12.0)
+      continue;
+    ++n;
+    for (std::size_t i = 0; i < sum.size(); ++i) {
+      const std::string k = std::to_string(i + 1);
+      const double e = csv.number(row, "true" + k) - csv.number(row, "ref" + k);
+      sum[i] += e * e;
+    }
+  }
+  for (double& v : sum) v = n > 0 ? std::sqrt(v / static_cast<double>(n)) : 1e9;
+  return sum;
+}
+
+}  // namespace
+
+TEST_CASE("identify then reload-model recovers k, c and tau of every HCS on random simulated rigs",
+          "[commissioning][process][identify]") {
+  for (const unsigned seed : {15u, 2026u}) {
+    ScratchDir scratch("rispa-identify");
+    const std::string config = rispa::testing::write_random_rig(scratch, seed);
+    const auto truth = rispa::daemon::load_configuration(config);  // the plant rispad simulates
+    {
+      RispadInstance rispad(scratch, "calibrating", kVirtualTime, {}, config);
+      REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
+      const auto run = rispa::testing::rispactl(rispad.socket(), "calibrate sensors --non-interactive",
+                                                scratch.file("calibrate.out"));
+      INFO(run.out);
+      REQUIRE(run.code == 0);
+    }
+    // Restarted on the calibrated tables (the plant stays the one above: its [[plant.hcs]] scales apply to
+    // the [model], which the identified file changes only after this run).
+    const std::string telemetry = scratch.file("run.csv");
+    auto rispad = std::make_unique<RispadInstance>(
+        scratch, "rispad", std::vector<std::string>{"--virtual-time", "--telemetry", telemetry},
+        std::vector<std::string>{}, config);
+    REQUIRE(rispad->wait_state("idle").value("state", "") == "idle");
+    const auto started = std::chrono::steady_clock::now();
+    const auto run = rispa::testing::rispactl(
+        rispad->socket(), "identify --json " + scratch.file("report.json"), scratch.file("identify.out"));
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    INFO(run.out);
+    REQUIRE(run.code == 0);
+    std::cout << "[identify] seed " << seed << " (" << wall_s << " s wall, virtual time):\n" << run.out;
+    CHECK(read_file(config).find("identified_model.toml") != std::string::npos);
+    const auto identified = rispa::daemon::load_configuration(config);
+    for (std::size_t i = 0; i < identified.hcs_count(); ++i) {
+      const auto& fit = identified.model.hcs[i];
+      const auto& plant = truth.plant->parameters.hcs[i];
+      const double k = relative_error(fit.stiffness_n_per_m, plant.stiffness_n_per_m);
+      const double c = relative_error(fit.damping_n_s_per_m, plant.damping_n_s_per_m);
+      const double tau = relative_error(fit.regulator_lag_s, plant.regulator_lag_s);
+      std::cout << "[identify] seed " << seed << " HCS " << i + 1 << ": k off model "
+                << 100.0 * (plant.stiffness_n_per_m / truth.model.hcs[i].stiffness_n_per_m - 1.0)
+                << " %, error " << 100.0 * k << " %; c off "
+                << 100.0 * (plant.damping_n_s_per_m / truth.model.hcs[i].damping_n_s_per_m - 1.0)
+                << " %, error " << 100.0 * c << " %; tau off "
+                << 100.0 * (plant.regulator_lag_s / truth.model.hcs[i].regulator_lag_s - 1.0) << " %, error "
+                << 100.0 * tau << " %\n";
+      CHECK(k < 0.03);
+      CHECK(c < 0.03);
+      CHECK(tau < 0.10);
+    }
+    // Step 5's check: the same peristalsis run on the nominal model (before the reload) and on the
+    // identified one (after it).
+    run_peristalsis(*rispad, scratch);
+    const double reloaded_at_s = rispad->request({{"cmd", "status"}}).value("t_s", 0.0);
+    const auto reload =
+        rispa::testing::rispactl(rispad->socket(), "reload-model", scratch.file("reload.out"));
+    INFO(reload.out);
+    REQUIRE(reload.code == 0);
+    CHECK(rispad->request({{"cmd", "status"}}).at("model").at("reloads") == 1);
+    run_peristalsis(*rispad, scratch);
+    rispad->process().signal(SIGTERM);  // the telemetry is complete once rispad has ended
+    CHECK(rispad->process().wait_for(20000ms) == 0);
+    rispad.reset();
+    const rispa::testing::TelemetryCsv csv(telemetry);
+    const auto nominal = peristalsis_rmse_mm(csv, 0.0, reloaded_at_s);
+    const auto tuned = peristalsis_rmse_mm(csv, reloaded_at_s, 1e12);
+    for (std::size_t i = 0; i < 5; ++i) {
+      std::cout << "[identify] seed " << seed << " HCS " << i + 1
+                << ": peristalsis 0.5 Hz 15 mm, RMSE over 2-12 s: nominal model " << nominal[i]
+                << " mm, identified " << tuned[i] << " mm\n";
+      CHECK(tuned[i] < 5.0);  // it ran and tracked (both figures are printed for the README)
+    }
+  }
+}
+
+TEST_CASE("identify is refused unless rispad is idle and healthy, and writes nothing",
+          "[commissioning][process][identify]") {
+  ScratchDir scratch("rispa-identify-refused");
+  const std::string config = rispa::testing::write_random_rig(scratch, 7, true);
+  const std::string original = read_file(config);
+  RispadInstance rispad(scratch, "rispad", {}, {}, config);
+  REQUIRE(rispad.wait_state("running").value("state", "") == "running");
+  auto run = rispa::testing::rispactl(rispad.socket(), "identify", scratch.file("a"));
+  CHECK(run.code == 1);
+  CHECK(run.out.find("only while rispad is idle and healthy (it is running)") != std::string::npos);
+  CHECK(run.out.find("nothing written") != std::string::npos);
+  run = rispa::testing::rispactl(rispad.socket(), "reload-model", scratch.file("r"));
+  CHECK(run.code == 1);
+  CHECK(run.out.find("refused while rispad is running (disarm first)") != std::string::npos);
+
+  REQUIRE(rispad.request({{"cmd", "disarm"}}).value("ok", false));
+  REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
+  REQUIRE(rispad.request({{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 2}}).value("ok", false));
+  REQUIRE(!rispad.wait_status([](const nlohmann::json& s) { return !s.at("faults").empty(); })
+               .at("faults")
+               .empty());
+  run = rispa::testing::rispactl(rispad.socket(), "identify", scratch.file("b"));
+  INFO(run.out);
+  CHECK(run.code == 1);
+  CHECK((run.out.find("(it is safe)") != std::string::npos ||
+         run.out.find("needs a healthy rig") != std::string::npos));
+  CHECK(!std::filesystem::exists(scratch.file("identified_model.toml")));
+  CHECK(read_file(config) == original);
+}
+
+TEST_CASE("a fault during identify vents the rig and aborts it with the reason, writing nothing",
+          "[commissioning][process][identify]") {
+  ScratchDir scratch("rispa-identify-fault");
+  const std::string config = rispa::testing::write_random_rig(scratch, 9);
+  const std::string original = read_file(config);
+  RispadInstance rispad(scratch, "rispad", kVirtualTime, {}, config);
+  REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
+  rispa::testing::Ctl run;
+  std::thread identify([&] {
+    run = rispa::testing::rispactl(rispad.socket(), "identify --hcs 3", scratch.file("identify.out"));
+  });
+  // Once HCS 3 is excited (phase 3, a few seconds in), its sensor sticks.
+  const nlohmann::json excited = rispad.wait_status(
+      [](const nlohmann::json& s) {
+        return s.value("state", "") == "running" && s.at("program").value("type", "") == "identify" &&
+               s.at("program").value("t_s", 0.0) > 10.0;
+      },
+      60000ms);
+  REQUIRE(excited.value("state", "") == "running");
+  REQUIRE(rispad.request({{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 3}}).value("ok", false));
+  identify.join();
+  INFO(run.out);
+  CHECK(run.code == 1);
+  CHECK(run.out.find("identification aborted by sensor_stale on HCS 3") != std::string::npos);
+  CHECK(run.out.find("rispad vented the rig") != std::string::npos);
+  CHECK(run.out.find("nothing written") != std::string::npos);
+  const nlohmann::json status = rispad.request({{"cmd", "status"}});
+  CHECK(status.value("state", "") == "safe");
+  CHECK(status.value("valve_enable", true) == false);
+  CHECK(!std::filesystem::exists(scratch.file("identified_model.toml")));
+  CHECK(read_file(config) == original);
+}
+
+TEST_CASE("reload-model refuses a broken model file and keeps the model in use",
+          "[commissioning][process][identify]") {
+  ScratchDir scratch("rispa-reload-broken");
+  const std::string config = rispa::testing::write_random_rig(scratch, 5);
+  RispadInstance rispad(scratch, "rispad", kVirtualTime, {}, config);
+  REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
+  rispa::testing::write_file(scratch.file("identified_model.toml"),
+                             "[[model.hcs]]\nindex = 2\nstiffness_n_per_m = -5.0\n");
+  REQUIRE(rispa::config::add_include(config, "identified_model.toml"));
+  const auto run = rispa::testing::rispactl(rispad.socket(), "reload-model", scratch.file("reload.out"));
+  INFO(run.out);
+  CHECK(run.code == 1);
+  CHECK(run.out.find("identified_model.toml") != std::string::npos);
+  CHECK(run.out.find("stiffness_n_per_m") != std::string::npos);
+  CHECK(run.out.find("the model in use is kept") != std::string::npos);
+  const nlohmann::json status = rispad.request({{"cmd", "status"}});
+  CHECK(status.at("model").at("reloads") == 0);
+  // The old model still plans: a program loads and arms.
+  CHECK(rispa::testing::rispactl(rispad.socket(), "program peristalsis frequency_hz=0.5 amplitude_mm=15",
+                                 scratch.file("program.out"))
+            .code == 0);
+  CHECK(rispa::testing::rispactl(rispad.socket(), "arm", scratch.file("arm.out")).code == 0);
+  CHECK(rispad.wait_state("running").value("state", "") == "running");
+}
