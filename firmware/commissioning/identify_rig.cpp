@@ -65,6 +65,7 @@ Collected collect(const Requester& request, double duration_s, double period_s, 
   Collected record;
   const auto expected = static_cast<std::size_t>(duration_s / period_s + 0.5);
   std::size_t reported_pct = 0;
+  int ended_polls = 0;
   for (;;) {
     const nlohmann::json reply =
         checked(request({{"cmd", "identify"}, {"action", "collect"}, {"from", record.phase.size()}}));
@@ -81,7 +82,11 @@ Collected collect(const Requester& request, double duration_s, double period_s, 
     }
     if (state == "safe")
       throw Refused("identification aborted by " + fault_reason(reply) + ": rispad vented the rig");
-    if (state != "running" && !more_waiting) break;
+    if (record.phase.size() >= expected) break;
+    // Over without its last samples: polled once more (status and count are published apart) before
+    // it counts as stopped.
+    ended_polls = state != "running" && !more_waiting ? ended_polls + 1 : 0;
+    if (ended_polls == 2) break;
     if (!more_waiting) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   if (record.phase.size() + 1 < expected) {
@@ -97,7 +102,7 @@ control::IdentifiedHcs fit_one(const Collected& record, std::size_t index, doubl
   one.sample_period_s = period_s;
   std::size_t first = record.phase.size();
   for (std::size_t k = 0; k < record.phase.size(); ++k) {
-    if (record.phase[k] != index) continue;
+    if (static_cast<std::size_t>(record.phase[k]) != index) continue;
     if (first == record.phase.size()) first = k;
     one.command_kpa.push_back(record.command_kpa[k]);
     one.position_mm.push_back(record.position_mm[k]);

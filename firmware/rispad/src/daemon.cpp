@@ -364,6 +364,8 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
         static_cast<std::size_t>(configuration.daemon.socket.max_request_bytes);
     server_options.idle_timeout = std::chrono::seconds(configuration.daemon.socket.idle_timeout_s);
     server_options.commands.push_back("subscribe");
+    server_options.commands.push_back("identify");
+    server_options.commands.push_back("reload-model");
     server = std::make_unique<service::CommandServer>(server_options, socket_commands);
   } catch (const std::exception& error) {
     // The loop keeps the rig vented; without a socket nobody could arm or stop it, so end.

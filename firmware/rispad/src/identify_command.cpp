@@ -12,6 +12,7 @@
 
 #include <filesystem>
 
+#include "rispa/config/section_reader.hpp"
 #include "rispa/control/excitation.hpp"
 #include "rispa/daemon/command_handler.hpp"
 #include "rispa/daemon/program_request.hpp"
@@ -21,7 +22,8 @@ namespace {
 
 using service::error_reply;
 
-constexpr std::size_t kMaxSamplesPerReply = 4000;
+// About 60 kB of JSON: well inside the server's output bound per client.
+constexpr std::size_t kMaxSamplesPerReply = 1000;
 
 std::string absolute_path(const std::string& path) {
   std::error_code error;
@@ -69,8 +71,11 @@ service::CommandResult DaemonCommands::identify(const nlohmann::json& request) {
                           {"model", model_json(*configuration_.model_in_use->get())}};
   }
   if (*action == "collect") {
-    const auto from_field = request.find("from");
+    // The state first: once it says the program has ended, every sample of it is counted already (the loop
+    // records a period before it publishes the next period's state).
+    nlohmann::json reply = status();
     const std::size_t collected = identification_->collected();
+    const auto from_field = request.find("from");
     std::size_t from = 0;
     if (from_field != request.end()) {
       if (!from_field->is_number_unsigned()) return error_reply("identify collect: from is a sample index");
@@ -85,7 +90,6 @@ service::CommandResult DaemonCommands::identify(const nlohmann::json& request) {
       command.push_back(sample.command_kpa);
       position.push_back(sample.position_mm);
     }
-    nlohmann::json reply = status();
     reply["ok"] = true;
     reply["from"] = from;
     reply["collected"] = collected;
