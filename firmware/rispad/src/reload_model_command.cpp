@@ -51,10 +51,9 @@ service::CommandResult DaemonCommands::reload_model(const nlohmann::json& reques
     } catch (const std::exception& problem) {  // config::ConfigError: file, line and key
       return refused(problem.what());
     }
-    const std::shared_ptr<const model::RingParameters> old_model = configuration_.model_in_use->get();
-    if (auto problem = incompatible(*old_model, fresh.model)) return refused(*problem);
-    const std::string source = configuration_.path;
-    configuration_.model_in_use->replace(fresh.model, source);
+    if (auto problem = incompatible(*configuration_.model_in_use->get(), fresh.model))
+      return refused(*problem);
+    ModelInUse::Previous previous = configuration_.model_in_use->replace(fresh.model, configuration_.path);
     // The loaded program's plan is rebuilt on the new model (an arm rebuilds a regulation anyway).
     std::unique_ptr<Program> rebuilt;
     try {
@@ -62,16 +61,16 @@ service::CommandResult DaemonCommands::reload_model(const nlohmann::json& reques
           loaded_spec_.kind != ProgramKind::identify && status_.program_loaded.get())
         rebuilt = builder_.build(loaded_spec_, published(status_.position_mm));
     } catch (const std::exception& problem) {
-      configuration_.model_in_use->replace(*old_model, source);
+      configuration_.model_in_use->restore(std::move(previous));
       return refused(std::string("the loaded program does not build on it: ") + problem.what());
     }
     const std::lock_guard lock(mutex_);
     if (auto problem = not_disarmed()) {
-      configuration_.model_in_use->replace(*old_model, source);
+      configuration_.model_in_use->restore(std::move(previous));
       return refused(*problem);
     }
     if (overtaken(stops_seen)) {
-      configuration_.model_in_use->replace(*old_model, source);
+      configuration_.model_in_use->restore(std::move(previous));
       return overtaken_reply();
     }
     if (rebuilt) mailbox_.post_program(std::move(rebuilt));

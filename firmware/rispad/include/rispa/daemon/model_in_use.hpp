@@ -28,12 +28,26 @@ class ModelInUse {
     const std::lock_guard lock(mutex_);
     return {source_, reloads_};
   }
-  void replace(model::RingParameters model, std::string source) {
+  // What replace() undoes with restore(): the model, its source and the reload count before it.
+  struct Previous {
+    std::shared_ptr<const model::RingParameters> model;
+    std::string source;
+    uint64_t reloads = 0;
+  };
+  Previous replace(model::RingParameters model, std::string source) {
     auto fresh = std::make_shared<const model::RingParameters>(std::move(model));
     const std::lock_guard lock(mutex_);
+    Previous previous{std::move(model_), std::move(source_), reloads_};
     model_ = std::move(fresh);
     source_ = std::move(source);
     ++reloads_;
+    return previous;
+  }
+  void restore(Previous previous) {
+    const std::lock_guard lock(mutex_);
+    model_ = std::move(previous.model);
+    source_ = std::move(previous.source);
+    reloads_ = previous.reloads;
   }
 
  private:
