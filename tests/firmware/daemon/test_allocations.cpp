@@ -3,6 +3,7 @@
 // with a program switch, a stop into hold, faults and every run-time fault injection along the way, count
 // zero heap allocations.
 
+#include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -191,4 +192,34 @@ TEST_CASE("the control loop does not allocate with five subscribers streaming ev
   CHECK(server.subscribers() == 5);
   for (const int count : samples) CHECK(count > 500);  // they were streaming meanwhile
   CHECK(allocations == 0);
+}
+
+TEST_CASE("an identify program excites one HCS, records every period and ends vented, without allocating",
+          "[daemon][alloc][identify]") {
+  rispa::daemon::IdentificationSampler sampler(6000);
+  rispa::daemon::LoopServices services;
+  services.identification_sampler = &sampler;
+  sampler.open();  // as the identify command does before it arms
+  rispa::testing::SimRig rig(R"({"type":"identify","hcs":2})", services);
+  REQUIRE(rig.step_until(State::running, 100) > 0);
+  uint64_t allocations = 0;
+  {
+    const rispa::testing::AllocationCounter counter;
+    rig.step(5700);  // the excitation's 111 s at 50 Hz, then its end
+    allocations = counter.allocations();
+  }
+  CHECK(allocations == 0);
+  CHECK(rig.loop().state() == State::idle);
+  const std::size_t collected = sampler.collected();
+  CHECK(collected >= 5549);
+  CHECK(collected <= 5551);
+  double peak_kpa = 0.0;
+  for (std::size_t k = 0; k < collected; ++k) {
+    CHECK(sampler.sample(k).phase == 2);
+    peak_kpa = std::max(peak_kpa, sampler.sample(k).command_kpa);
+  }
+  const auto& limits = rig.configuration().daemon.limits;
+  CHECK(peak_kpa > 1.0);
+  CHECK(peak_kpa <= limits.p_max_kpa[1] + 1e-9);
+  CHECK(rig.devices_line().rfind("enable=0", 0) == 0);  // vented at the end
 }
