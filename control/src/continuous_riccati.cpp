@@ -46,7 +46,7 @@ Solved<CareSolution> solve_care(const Mat& a, const Mat& b, const Mat& q, const 
     out.status = s;
     return out;
   }
-  if (!detail::stabilisable<Eigen::Dynamic, Eigen::Dynamic>(a, b, false)) {
+  if (!detail::stabilisable(a, b, false)) {
     out.status = RiccatiStatus::not_stabilisable;
     return out;
   }

@@ -6,19 +6,14 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <complex>
 
 #include "rispa/control/riccati.hpp"
 
 namespace rispa::control::detail {
 
-constexpr int product_size(int a, int b) {
-  return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a * b;
-}
 constexpr int sum_size(int a, int b) {
   return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
 }
@@ -34,18 +29,13 @@ bool symmetric(const Eigen::MatrixBase<Derived>& m) {
   return (m - m.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * scale;
 }
 
-// Smallest eigenvalue of a symmetric matrix, and its largest magnitude.
-template <class Mat>
-void symmetric_extremes(const Mat& m, double& min_eig, double& max_abs) {
-  if (m.rows() == 0) {
-    min_eig = 0.0;
-    max_abs = 0.0;
-    return;
-  }
-  Eigen::SelfAdjointEigenSolver<Mat> es(m, Eigen::EigenvaluesOnly);
-  min_eig = es.eigenvalues().minCoeff();
-  max_abs = es.eigenvalues().cwiseAbs().maxCoeff();
-}
+// Smallest eigenvalue of a symmetric matrix, and its largest magnitude (riccati.cpp; like the other
+// decompositions below, compiled once in dynamic size: they run once per plan, and a fixed-size instantiation
+// per state size cost minutes of compile time).
+void symmetric_extremes(const Eigen::MatrixXd& m, double& min_eig, double& max_abs);
+
+// The largest eigenvalue magnitude of a square matrix (riccati.cpp).
+double spectral_radius(const Eigen::MatrixXd& m);
 
 template <class Mat>
 RiccatiStatus check_psd(const Mat& m, RiccatiStatus not_symmetric, RiccatiStatus not_psd) {
@@ -96,56 +86,27 @@ RiccatiStatus check_problem(const MatA& a, const MatB& b, const MatQ& q, const M
 }
 
 // PBH test: every eigenvalue of A with Re(lambda) >= 0 (continuous) or |lambda| >= 1 (discrete) must be
-// controllable, i.e. [A - lambda I, B] has full row rank.
-template <int N, int M>
-bool stabilisable(const Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<double, N, M>& b, bool discrete) {
-  using CMat = Eigen::Matrix<std::complex<double>, N, N>;
-  const auto n = a.rows();
-  Eigen::ComplexEigenSolver<CMat> es(CMat(a.template cast<std::complex<double>>()), false);
-  if (es.info() != Eigen::Success) return false;
-  const double scale = std::max(1e-300, a.norm() + b.norm());
-  const CMat bbt = (b * b.transpose()).template cast<std::complex<double>>();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const std::complex<double> lambda = es.eigenvalues()(i);
-    const bool unstable = discrete ? std::abs(lambda) >= 1.0 - 1e-12 : lambda.real() >= -1e-12 * scale;
-    if (!unstable) continue;
-    CMat shifted = a.template cast<std::complex<double>>() - lambda * CMat::Identity(n, n);
-    const CMat gram = shifted * shifted.adjoint() + bbt;
-    Eigen::SelfAdjointEigenSolver<CMat> gs(gram, Eigen::EigenvaluesOnly);
-    const double sigma_min = std::sqrt(std::max(0.0, gs.eigenvalues().minCoeff()));
-    if (sigma_min <= 1e-9 * scale) return false;
-  }
-  return true;
-}
+// controllable, i.e. [A - lambda I, B] has full row rank (riccati.cpp).
+bool stabilisable(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, bool discrete);
 
-// The n^2 x n^2 matrix of a linear matrix equation in X (n x n) written as K vec(X) = vec(C), vec stacking
-// columns.
-template <int N>
-using KroneckerMatrix = Eigen::Matrix<double, product_size(N, N), product_size(N, N)>;
+// Solves K vec(X) = vec(C) for X (n x n; K is n^2 x n^2, so small n only; vec stacks columns) by full-pivot
+// LU: the one solve behind the Lyapunov (K = I kron A + A kron I) and the Stein (K = I - A kron A) equations.
+// Dynamic-size and compiled once, in riccati.cpp: a fixed-size LU of K per state size cost minutes of compile
+// time in every file that instantiated one, for a solve that runs once per plan.
+Solved<Eigen::MatrixXd> solve_kronecker_system(const Eigen::MatrixXd& k, const Eigen::MatrixXd& c);
 
-// Solves K vec(X) = vec(C) (small n only: K has n^4 entries) and checks the result with the equation's own
-// relative residual, residual_of(X): the one solve behind the Lyapunov (K = I kron A + A kron I) and the
-// Stein (K = I - A kron A) equations.
+// solve_kronecker_system, checked with the equation's own relative residual, residual_of(X).
 template <int N, class Residual>
-Solved<Eigen::Matrix<double, N, N>> solve_kronecker(const KroneckerMatrix<N>& k,
+Solved<Eigen::Matrix<double, N, N>> solve_kronecker(const Eigen::MatrixXd& k,
                                                     const Eigen::Matrix<double, N, N>& c,
                                                     Residual residual_of) {
-  using Mat = Eigen::Matrix<double, N, N>;
-  using Vec = Eigen::Matrix<double, product_size(N, N), 1>;
-  Solved<Mat> out;
-  const Eigen::Index n = c.rows();
-  Eigen::FullPivLU<KroneckerMatrix<N>> lu(k);
-  if (!lu.isInvertible()) {
-    out.status = RiccatiStatus::singular_equation;
-    return out;
-  }
-  const Vec x = lu.solve(Eigen::Map<const Vec>(c.data(), n * n));
-  out.value = Eigen::Map<const Mat>(x.data(), n, n);
+  Solved<Eigen::Matrix<double, N, N>> out;
+  Solved<Eigen::MatrixXd> x = solve_kronecker_system(k, c);
+  out.status = x.status;
+  if (!x.ok()) return out;
+  out.value = x.value;
   out.residual = residual_of(out.value);
-  if (!out.value.allFinite())
-    out.status = RiccatiStatus::singular_equation;
-  else if (out.residual > 1e-9)
-    out.status = RiccatiStatus::residual_too_large;
+  if (out.residual > 1e-9) out.status = RiccatiStatus::residual_too_large;
   return out;
 }
 
@@ -193,10 +154,9 @@ template <int N>
 Solved<Eigen::Matrix<double, N, N>> solve_stein(const Eigen::Matrix<double, N, N>& a,
                                                 const Eigen::Matrix<double, N, N>& c) {
   using Mat = Eigen::Matrix<double, N, N>;
-  using Big = detail::KroneckerMatrix<N>;
   if (!a.allFinite() || !c.allFinite()) return {Mat{}, RiccatiStatus::non_finite};
   const Eigen::Index n = a.rows();
-  Big k = Big::Identity(n * n, n * n);  // I - A kron A
+  Eigen::MatrixXd k = Eigen::MatrixXd::Identity(n * n, n * n);  // I - A kron A
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index i = 0; i < n; ++i)
       for (Eigen::Index l = 0; l < n; ++l)
@@ -231,7 +191,7 @@ Solved<Eigen::Matrix<double, N, N>> solve_dare(const Eigen::Matrix<double, N, N>
     out.status = s;
     return out;
   }
-  if (!detail::stabilisable<N, M>(a, b, true)) {
+  if (!detail::stabilisable(a, b, true)) {
     out.status = RiccatiStatus::not_stabilisable;
     return out;
   }
@@ -265,9 +225,7 @@ Solved<Eigen::Matrix<double, N, N>> solve_dare(const Eigen::Matrix<double, N, N>
   out.residual = dare_residual<N, M>(a, b, q, r, hk);
   const Eigen::Matrix<double, M, M> s = r + b.transpose() * hk * b;
   const Mat a_cl = a - b * s.ldlt().solve(Eigen::Matrix<double, M, N>(b.transpose() * hk * a));
-  Eigen::EigenSolver<Mat> es(a_cl, false);
-  const double rho = es.eigenvalues().cwiseAbs().maxCoeff();
-  if (!(rho < 1.0))
+  if (!(detail::spectral_radius(a_cl) < 1.0))
     out.status = RiccatiStatus::no_stabilising_solution;
   else if (!(out.residual <= 1e-9))
     out.status = RiccatiStatus::residual_too_large;

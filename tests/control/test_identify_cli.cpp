@@ -9,23 +9,19 @@
 #include <sstream>
 
 #include "../support/scratch_dir.hpp"
+#include "../support/text_file.hpp"
 #include "identification_rig.hpp"
 #include "rispa/config/includes.hpp"
 
 using rispa::testing::RigHcs;
+
+using rispa::testing::read_file;
 
 namespace {
 
 std::filesystem::path temp_dir() {
   static const rispa::testing::ScratchDir dir("rispa-identify-cli");
   return dir.path();
-}
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // A telemetry file of `records` run one after the other (HCS i's in phase i + 1, the others at 0 kPa).
@@ -60,7 +56,7 @@ int run_identify(const std::filesystem::path& telemetry, const std::filesystem::
   const std::string cmd = std::string("'") + RISPA_DESIGN_EXE + "' identify --telemetry '" +
                           telemetry.string() + "'" + output_options + " >'" + log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
-  out = slurp(log);
+  out = read_file(log);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -78,7 +74,7 @@ TEST_CASE("rispa-design identify writes the identified model of a recorded run, 
     std::string log;
     REQUIRE(run_identify(telemetry, output, log) == 0);
     CHECK(log.find("include = [\"identified_model.toml\"]") != std::string::npos);
-    const std::string toml = slurp(output);
+    const std::string toml = read_file(output);
     INFO(toml);
     CHECK(toml.rfind("# AUTO-GENERATED", 0) == 0);
     CHECK(toml.find("mass_kg kept from the previous model") != std::string::npos);
@@ -89,7 +85,7 @@ TEST_CASE("rispa-design identify writes the identified model of a recorded run, 
       const double k = std::stod(toml.substr(at + 20));
       CHECK(std::abs(k / rig[i].hcs.stiffness_n_per_m - 1.0) < 0.03);
     }
-    CHECK(slurp(output.string() + ".json").find("\"r_squared\"") != std::string::npos);
+    CHECK(read_file(output.string() + ".json").find("\"r_squared\"") != std::string::npos);
     // The Bode plots of the report (scripts/identification_bode.py, Debian's python3 and matplotlib).
     const std::string bode = std::string("/usr/bin/python3 '") + RISPA_SOURCE_DIR +
                              "/scripts/identification_bode.py' --report '" + output.string() +
@@ -110,7 +106,7 @@ TEST_CASE("rispa-design identify writes the identified model of a recorded run, 
     std::string log;
     REQUIRE(run_identify(telemetry, "", log) == 0);
     INFO(log);
-    const std::string edited = slurp(config);
+    const std::string edited = read_file(config);
     CHECK(edited.find("include = [\"identified_model.toml\"]") != std::string::npos);
     CHECK(edited.find("# the rig's own configuration") != std::string::npos);
     const toml::table merged = rispa::config::parse_file_with_includes(config.string());
@@ -119,7 +115,7 @@ TEST_CASE("rispa-design identify writes the identified model of a recorded run, 
     CHECK(hcs->size() == rig.size());
     CHECK(merged["model"]["hcs"][0]["regulator_lag_s"].value<double>().has_value());
     REQUIRE(run_identify(telemetry, "", log) == 0);  // again: the include is there once
-    const std::string again = slurp(config);
+    const std::string again = read_file(config);
     CHECK(again.find("identified_model.toml") == again.rfind("identified_model.toml"));
   }
 
@@ -133,7 +129,7 @@ TEST_CASE("rispa-design identify writes the identified model of a recorded run, 
       const int status = std::system(cmd.c_str());
       CHECK(WIFEXITED(status));
       CHECK(WEXITSTATUS(status) == 1);
-      return slurp(log);
+      return read_file(log);
     };
     CHECK(run("--telemetry '" + telemetry.string() + "' --hcs 6").find("--hcs 6: expected all or 1..5") !=
           std::string::npos);

@@ -92,17 +92,17 @@ TEST_CASE("CARE: stabilising solution of the stiff HCS system, with and without 
     M4 a;
     V4 b;
     hcs_system(0.0, lever, a, b);
-    Eigen::EigenSolver<M4> open(a);
+    Eigen::EigenSolver<Eigen::MatrixXd> open(a);
     INFO("open-loop eigenvalues " << open.eigenvalues().transpose());
     CHECK(open.eigenvalues().real().minCoeff() < -5000.0);  // the stiff mode
     const auto care = solve_care(a, b, default_q(), default_r());
     REQUIRE(care.ok());
     CHECK(care.residual < 1e-12);
-    Eigen::EigenSolver<M4> closed(care.value.a_cl);
+    Eigen::EigenSolver<Eigen::MatrixXd> closed(care.value.a_cl);
     CHECK(closed.eigenvalues().real().maxCoeff() < 0.0);
     // P is symmetric positive semidefinite.
     CHECK((care.value.p - care.value.p.transpose()).norm() < 1e-12 * care.value.p.norm());
-    Eigen::SelfAdjointEigenSolver<M4> pe(care.value.p);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> pe(care.value.p);
     CHECK(pe.eigenvalues().minCoeff() > -1e-12 * pe.eigenvalues().maxCoeff());
     // Same solution by the DARE of a very fine discretisation? No: check against the Newton fixed point
     // instead.
@@ -170,7 +170,7 @@ TEST_CASE(
   const R1 r = default_r();
   const auto care = solve_care(a, b, q, r);
   REQUIRE(care.ok());
-  Eigen::EigenSolver<M4> closed(care.value.a_cl);
+  Eigen::EigenSolver<Eigen::MatrixXd> closed(care.value.a_cl);
   INFO("A_cl eigenvalues " << closed.eigenvalues().transpose());
   CHECK(closed.eigenvalues().real().minCoeff() < -5000.0);  // still stiff in closed loop
   M4 rank_deficient = M4::Zero();

@@ -14,8 +14,11 @@
 #include <vector>
 
 #include "../support/scratch_dir.hpp"
+#include "../support/text_file.hpp"
 #include "rispa/control/continuous_riccati.hpp"
 #include "rispa/control/program_plan.hpp"
+
+using rispa::testing::read_file;
 
 namespace {
 
@@ -30,13 +33,6 @@ std::filesystem::path temp_dir() {
   return dir.path();
 }
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 Run run_problem(const std::string& name, const std::string& toml) {
   const auto dir = temp_dir();
   const auto file = dir / (name + ".toml");
@@ -47,8 +43,8 @@ Run run_problem(const std::string& name, const std::string& toml) {
   const int status = std::system(cmd.c_str());
   Run r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
+  r.out = read_file(out);
+  r.err = read_file(err);
   return r;
 }
 

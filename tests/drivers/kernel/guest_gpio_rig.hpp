@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "../../support/loop_stepper.hpp"
 #include "guest_environment.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/control_loop.hpp"
@@ -113,16 +114,10 @@ class GpioSimRig {
   GpioSimRig(GpioSimRig&&) = delete;
   GpioSimRig& operator=(GpioSimRig&&) = delete;
 
-  void step(int periods = 1) {
-    for (int i = 0; i < periods; ++i) loop_->cycle(clock_.wait_next());
-  }
+  void step(int periods = 1) { testing::step_loop(*loop_, clock_, periods); }
   // Steps until `state` (at most max_periods); returns the periods it took, -1 if never.
   int step_until(daemon::State state, int max_periods) {
-    for (int i = 1; i <= max_periods; ++i) {
-      step();
-      if (loop_->state() == state) return i;
-    }
-    return -1;
+    return testing::step_loop_until(*loop_, clock_, state, max_periods);
   }
   [[nodiscard]] daemon::ControlLoop& loop() noexcept { return *loop_; }
   [[nodiscard]] daemon::Mailbox& mailbox() noexcept { return mailbox_; }

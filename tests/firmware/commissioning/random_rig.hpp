@@ -14,19 +14,11 @@
 #include "rispa/model/sensor_curve.hpp"
 #include "rispa/model/stroke.hpp"
 #include "support/scratch_dir.hpp"
+#include "support/text_file.hpp"
 
 namespace rispa::testing {
 
 inline constexpr double kRandomRigRestDistanceM = 0.006;
-
-inline std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-inline void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 // The nominal tables of the random rig's mount, one [[sensor]] per HCS.
 inline std::string nominal_calibration(std::size_t hcs_count) {

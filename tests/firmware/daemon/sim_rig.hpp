@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../../support/loop_stepper.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/control_loop.hpp"
 #include "rispa/daemon/device_hardware.hpp"
@@ -72,16 +73,10 @@ class SimRig {
     loop_->begin(clock_.now_ns());
   }
 
-  void step(int periods = 1) {
-    for (int i = 0; i < periods; ++i) loop_->cycle(clock_.wait_next());
-  }
+  void step(int periods = 1) { testing::step_loop(*loop_, clock_, periods); }
   // Steps until `state` (at most max_periods); returns the periods it took, -1 if never.
   int step_until(daemon::State state, int max_periods) {
-    for (int i = 1; i <= max_periods; ++i) {
-      step();
-      if (loop_->state() == state) return i;
-    }
-    return -1;
+    return testing::step_loop_until(*loop_, clock_, state, max_periods);
   }
   // Formats the queued log lines (the test thread is the log consumer).
   const std::vector<std::string>& log_lines() {
