@@ -11,6 +11,7 @@ add_library(rispa_control
   src/plan_design.cpp
   src/program_plan.cpp
   src/riccati.cpp
+  src/riccati_decompositions.cpp
 )
 add_library(rispa::control ALIAS rispa_control)
 target_include_directories(rispa_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
