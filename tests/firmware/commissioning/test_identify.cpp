@@ -7,16 +7,20 @@
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include "process.hpp"
 #include "random_rig.hpp"
 #include "rispa/config/includes.hpp"
 #include "rispa/daemon/configuration.hpp"
+#include "rispa/daemon/daemon.hpp"
 #include "rispactl_run.hpp"
 #include "rispad_instance.hpp"
+#include "telemetry_csv.hpp"
 
 using namespace std::chrono_literals;
 
@@ -46,6 +50,102 @@ void run_peristalsis(RispadInstance& rispad, const ScratchDir& scratch) {
   REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
 }
 
+// The ring's RMSE (true - reference, mean over the HCS) of the telemetry's last span of running rows, from
+// program time 2 s (after the wave's first period).
+double last_run_rmse_mm(const std::string& telemetry, std::size_t hcs_count) {
+  const rispa::testing::TelemetryCsv csv(telemetry);
+  std::size_t first = csv.size();
+  for (std::size_t row = csv.size(); row-- > 0;) {
+    if (csv.text(row, "state") == "running") {
+      first = row;
+    } else if (first != csv.size()) {
+      break;
+    }
+  }
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t row = first; row < csv.size() && csv.text(row, "state") == "running"; ++row) {
+    if (row > first) {  // no row of the span dropped: one period apart
+      INFO(telemetry << " row " << row);
+      REQUIRE(csv.number(row, "program_t") - csv.number(row - 1, "program_t") == Approx(0.02).margin(1e-6));
+    }
+    if (csv.number(row, "program_t") < 2.0) continue;
+    for (std::size_t i = 1; i <= hcs_count; ++i) {
+      const double e =
+          csv.number(row, "true" + std::to_string(i)) - csv.number(row, "ref" + std::to_string(i));
+      sum += e * e;
+      ++n;
+    }
+  }
+  INFO(telemetry << ": " << csv.size() << " rows, the last running span from row " << first << ", last state "
+                 << (csv.size() > 0 ? csv.text(csv.size() - 1, "state") : std::string("none")));
+  REQUIRE(n > 0);
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+// rispad on `config` (virtual time, telemetry on) runs the 0.5 Hz wave; returns its RMSE.
+double peristalsis_rmse_mm(const ScratchDir& scratch, const std::string& name, const std::string& config,
+                           std::size_t hcs_count) {
+  const std::string telemetry = scratch.file(name + ".csv");
+  {
+    RispadInstance rispad(scratch, name, {"--virtual-time", "--telemetry", telemetry}, {}, config);
+    REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
+    run_peristalsis(rispad, scratch);
+    // SIGTERM ends the file (the instance's destructor would kill rispad). In virtual time the idle loop
+    // outruns the writer while the commands come, so rows of the idle spans may be dropped (exit code 3);
+    // last_run_rmse_mm checks that the running span is whole.
+    rispad.process().signal(SIGTERM);
+    const int code = rispad.process().wait_for(20000ms);
+    REQUIRE((code == 0 || code == rispa::daemon::kExitTelemetryLost));
+  }
+  return last_run_rmse_mm(telemetry, hcs_count);
+}
+
+// The random rig's plant given in absolute values (its *_scale keys multiply the [model], which the
+// identification then changes): the same plant in every rispad started on `config` after the identification.
+void pin_plant(const std::string& config, const rispa::model::RingParameters& plant) {
+  std::istringstream in(read_file(config));
+  std::ostringstream out;
+  out.precision(17);
+  std::size_t hcs = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("index = ", 0) == 0) hcs = std::stoul(line.substr(8));
+    const auto absolute = [&](const std::string& key, double value) {
+      if (line.rfind(key + "_scale = ", 0) != 0) return false;
+      out << key << " = " << value << "\n";
+      return true;
+    };
+    const auto& truth = plant.hcs.at(hcs == 0 ? 0 : hcs - 1);
+    if (absolute("mass_kg", truth.mass_kg) || absolute("stiffness_n_per_m", truth.stiffness_n_per_m) ||
+        absolute("damping_n_s_per_m", truth.damping_n_s_per_m))
+      continue;
+    out << line << "\n";
+  }
+  rispa::testing::write_file(config, out.str());
+}
+
+// The configuration `config` with the simulated plant's own parameters as the model (what no identification
+// can beat): identified_model.toml's include replaced by one of the truth.
+std::string true_model_config(const ScratchDir& scratch, const std::string& config,
+                              const rispa::model::RingParameters& plant) {
+  std::ostringstream model;
+  for (std::size_t i = 0; i < plant.hcs.size(); ++i) {
+    const auto& hcs = plant.hcs[i];
+    model << "[[model.hcs]]\nindex = " << i + 1 << "\nmass_kg = " << hcs.mass_kg
+          << "\nstiffness_n_per_m = " << hcs.stiffness_n_per_m
+          << "\ndamping_n_s_per_m = " << hcs.damping_n_s_per_m
+          << "\nregulator_lag_s = " << hcs.regulator_lag_s << "\n";
+  }
+  rispa::testing::write_file(scratch.file("true_model.toml"), model.str());
+  std::string text = read_file(config);
+  const std::size_t at = text.find("\"identified_model.toml\"");
+  REQUIRE(at != std::string::npos);
+  text.replace(at, std::string("\"identified_model.toml\"").size(), "\"true_model.toml\"");
+  const std::string path = scratch.file("rig_true.toml");
+  rispa::testing::write_file(path, text);
+  return path;
+}
+
 }  // namespace
 
 TEST_CASE("identify then reload-model recovers k, c and tau of every HCS on random simulated rigs",
@@ -54,6 +154,9 @@ TEST_CASE("identify then reload-model recovers k, c and tau of every HCS on rand
     ScratchDir scratch("rispa-identify");
     const std::string config = rispa::testing::write_random_rig(scratch, seed);
     const auto truth = rispa::daemon::load_configuration(config);  // the plant rispad simulates
+    pin_plant(config, truth.plant->parameters);
+    REQUIRE(rispa::daemon::load_configuration(config).plant->parameters.hcs[4].stiffness_n_per_m ==
+            Approx(truth.plant->parameters.hcs[4].stiffness_n_per_m).epsilon(1e-12));
     {
       RispadInstance rispad(scratch, "calibrating", kVirtualTime, {}, config);
       REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
@@ -62,8 +165,9 @@ TEST_CASE("identify then reload-model recovers k, c and tau of every HCS on rand
       INFO(run.out);
       REQUIRE(run.code == 0);
     }
-    // Restarted on the calibrated tables (the plant stays the one above: its [[plant.hcs]] scales apply to
-    // the [model], which the identified file changes only after this run).
+    // The calibrated rig on the nominal model, for the comparison at the end.
+    const double nominal_rmse = peristalsis_rmse_mm(scratch, "nominal", config, truth.hcs_count());
+    // Restarted on the calibrated tables (the plant is pinned above: the same in every start).
     RispadInstance rispad(scratch, "rispad", kVirtualTime, {}, config);
     REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
     const auto started = std::chrono::steady_clock::now();
@@ -99,6 +203,16 @@ TEST_CASE("identify then reload-model recovers k, c and tau of every HCS on rand
     CHECK(status.at("model").at("reloads") == 1);
     // Step 5: a peristalsis run planned on the reloaded model arms from rest and runs.
     run_peristalsis(rispad, scratch);
+    // The acceptance's comparison at 0.5 Hz: the identified model against the nominal one (the calibrated
+    // rig before identification) and against the plant's own parameters as the model.
+    const std::size_t n = truth.hcs_count();
+    const double identified_rmse = peristalsis_rmse_mm(scratch, "identified", config, n);
+    const double true_rmse =
+        peristalsis_rmse_mm(scratch, "true", true_model_config(scratch, config, truth.plant->parameters), n);
+    std::cout << "[identify] seed " << seed << " peristalsis 0.5 Hz RMSE: nominal " << nominal_rmse
+              << " mm, identified " << identified_rmse << " mm, true parameters " << true_rmse << " mm\n";
+    CHECK(identified_rmse <= 1.05 * true_rmse);
+    CHECK(identified_rmse < nominal_rmse);
   }
 }
 
