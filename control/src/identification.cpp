@@ -241,6 +241,33 @@ double parameter_value(const RadialModel& model, FittedParameter p) {
   return member(copy, p);
 }
 
+IdentificationRecord uniform_record(std::span<const double> t_s, std::span<const double> command_kpa,
+                                    std::span<const double> position_mm, double period_s,
+                                    std::size_t& filled) {
+  IdentificationRecord out;
+  out.sample_period_s = period_s;
+  filled = 0;
+  const std::size_t n = std::min({t_s.size(), command_kpa.size(), position_mm.size()});
+  if (n == 0) return out;
+  out.command_kpa.push_back(command_kpa[0]);
+  out.position_mm.push_back(position_mm[0]);
+  std::size_t last = 0;  // the sample the record ends with
+  for (std::size_t k = 1; k < n; ++k) {
+    const long periods = std::lround((t_s[k] - t_s[last]) / period_s);
+    if (periods < 1) continue;
+    for (long j = 1; j < periods; ++j) {
+      const double share = static_cast<double>(j) / static_cast<double>(periods);
+      out.command_kpa.push_back(command_kpa[last]);
+      out.position_mm.push_back(position_mm[last] + share * (position_mm[k] - position_mm[last]));
+      ++filled;
+    }
+    out.command_kpa.push_back(command_kpa[k]);
+    out.position_mm.push_back(position_mm[k]);
+    last = k;
+  }
+  return out;
+}
+
 std::vector<double> simulate_position_mm(const RadialModel& model, double offset_mm, double sample_period_s,
                                          std::span<const double> command_kpa) {
   std::vector<double> y(command_kpa.size());

@@ -1,5 +1,6 @@
 #include "identify_rig.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <filesystem>
@@ -27,6 +28,7 @@ nlohmann::json checked(const nlohmann::json& reply) {
 
 struct Collected {
   std::vector<uint16_t> phase;
+  std::vector<double> t_s;  // program time
   std::vector<double> command_kpa;
   std::vector<double> position_mm;
 };
@@ -60,56 +62,74 @@ std::string fault_reason(const nlohmann::json& status) {
   return text;
 }
 
+// A real-time loop may miss a period now and then (a gap in the record, filled in by uniform_record); more
+// than this share of an HCS's record missing and the fit is not trusted.
+constexpr double kMaxFilledShare = 0.02;
+
 // Polls the record until the identify program is over; throws Refused when it did not run to its end.
 Collected collect(const Requester& request, double duration_s, double period_s, std::ostream& out) {
   Collected record;
-  const auto expected = static_cast<std::size_t>(duration_s / period_s + 0.5);
   std::size_t reported_pct = 0;
   int ended_polls = 0;
+  const auto recorded_to_s = [&record] { return record.t_s.empty() ? 0.0 : record.t_s.back(); };
   for (;;) {
     const nlohmann::json reply =
         checked(request({{"cmd", "identify"}, {"action", "collect"}, {"from", record.phase.size()}}));
     const nlohmann::json& samples = reply.at("samples");
     for (const auto& p : samples.at("phase")) record.phase.push_back(p.get<uint16_t>());
+    for (const auto& t : samples.at("t_s")) record.t_s.push_back(t.get<double>());
     for (const auto& u : samples.at("command_kpa")) record.command_kpa.push_back(u.get<double>());
     for (const auto& r : samples.at("position_mm")) record.position_mm.push_back(r.get<double>());
     const std::string state = reply.value("state", "");
     const bool more_waiting = record.phase.size() < reply.at("collected").get<std::size_t>();
-    const std::size_t pct = expected == 0 ? 100 : 100 * std::min(record.phase.size(), expected) / expected;
+    const auto pct = static_cast<std::size_t>(100.0 * std::min(1.0, recorded_to_s() / duration_s));
     if (pct >= reported_pct + 20) {
       reported_pct = pct - pct % 20;
       out << "  recorded " << reported_pct << " % (" << record.phase.size() << " periods)\n" << std::flush;
     }
     if (state == "safe")
       throw Refused("identification aborted by " + fault_reason(reply) + ": rispad vented the rig");
-    if (record.phase.size() >= expected) break;
     // Over without its last samples: polled once more (status and count are published apart) before
     // it counts as stopped.
     ended_polls = state != "running" && !more_waiting ? ended_polls + 1 : 0;
     if (ended_polls == 2) break;
     if (!more_waiting) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  if (record.phase.size() + 1 < expected) {
-    throw Refused("identification stopped before its end (" + std::to_string(record.phase.size()) + " of " +
-                  std::to_string(expected) + " periods)");
+  // The last sample is the program's last period (its time within a period of the end) unless it was
+  // stopped; a missed last period or two leaves a little more.
+  if (recorded_to_s() < duration_s - 3.0 * period_s) {
+    throw Refused("identification stopped before its end (at t = " + std::to_string(recorded_to_s()) +
+                  " s of " + std::to_string(duration_s) + " s)");
   }
   return record;
 }
 
 control::IdentifiedHcs fit_one(const Collected& record, std::size_t index, double period_s,
-                               const control::RadialModel& prior) {
-  control::IdentificationRecord one;
-  one.sample_period_s = period_s;
-  std::size_t first = record.phase.size();
+                               const control::RadialModel& prior, std::ostream& out) {
+  std::vector<double> t_s, command_kpa, position_mm;
   for (std::size_t k = 0; k < record.phase.size(); ++k) {
     if (static_cast<std::size_t>(record.phase[k]) != index) continue;
-    if (first == record.phase.size()) first = k;
-    one.command_kpa.push_back(record.command_kpa[k]);
-    one.position_mm.push_back(record.position_mm[k]);
+    t_s.push_back(record.t_s[k]);
+    command_kpa.push_back(record.command_kpa[k]);
+    position_mm.push_back(record.position_mm[k]);
   }
-  if (one.command_kpa.empty()) throw Refused("no record of HCS " + std::to_string(index));
-  const double from_s = static_cast<double>(first) * period_s;
-  const double to_s = from_s + static_cast<double>(one.command_kpa.size() - 1) * period_s;
+  if (t_s.empty()) throw Refused("no record of HCS " + std::to_string(index));
+  std::size_t filled = 0;
+  const control::IdentificationRecord one =
+      control::uniform_record(t_s, command_kpa, position_mm, period_s, filled);
+  const auto periods = one.command_kpa.size();
+  if (filled > 0) {
+    out << "HCS " << index << ": " << filled << " of " << periods
+        << " periods missed by the loop, filled in (command held, position interpolated)\n";
+  }
+  if (static_cast<double>(filled) > kMaxFilledShare * static_cast<double>(periods)) {
+    throw Refused("HCS " + std::to_string(index) + ": " + std::to_string(filled) + " of " +
+                  std::to_string(periods) + " periods missed, more than " +
+                  std::to_string(static_cast<int>(100 * kMaxFilledShare)) +
+                  " %: the loop did not keep its period (rispactl stats; rispad --check-rt)");
+  }
+  const double from_s = t_s.front();
+  const double to_s = from_s + static_cast<double>(periods - 1) * period_s;
   return {index, from_s, to_s, control::identify_hcs(one, prior)};
 }
 
@@ -129,7 +149,7 @@ int run(const Requester& request, const IdentifyRigOptions& options, std::ostrea
   std::vector<control::IdentifiedHcs> fits;
   for (std::size_t i = 1; i <= hcs_count; ++i) {
     if (chosen != 0 && chosen != i) continue;
-    fits.push_back(fit_one(record, i, period_s, prior_of(info.at("model").at(i - 1))));
+    fits.push_back(fit_one(record, i, period_s, prior_of(info.at("model").at(i - 1)), out));
   }
   const std::string config = info.at("config").get<std::string>();
   const std::string source = "rispactl identify on rispad (" + config + ")";

@@ -167,3 +167,44 @@ TEST_CASE(
   CHECK(std::abs(identified_sum / true_sum - 1.0) < 0.05);
   CHECK(identified_sum < nominal_sum);
 }
+
+TEST_CASE("a record with missed periods is put back on the loop's grid and still identifies the HCS") {
+  // The grid: a gap of three periods gets two filled in, the command held and the position interpolated;
+  // a sample less than half a period after the previous one is left out.
+  std::size_t filled = 0;
+  const std::vector<double> t_s{0.0, 0.02, 0.08, 0.085, 0.1};
+  const std::vector<double> command_kpa{1.0, 2.0, 5.0, 9.0, 6.0};
+  const std::vector<double> position_mm{0.0, 1.0, 4.0, 9.0, 5.0};
+  const IdentificationRecord grid =
+      rispa::control::uniform_record(t_s, command_kpa, position_mm, 0.02, filled);
+  CHECK(filled == 2);
+  CHECK(grid.command_kpa == std::vector<double>{1.0, 2.0, 2.0, 2.0, 5.0, 6.0});
+  REQUIRE(grid.position_mm.size() == 6);
+  CHECK(grid.position_mm[2] == Approx(2.0));
+  CHECK(grid.position_mm[3] == Approx(3.0));
+  CHECK(grid.position_mm[5] == Approx(5.0));
+
+  // A real-time record that lost 1 % of its periods (one in a hundred: the valve node held the previous
+  // command through it, and no sample was taken) fits as well as a whole record.
+  const std::vector<RigHcs> rig = rispa::testing::random_rig(21);
+  const IdentificationRecord whole = rispa::testing::excite(rig, 2, 212);
+  std::vector<double> held_kpa = whole.command_kpa;
+  for (std::size_t k = 50; k < held_kpa.size(); k += 100) held_kpa[k] = held_kpa[k - 1];
+  const std::vector<double> response_mm = rispa::control::simulate_position_mm(
+      {rig[2].hcs, rig[2].regulator_lag_s}, 0.0, whole.sample_period_s, held_kpa);
+  std::vector<double> times, commands, positions;
+  for (std::size_t k = 0; k < held_kpa.size(); ++k) {
+    if (k % 100 == 50) continue;
+    times.push_back(static_cast<double>(k) * whole.sample_period_s);
+    commands.push_back(held_kpa[k]);
+    positions.push_back(response_mm[k]);
+  }
+  const IdentificationRecord gappy =
+      rispa::control::uniform_record(times, commands, positions, whole.sample_period_s, filled);
+  CHECK(filled == held_kpa.size() / 100);
+  const HcsIdentification fit = identify_hcs(gappy, nominal_model());
+  REQUIRE(fit.ok());
+  CHECK(relative_error(fit.model.hcs.stiffness_n_per_m, rig[2].hcs.stiffness_n_per_m) < 0.03);
+  CHECK(relative_error(fit.model.hcs.damping_n_s_per_m, rig[2].hcs.damping_n_s_per_m) < 0.03);
+  CHECK(relative_error(fit.model.regulator_lag_s, rig[2].regulator_lag_s) < 0.10);
+}

@@ -528,7 +528,7 @@ void ControlLoop::record_identification(bool actuating) noexcept {
       phase_ == 0)
     return;
   const std::size_t i = phase_ - 1U;
-  sampler->record(phase_, command_kpa_[i], measurement_.position_mm[i]);
+  sampler->record(phase_, program_t_s_, command_kpa_[i], measurement_.position_mm[i]);
 }
 
 int64_t ControlLoop::exec_clock_ns() const noexcept {

@@ -6,7 +6,8 @@
 //       -> builds and arms the identify program (every HCS in turn, or HCS N); refused unless rispad is idle
 //          with no fault latched and no protocol running.
 //   {"cmd":"identify","action":"collect","from":K}
-//       -> the samples K.. collected so far (phase, command_kpa, position_mm), the state and, after a fault,
+//       -> the samples K.. collected so far (phase, t_s, command_kpa, position_mm), the state and, after a
+//       fault,
 //          its reason. The collection is done when the state is no longer running.
 // The fit is not here: rispactl runs it on the collected record (identify_rig.hpp says why).
 
@@ -22,7 +23,7 @@ namespace {
 
 using service::error_reply;
 
-// About 60 kB of JSON: well inside the server's output bound per client.
+// About 80 kB of JSON: well inside the server's output bound per client (256 KiB).
 constexpr std::size_t kMaxSamplesPerReply = 1000;
 
 std::string absolute_path(const std::string& path) {
@@ -82,18 +83,19 @@ service::CommandResult DaemonCommands::identify(const nlohmann::json& request) {
       from = std::min(from_field->get<std::size_t>(), collected);
     }
     const std::size_t to = std::min(collected, from + kMaxSamplesPerReply);
-    nlohmann::json phase = nlohmann::json::array(), command = nlohmann::json::array(),
-                   position = nlohmann::json::array();
+    nlohmann::json phase = nlohmann::json::array(), t_s = nlohmann::json::array(),
+                   command = nlohmann::json::array(), position = nlohmann::json::array();
     for (std::size_t k = from; k < to; ++k) {
       const IdentificationSample& sample = identification_->sample(k);
       phase.push_back(sample.phase);
+      t_s.push_back(sample.t_s);
       command.push_back(sample.command_kpa);
       position.push_back(sample.position_mm);
     }
     reply["ok"] = true;
     reply["from"] = from;
     reply["collected"] = collected;
-    reply["samples"] = {{"phase", phase}, {"command_kpa", command}, {"position_mm", position}};
+    reply["samples"] = {{"phase", phase}, {"t_s", t_s}, {"command_kpa", command}, {"position_mm", position}};
     return reply;
   }
   if (*action != "start") return error_reply("identify: unknown action (info, start, collect)");

@@ -36,6 +36,15 @@ struct IdentificationRecord {
   std::vector<double> position_mm;
 };
 
+// A record sampled at program times `t_s` (increasing) put on the uniform grid of `period_s` that the fit
+// needs: a real-time loop that missed a period leaves a gap of two periods or more, where the command is the
+// one before the gap (the valve node held it) and the position is interpolated linearly; a sample less than
+// half a period after the previous one is left out. `filled` counts the periods filled in.
+[[nodiscard]] IdentificationRecord uniform_record(std::span<const double> t_s,
+                                                  std::span<const double> command_kpa,
+                                                  std::span<const double> position_mm, double period_s,
+                                                  std::size_t& filled);
+
 // The model's response to the record's commands (mm, one per sample), plus a sensor offset.
 [[nodiscard]] std::vector<double> simulate_position_mm(const RadialModel& model, double offset_mm,
                                                        double sample_period_s,

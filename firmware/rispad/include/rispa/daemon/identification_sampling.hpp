@@ -1,9 +1,10 @@
 #pragma once
 // What `rispactl identify` (the socket command "identify") reads of a running identify program: each
-// period's phase (the excited HCS, 1-based), its command to the valve (after the output shaper) and its
-// measured position. The buffer is allocated when the daemon starts, for the longest identify program (every
-// HCS in turn); the control thread only stores into it while a collection is open (no allocation, lock or
-// log) and publishes the count with release order; the command side reads the samples below that count.
+// period's phase (the excited HCS, 1-based), program time (a missed period shows as a gap), its command to
+// the valve (after the output shaper) and its measured position. The buffer is allocated when the daemon
+// starts, for the longest identify program (every HCS in turn); the control thread only stores into it while
+// a collection is open (no allocation, lock or log) and publishes the count with release order; the command
+// side reads the samples below that count.
 
 #include <atomic>
 #include <cstddef>
@@ -14,6 +15,7 @@ namespace rispa::daemon {
 
 struct IdentificationSample {
   uint16_t phase = 0;  // the HCS excited (1-based)
+  double t_s = 0.0;    // program time
   double command_kpa = 0.0;
   double position_mm = 0.0;
 };
@@ -36,11 +38,11 @@ class IdentificationSampler {
   }
 
   // Control thread, once per period of a running identify program.
-  void record(uint16_t phase, double command_kpa, double position_mm) noexcept {
+  void record(uint16_t phase, double t_s, double command_kpa, double position_mm) noexcept {
     if (!open_.load(std::memory_order_acquire)) return;
     const std::size_t at = collected_.load(std::memory_order_relaxed);
     if (at >= buffer_.size()) return;
-    buffer_[at] = {phase, command_kpa, position_mm};
+    buffer_[at] = {phase, t_s, command_kpa, position_mm};
     collected_.store(at + 1, std::memory_order_release);
   }
 
