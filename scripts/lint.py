@@ -21,10 +21,10 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-# The folders clean under .clang-tidy so far: model/ and drivers/. control/ has two findings left in
-# riccati_impl.hpp and firmware/ has not been swept yet (`--folders control firmware` lists what is left);
-# tests/ (Catch2's macros) and the fuzz harnesses are checked by the compiler's warnings only.
-CHECKED_FOLDERS = ("model/", "drivers/")
+# The folders clean under .clang-tidy so far: model/, drivers/ and control/. firmware/ has not been swept yet
+# (`--folders firmware` lists what is left); tests/ (Catch2's macros) and the fuzz harnesses are checked by
+# the compiler's warnings only.
+CHECKED_FOLDERS = ("model/", "drivers/", "control/")
 TIDY = "clang-tidy-14"
 FORMAT = "clang-format-14"
 

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -146,7 +147,7 @@ Uncertainty uncertainty(const Eigen::MatrixXd& j, double residual_variance) {
   const Eigen::MatrixXd scaled = j * norms.cwiseInverse().asDiagonal();
   const Eigen::MatrixXd normal = scaled.transpose() * scaled;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
-  const Eigen::VectorXd lambda = eigen.eigenvalues();
+  const Eigen::VectorXd& lambda = eigen.eigenvalues();
   u.reciprocal_condition = lambda.maxCoeff() > 0.0 ? lambda.minCoeff() / lambda.maxCoeff() : 0.0;
   eigen.eigenvectors().col(0).cwiseAbs().maxCoeff(&u.weakest);  // eigenvalues ascend
   if (!(u.reciprocal_condition > 0.0)) return u;
@@ -157,15 +158,15 @@ Uncertainty uncertainty(const Eigen::MatrixXd& j, double residual_variance) {
 }
 
 std::string percent(double share) {
-  char text[32];
-  std::snprintf(text, sizeof(text), "%.3g %%", share * 100.0);
-  return text;
+  std::array<char, 32> text{};
+  std::snprintf(text.data(), text.size(), "%.3g %%", share * 100.0);
+  return text.data();
 }
 
 std::string scientific(double value) {
-  char text[32];
-  std::snprintf(text, sizeof(text), "%.2e", value);
-  return text;
+  std::array<char, 32> text{};
+  std::snprintf(text.data(), text.size(), "%.2e", value);
+  return text.data();
 }
 
 std::optional<std::string> record_problem(const IdentificationRecord& record) {
@@ -300,7 +301,7 @@ HcsIdentification identify_hcs(const IdentificationRecord& record, const RadialM
       prior, {FittedParameter::stiffness, FittedParameter::damping, FittedParameter::regulator_lag}};
   Fit best = fit(parametrisation, record, prior, record.position_mm.front(), options);
   const auto variance = [&](const Fit& f) {
-    const double dof = static_cast<double>(record.position_mm.size() - parametrisation.size());
+    const auto dof = static_cast<double>(record.position_mm.size() - parametrisation.size());
     return residuals(f.model, f.offset_mm, record).squaredNorm() / dof;
   };
 

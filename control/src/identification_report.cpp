@@ -1,5 +1,6 @@
 #include "rispa/control/identification_report.hpp"
 
+#include <array>
 #include <cstdio>
 #include <ctime>
 
@@ -10,9 +11,9 @@ constexpr std::array<FittedParameter, 4> kFileOrder{FittedParameter::mass, Fitte
                                                     FittedParameter::damping, FittedParameter::regulator_lag};
 
 std::string format(const char* spec, double value) {
-  char text[48];
-  std::snprintf(text, sizeof(text), spec, value);
-  return text;
+  std::array<char, 48> text{};
+  std::snprintf(text.data(), text.size(), spec, value);
+  return text.data();
 }
 
 std::string key_of(FittedParameter p) {
@@ -110,9 +111,9 @@ std::string utc_now() {
   const std::time_t now = std::time(nullptr);
   std::tm parts{};
   gmtime_r(&now, &parts);
-  char text[32];
-  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &parts);
-  return text;
+  std::array<char, 32> text{};
+  std::strftime(text.data(), text.size(), "%Y-%m-%dT%H:%M:%SZ", &parts);
+  return text.data();
 }
 
 }  // namespace rispa::control

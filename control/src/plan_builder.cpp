@@ -86,8 +86,8 @@ double PlanInput::duration_s() const noexcept {
 }
 
 // Not const although clang-tidy could make it so: it advances the stream it points to.
-void PlanInput::sample(
-    double t_s, std::span<model::ReferenceSample> out) {  // NOLINT(readability-make-member-function-const)
+// NOLINTNEXTLINE(readability-make-member-function-const)
+void PlanInput::sample(double t_s, std::span<model::ReferenceSample> out) {
   if (reference != nullptr) {
     reference->sample(t_s, out);
   } else {

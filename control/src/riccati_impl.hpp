@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "rispa/control/riccati.hpp"
@@ -117,20 +118,20 @@ namespace rispa::control {
 template <int N>
 Eigen::Matrix<double, N, N> expm(const Eigen::Matrix<double, N, N>& a_in) {
   using Mat = Eigen::Matrix<double, N, N>;
-  constexpr double b[] = {64764752532480000.0,
-                          32382376266240000.0,
-                          7771770303897600.0,
-                          1187353796428800.0,
-                          129060195264000.0,
-                          10559470521600.0,
-                          670442572800.0,
-                          33522128640.0,
-                          1323241920.0,
-                          40840800.0,
-                          960960.0,
-                          16380.0,
-                          182.0,
-                          1.0};
+  constexpr std::array<double, 14> b = {64764752532480000.0,
+                                        32382376266240000.0,
+                                        7771770303897600.0,
+                                        1187353796428800.0,
+                                        129060195264000.0,
+                                        10559470521600.0,
+                                        670442572800.0,
+                                        33522128640.0,
+                                        1323241920.0,
+                                        40840800.0,
+                                        960960.0,
+                                        16380.0,
+                                        182.0,
+                                        1.0};
   constexpr double theta13 = 5.371920351148152;
   const auto n = a_in.rows();
   const double norm = detail::norm1(a_in);
@@ -264,7 +265,7 @@ typename DiscreteDre<N, M>::Mat DiscreteDre<N, M>::p(int steps) const {
   Mat phi = Mat::Identity(n, n);
   Mat base = a_cl_;
   for (int k = std::max(0, steps); k > 0; k >>= 1) {  // A_cl^steps by binary powering
-    if (k & 1) phi = (phi * base).eval();
+    if ((k & 1) != 0) phi = (phi * base).eval();
     base = (base * base).eval();
   }
   const Mat g = d_ - phi * d_ * phi.transpose();
