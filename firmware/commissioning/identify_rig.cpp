@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -104,6 +105,32 @@ Collected collect(const Requester& request, double duration_s, double period_s, 
   return record;
 }
 
+// The record as a telemetry-like CSV: a row per sample, the excited HCS's command and position, the others'
+// commands 0 (vented) and their positions not recorded (nan).
+void write_record(const std::string& path, const Collected& record, std::size_t hcs_count) {
+  std::ostringstream csv;
+  csv.precision(9);
+  csv << "# program.type = \"identify\"\n# source = \"rispactl identify\"\nt,state,phase";
+  for (const char* column : {"cmd", "meas"})
+    for (std::size_t i = 1; i <= hcs_count; ++i) csv << ',' << column << i;
+  csv << '\n';
+  for (std::size_t k = 0; k < record.phase.size(); ++k) {
+    const std::size_t excited = record.phase[k];
+    csv << record.t_s[k] << ",running," << excited;
+    for (std::size_t i = 1; i <= hcs_count; ++i) csv << ',' << (i == excited ? record.command_kpa[k] : 0.0);
+    for (std::size_t i = 1; i <= hcs_count; ++i) {
+      csv << ',';
+      if (i == excited) {
+        csv << record.position_mm[k];
+      } else {
+        csv << "nan";
+      }
+    }
+    csv << '\n';
+  }
+  config::write_file_atomically(path, csv.str());
+}
+
 control::IdentifiedHcs fit_one(const Collected& record, std::size_t index, double period_s,
                                const control::RadialModel& prior, std::ostream& out) {
   std::vector<double> t_s, command_kpa, position_mm;
@@ -145,6 +172,7 @@ int run(const Requester& request, const IdentifyRigOptions& options, std::ostrea
       << duration_s << " s of rig time (model in use: " << info.value("model_source", "?") << ")\n"
       << std::flush;
   const Collected record = collect(request, duration_s, period_s, out);
+  if (!options.record.empty()) write_record(options.record, record, hcs_count);
 
   std::vector<control::IdentifiedHcs> fits;
   for (std::size_t i = 1; i <= hcs_count; ++i) {
@@ -161,7 +189,8 @@ int run(const Requester& request, const IdentifyRigOptions& options, std::ostrea
   }
   for (const control::IdentifiedHcs& h : fits) {
     if (!h.fit.ok()) {
-      out << "identify: HCS " << h.index << ": " << h.fit.problem << "; nothing written\n";
+      out << "identify: HCS " << h.index << ": " << h.fit.problem << "; no model written"
+          << (options.record.empty() ? "" : " (the record is in " + options.record + ")") << "\n";
       return 1;
     }
   }

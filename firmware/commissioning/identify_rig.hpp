@@ -22,6 +22,7 @@ struct IdentifyRigOptions {
   std::string output;       // only write this file (no configuration edit); default: identified_model.toml
                             // beside the configuration, which then includes it
   std::string json;         // also write the report as JSON here
+  std::string record;       // also write the record as CSV here (scripts/identification_bode.py reads it)
 };
 
 // Returns the exit status: 0 written, 1 refused / aborted / not identifiable (nothing written).

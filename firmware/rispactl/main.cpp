@@ -125,6 +125,8 @@ int main(int argc, char** argv) {
                        "only write this file (default: identified_model.toml beside rispad's configuration, "
                        "which then includes it)");
   identify->add_option("--json", identification.json, "also write the report as JSON here");
+  identify->add_option("--record", identification.record,
+                       "also write the record as CSV here (for scripts/identification_bode.py)");
   app.add_subcommand("reload-model",
                      "read the configuration's model again (with its includes) and plan on it from the next "
                      "arm (rispad disarmed)");

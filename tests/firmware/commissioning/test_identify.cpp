@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -172,7 +173,9 @@ TEST_CASE("identify then reload-model recovers k, c and tau of every HCS on rand
     REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
     const auto started = std::chrono::steady_clock::now();
     const auto run = rispa::testing::rispactl(
-        rispad.socket(), "identify --json " + scratch.file("report.json"), scratch.file("identify.out"));
+        rispad.socket(),
+        "identify --json " + scratch.file("report.json") + " --record " + scratch.file("record.csv"),
+        scratch.file("identify.out"));
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     INFO(run.out);
     REQUIRE(run.code == 0);
@@ -195,6 +198,19 @@ TEST_CASE("identify then reload-model recovers k, c and tau of every HCS on rand
       CHECK(k < 0.03);
       CHECK(c < 0.03);
       CHECK(tau < 0.10);
+    }
+    // Each HCS's Bode plot from the record and the report (scripts/identification_bode.py, Debian's python3
+    // and matplotlib).
+    const std::string bode = std::string("/usr/bin/python3 '") + RISPA_SOURCE_DIR +
+                             "/scripts/identification_bode.py' --report '" + scratch.file("report.json") +
+                             "' --telemetry '" + scratch.file("record.csv") + "' --out-dir '" +
+                             scratch.path() + "' >'" + scratch.file("bode.out") + "' 2>&1";
+    const int bode_code = std::system(bode.c_str());
+    INFO(read_file(scratch.file("bode.out")));
+    CHECK(bode_code == 0);
+    for (std::size_t i = 1; i <= truth.hcs_count(); ++i) {
+      const std::string png = scratch.file("bode_hcs" + std::to_string(i) + ".png");
+      CHECK((std::filesystem::exists(png) && std::filesystem::file_size(png) > 10000));
     }
     const auto reload = rispa::testing::rispactl(rispad.socket(), "reload-model", scratch.file("reload.out"));
     INFO(reload.out);

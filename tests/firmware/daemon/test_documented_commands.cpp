@@ -173,6 +173,7 @@ std::string substitute(std::string command, const Values& v) {
       {"hcs=N", "hcs=1"},
       {"--output FILE", "--output " + v.calibration},
       {"--json FILE", "--json " + v.calibration + ".json"},
+      {"--record FILE", "--record " + v.calibration + ".csv"},
       {"--hcs N", "--hcs 1"},
   };
   for (const auto& [from, to] : replacements) {
