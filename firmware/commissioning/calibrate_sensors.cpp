@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "daemon_reply.hpp"
 #include "rispa/config/includes.hpp"
 #include "rispa/config/section_reader.hpp"
 
@@ -26,16 +27,6 @@ struct RigInfo {
   double table_to_mm = 0.0;
   std::vector<double> full_scale_counts;
 };
-
-class Refused : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-nlohmann::json checked(const nlohmann::json& reply) {
-  if (!reply.value("ok", false)) throw Refused("rispad: " + reply.value("error", std::string("refused")));
-  return reply;
-}
 
 RigInfo rig_info(const Requester& request) {
   const nlohmann::json reply = checked(request({{"cmd", "calibrate"}, {"action", "info"}}));

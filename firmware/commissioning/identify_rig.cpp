@@ -11,21 +11,12 @@
 #include <thread>
 #include <vector>
 
+#include "daemon_reply.hpp"
 #include "rispa/config/includes.hpp"
 #include "rispa/control/identification_report.hpp"
 
 namespace rispa::commissioning {
 namespace {
-
-class Refused : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-nlohmann::json checked(const nlohmann::json& reply) {
-  if (!reply.value("ok", false)) throw Refused("rispad: " + reply.value("error", std::string("refused")));
-  return reply;
-}
 
 struct Collected {
   std::vector<uint16_t> phase;
