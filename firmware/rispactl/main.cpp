@@ -72,7 +72,8 @@ int main(int argc, char** argv) {
       ->required();
   std::vector<std::string> inject_args;
   app.add_subcommand("inject",
-                     "simulated rig only: inject a device fault (FAULT [hcs=N]; `inject list` names them)")
+                     "simulated rig only: inject a device fault (FAULT [hcs=N] [at_s=T: when the program "
+                     "clock reaches T s]; `inject list` names them)")
       ->add_option("args", inject_args, "e.g. sensor_stuck hcs=2")
       ->required();
   std::vector<std::string> protocol_args;

@@ -303,6 +303,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   DaemonCommands commands(
       configuration, rt.mailbox, rt.status, [&rt] { return status_extra(rt); }, [&rt] { return stats(rt); });
   commands.set_sim_faults(rt.hardware->transports().sim_fault_requests());
+  if (auto* sim = dynamic_cast<SimTransports*>(&rt.hardware->transports())) sim->follow_program(&rt.status);
   commands.set_calibration_sampling(&rt.count_sampler, rt.hardware->transports().sim_hold_requests());
   commands.set_identification_sampling(&rt.identification_sampler);
   commands.set_log(log_line);

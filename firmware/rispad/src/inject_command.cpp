@@ -1,5 +1,6 @@
 #include "rispa/daemon/inject_command.hpp"
 
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -7,6 +8,8 @@
 
 namespace rispa::daemon {
 namespace {
+
+constexpr double kMaxAtS = 1e6;  // within the request word's millisecond schedule (49 days)
 
 std::string valid_names() {
   std::string names;
@@ -34,8 +37,8 @@ nlohmann::json inject_command(const nlohmann::json& request, SimFaultRequests* r
         to_string(configuration.daemon.backend) + ")");
   }
   for (const auto& [key, value] : request.items()) {
-    if (key != "cmd" && key != "fault" && key != "hcs")
-      return service::error_reply("inject: unknown key (keys: fault, hcs)");
+    if (key != "cmd" && key != "fault" && key != "hcs" && key != "at_s")
+      return service::error_reply("inject: unknown key (keys: fault, hcs, at_s)");
   }
   const auto fault_field = request.find("fault");
   if (fault_field == request.end() || !fault_field->is_string()) {
@@ -62,7 +65,23 @@ nlohmann::json inject_command(const nlohmann::json& request, SimFaultRequests* r
     return service::error_reply("inject mux_error: the sensor of hcs " + std::to_string(hcs) + " has no mux");
   }
 
-  const uint64_t sequence = requests->post(info->fault, index);
+  std::optional<double> at_s;
+  if (const auto field = request.find("at_s"); field != request.end()) {
+    if (!field->is_number() || !(field->get<double>() >= 0.0 && field->get<double>() <= kMaxAtS)) {
+      return service::error_reply("inject: at_s is a program time in seconds, in [0, " +
+                                  std::to_string(static_cast<int>(kMaxAtS)) + "]");
+    }
+    at_s = field->get<double>();
+  }
+
+  const uint64_t sequence = requests->post(info->fault, index, at_s);
+  nlohmann::json reply = {{"ok", true}, {"fault", name}, {"trips", info->trips}};
+  if (info->per_hcs) reply["hcs"] = hcs;
+  if (at_s) {
+    // Scheduled: taken when a running program's clock reaches at_s, long after this reply.
+    reply["at_s"] = *at_s;
+    return reply;
+  }
   const auto deadline = std::chrono::steady_clock::now() + answer_timeout;
   while (!requests->applied(sequence)) {
     if (status.finished.get() || std::chrono::steady_clock::now() > deadline) {
@@ -70,8 +89,6 @@ nlohmann::json inject_command(const nlohmann::json& request, SimFaultRequests* r
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  nlohmann::json reply = {{"ok", true}, {"fault", name}, {"trips", info->trips}};
-  if (info->per_hcs) reply["hcs"] = hcs;
   return reply;
 }
 

@@ -81,7 +81,11 @@ std::vector<double> SimTransports::rig_outputs_kpa() const {
 void SimTransports::begin_period() noexcept {
   SimFault fault = SimFault::clear;
   std::size_t hcs_index = 0;
-  if (fault_requests_.take(fault, hcs_index)) inject(fault, hcs_index);
+  std::optional<double> running_program_t_s;
+  if (program_status_ != nullptr && program_status_->state.get() == State::running) {
+    running_program_t_s = program_status_->program_time_s.get();
+  }
+  if (fault_requests_.take(fault, hcs_index, running_program_t_s)) inject(fault, hcs_index);
   hold_requests_.take(plant_->hcs_count(),
                       [this](std::size_t i, double r_mm) { plant_->hold(i, r_mm * 1e-3); });
 }

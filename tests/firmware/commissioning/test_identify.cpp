@@ -12,7 +12,6 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
-#include <thread>
 
 #include "process.hpp"
 #include "random_rig.hpp"
@@ -269,24 +268,13 @@ TEST_CASE("a fault during identify vents the rig and aborts it with the reason, 
   const std::string original = read_file(config);
   RispadInstance rispad(scratch, "rispad", kVirtualTime, {}, config);
   REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
-  rispa::testing::Ctl run;
-  std::thread identify(
-      [&] { run = rispa::testing::rispactl(rispad.socket(), "identify", scratch.file("identify.out")); });
-  // Some way into the identification (every HCS in turn: 555 s of rig time, long enough for the polling to
-  // catch in virtual time), HCS 1's sensor sticks.
-  const nlohmann::json excited = rispad.wait_status(
-      [](const nlohmann::json& s) {
-        return s.value("state", "") == "running" && s.at("program").value("type", "") == "identify" &&
-               s.at("program").value("t_s", 0.0) > 10.0;
-      },
-      60000ms);
-  const bool caught = excited.value("state", "") == "running";
-  const bool injected =
-      caught && rispad.request({{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 1}}).value("ok", false);
-  if (!injected) (void)rispad.request({{"cmd", "disarm"}});  // rispactl ends either way
-  identify.join();
+  // 20 s into the identification (HCS 1's excitation, 0 .. 111 s), HCS 1's sensor sticks. Scheduled on
+  // the program clock: a virtual-time rig runs the 555 s in a fraction of a second, faster than any poll.
+  REQUIRE(rispa::testing::rispactl(rispad.socket(), "inject sensor_stuck hcs=1 at_s=20",
+                                   scratch.file("inject.out"))
+              .code == 0);
+  const auto run = rispa::testing::rispactl(rispad.socket(), "identify", scratch.file("identify.out"));
   INFO(run.out);
-  REQUIRE(injected);
   CHECK(run.code == 1);
   CHECK(run.out.find("identification aborted by sensor_stale on HCS 1") != std::string::npos);
   CHECK(run.out.find("rispad vented the rig") != std::string::npos);

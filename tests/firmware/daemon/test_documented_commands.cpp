@@ -171,6 +171,7 @@ std::string substitute(std::string command, const Values& v) {
       {"z_mm=...", "z_mm=15"},
       {"inject FAULT", "inject sensor_saturated"},  // a per-HCS fault (hcs=N applies), tripping at once
       {"hcs=N", "hcs=1"},
+      {"at_s=T", "at_s=100000"},  // scheduled beyond any documented run: it never lands
       {"--output FILE", "--output " + v.calibration},
       {"--json FILE", "--json " + v.calibration + ".json"},
       {"--record FILE", "--record " + v.calibration + ".csv"},

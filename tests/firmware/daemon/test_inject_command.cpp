@@ -72,3 +72,43 @@ TEST_CASE("inject on the simulated rig posts one request word that the control t
   CHECK(taken_fault == static_cast<int>(rispa::daemon::SimFault::sensor_stuck));
   CHECK(taken_index == 3);
 }
+
+TEST_CASE("a scheduled inject waits for a running program's clock to reach at_s", "[daemon][inject]") {
+  const auto configuration = load("sim.toml");
+  rispa::daemon::Mailbox mailbox;
+  rispa::daemon::PublishedStatus status;
+  rispa::daemon::SimFaultRequests requests;
+  rispa::daemon::DaemonCommands commands(configuration, mailbox, status, nullptr, nullptr);
+  commands.set_sim_faults(&requests);
+
+  // Answered at once: nothing takes it until the program clock gets there.
+  const json reply =
+      commands.handle("inject", {{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 2}, {"at_s", 20.0}})
+          .reply;
+  INFO(reply.dump());
+  CHECK(reply["ok"] == true);
+  CHECK(reply["at_s"] == 20.0);
+  rispa::daemon::SimFault fault{};
+  std::size_t index = 0;
+  CHECK_FALSE(requests.take(fault, index));         // no program running
+  CHECK_FALSE(requests.take(fault, index, 19.98));  // not yet
+  REQUIRE(requests.take(fault, index, 20.0));       // due
+  CHECK(fault == rispa::daemon::SimFault::sensor_stuck);
+  CHECK(index == 1);
+  CHECK_FALSE(requests.take(fault, index, 21.0));  // taken once
+
+  // A later request replaces one still waiting; an immediate one is taken with or without a program.
+  (void)requests.post(rispa::daemon::SimFault::estop, 0, 50.0);
+  (void)requests.post(rispa::daemon::SimFault::emcy, 0);
+  REQUIRE(requests.take(fault, index));
+  CHECK(fault == rispa::daemon::SimFault::emcy);
+  CHECK_FALSE(requests.take(fault, index, 60.0));
+
+  for (const json& bad : {json(-1.0), json(2e6), json("20"), json(nullptr)}) {
+    const json refused =
+        commands.handle("inject", {{"cmd", "inject"}, {"fault", "estop"}, {"at_s", bad}}).reply;
+    INFO(bad.dump());
+    CHECK(refused["ok"] == false);
+    CHECK(refused["error"] == "inject: at_s is a program time in seconds, in [0, 1000000]");
+  }
+}

@@ -43,6 +43,8 @@ TEST_CASE("rispactl builds inject requests: a fault name, then key=value") {
   CHECK(rispa::ctl::inject_request({"sensor_stuck", "hcs=2"}) ==
         json{{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 2}});
   CHECK(rispa::ctl::inject_request({"list"}) == json{{"cmd", "inject"}, {"fault", "list"}});
+  CHECK(rispa::ctl::inject_request({"sensor_stuck", "hcs=1", "at_s=20.5"}) ==
+        json{{"cmd", "inject"}, {"fault", "sensor_stuck"}, {"hcs", 1}, {"at_s", 20.5}});
   CHECK_THROWS_AS(rispa::ctl::inject_request({}), UsageError);
   CHECK_THROWS_AS(rispa::ctl::inject_request({"hcs=2"}), UsageError);
 }

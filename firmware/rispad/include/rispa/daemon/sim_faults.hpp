@@ -44,21 +44,30 @@ struct SimFaultInfo {
 [[nodiscard]] std::span<const SimFaultInfo> sim_faults() noexcept;
 [[nodiscard]] const SimFaultInfo* find_sim_fault(std::string_view name) noexcept;
 
-// One request at a time, from the command side (serialised by the caller) to the control thread.
+// One request at a time, from the command side (serialised by the caller) to the control thread. A
+// request may be scheduled on the program clock: it waits until a running program's time reaches
+// at_program_t_s (a fault at a known moment of an identification or a protocol, however fast a
+// virtual-time rig runs). A later request replaces one still waiting.
 class SimFaultRequests {
  public:
   // Command side: returns the sequence number to wait for with applied().
-  uint64_t post(SimFault fault, std::size_t hcs_index) noexcept;
+  uint64_t post(SimFault fault, std::size_t hcs_index,
+                std::optional<double> at_program_t_s = std::nullopt) noexcept;
   [[nodiscard]] bool applied(uint64_t sequence) const noexcept {
     return applied_.load(std::memory_order_acquire) >= sequence;
   }
-  // Control thread: the request not yet applied, if any; marks it applied.
-  bool take(SimFault& fault, std::size_t& hcs_index) noexcept;
+  // Control thread: the request due now, if any; marks it applied. running_program_t_s is the
+  // running program's time (none while no program runs: a scheduled request keeps waiting).
+  bool take(SimFault& fault, std::size_t& hcs_index,
+            std::optional<double> running_program_t_s = std::nullopt) noexcept;
 
  private:
   std::atomic<uint64_t> word_{0};  // sequence << 16 | fault << 8 | hcs_index
-  uint64_t next_sequence_ = 1;     // command side only
-  uint64_t taken_sequence_ = 0;    // control thread only
+  // (sequence & 0xFFFFFFFF) << 32 | at_program_ms (kAtOnce: at once), tagged with the sequence so a
+  // request is never taken with another's schedule.
+  std::atomic<uint64_t> schedule_{0};
+  uint64_t next_sequence_ = 1;   // command side only
+  uint64_t taken_sequence_ = 0;  // control thread only
   std::atomic<uint64_t> applied_{0};
 };
 

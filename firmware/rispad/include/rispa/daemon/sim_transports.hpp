@@ -13,6 +13,7 @@
 #include "drivers/sim/plant_port.hpp"
 #include "drivers/sim/sim_board.hpp"
 #include "rispa/daemon/device_hardware.hpp"
+#include "rispa/daemon/published_status.hpp"
 #include "rispa/daemon/sim_faults.hpp"
 #include "rispa/model/simulated_plant.hpp"
 
@@ -53,6 +54,9 @@ class SimTransports final : public Transports {
   [[nodiscard]] drivers::sim::SimBoard& board() noexcept { return board_; }
   [[nodiscard]] model::SimulatedPlant& plant() noexcept { return *plant_; }
   void inject(SimFault fault, std::size_t hcs_index) noexcept;
+  // The loop's published status, whose program clock times a scheduled fault (set before the loop
+  // starts; without it a scheduled fault waits for ever).
+  void follow_program(const PublishedStatus* status) noexcept { program_status_ = status; }
 
   // What the rig's devices hold after each period, readable from any thread (status "rig"): the
   // valve node's last set-points (raw 16-bit), the pressures its outputs drive (kPa: 0 once vented,
@@ -75,6 +79,7 @@ class SimTransports final : public Transports {
   std::vector<SensorRoute> routes_;  // per HCS, resolved at construction
   SimFaultRequests fault_requests_;
   SimHoldRequests hold_requests_;
+  const PublishedStatus* program_status_ = nullptr;
   bool error_passive_ = false;  // control thread: what `clear` has to undo
   bool emcy_raised_ = false;
   bool estop_pressed_ = false;
