@@ -59,10 +59,12 @@ std::string fault_reason(const nlohmann::json& status) {
 constexpr double kMaxFilledShare = 0.02;
 
 // Polls the record until the identify program is over; throws Refused when it did not run to its end.
-Collected collect(const Requester& request, double duration_s, double period_s, std::ostream& out) {
+Collected collect(const Requester& request, double duration_s, double period_s,
+                  std::chrono::milliseconds stalled_after, std::ostream& out) {
   Collected record;
   std::size_t reported_pct = 0;
   int ended_polls = 0;
+  auto last_sample_at = std::chrono::steady_clock::now();
   const auto recorded_to_s = [&record] { return record.t_s.empty() ? 0.0 : record.t_s.back(); };
   for (;;) {
     const nlohmann::json reply =
@@ -73,6 +75,14 @@ Collected collect(const Requester& request, double duration_s, double period_s, 
     for (const auto& u : samples.at("command_kpa")) record.command_kpa.push_back(u.get<double>());
     for (const auto& r : samples.at("position_mm")) record.position_mm.push_back(r.get<double>());
     const std::string state = reply.value("state", "");
+    if (!samples.at("phase").empty()) {
+      last_sample_at = std::chrono::steady_clock::now();
+    } else if (state == "running" && std::chrono::steady_clock::now() - last_sample_at > stalled_after) {
+      (void)request({{"cmd", "disarm"}});
+      throw Refused("identification stalled: no sample for " + std::to_string(stalled_after.count()) +
+                    " ms (at t = " + std::to_string(recorded_to_s()) + " s of " + std::to_string(duration_s) +
+                    " s); rispactl disarmed rispad");
+    }
     const bool more_waiting = record.phase.size() < reply.at("collected").get<std::size_t>();
     const auto pct = static_cast<std::size_t>(100.0 * std::min(1.0, recorded_to_s() / duration_s));
     if (pct >= reported_pct + 20) {
@@ -162,7 +172,7 @@ int run(const Requester& request, const IdentifyRigOptions& options, std::ostrea
   out << "identify: " << (chosen == 0 ? "every HCS in turn" : "HCS " + std::to_string(chosen)) << ", "
       << duration_s << " s of rig time (model in use: " << info.value("model_source", "?") << ")\n"
       << std::flush;
-  const Collected record = collect(request, duration_s, period_s, out);
+  const Collected record = collect(request, duration_s, period_s, options.stalled_after, out);
   if (!options.record.empty()) write_record(options.record, record, hcs_count);
 
   std::vector<control::IdentifiedHcs> fits;

@@ -10,6 +10,7 @@
 // the operator's configuration, none of which belongs in the daemon that holds the valves; here it runs with
 // the operator's rights (as the sensor calibration does), and the daemon's part stays a record it copies.
 
+#include <chrono>
 #include <iosfwd>
 #include <string>
 
@@ -23,6 +24,9 @@ struct IdentifyRigOptions {
                             // beside the configuration, which then includes it
   std::string json;         // also write the report as JSON here
   std::string record;       // also write the record as CSV here (scripts/identification_bode.py reads it)
+  // Wall time without a new sample, while rispad says the identification runs, after which rispad counts
+  // as stalled: rispactl disarms it and writes nothing (its loop records 50 samples a second in real time).
+  std::chrono::milliseconds stalled_after{10000};
 };
 
 // Returns the exit status: 0 written, 1 refused / aborted / not identifiable (nothing written).

@@ -1,7 +1,7 @@
 # Commissioning (issue 15, part 1): per-HCS plant and model, configuration includes, the sensor
 # calibration's fit, and `rispactl calibrate sensors` against simulated rigs drawn at random.
 rispa_add_test(NAME commissioning_tests LABEL firmware
-  SOURCES test_per_hcs.cpp test_includes.cpp test_sensor_fit.cpp
+  SOURCES test_per_hcs.cpp test_includes.cpp test_sensor_fit.cpp test_identify_rig.cpp
   LIBS rispa_daemon rispa_commissioning rispa::control)
 target_include_directories(commissioning_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
