@@ -4,6 +4,7 @@
 // zero heap allocations.
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -163,7 +164,7 @@ TEST_CASE("the control loop does not allocate with five subscribers streaming ev
       options);
   std::vector<std::unique_ptr<rispa::testing::Subscriber>> subscribers;
   std::vector<std::thread> readers;
-  std::vector<int> samples(5, 0);
+  std::array<std::atomic<int>, 5> samples{};
   std::atomic<bool> done{false};
   for (std::size_t i = 0; i < 5; ++i) {
     subscribers.push_back(std::make_unique<rispa::testing::Subscriber>());
@@ -178,8 +179,14 @@ TEST_CASE("the control loop does not allocate with five subscribers streaming ev
       }
     });
   }
+  // At least 3000 periods, and on until every subscriber has had 500 samples (a sanitized build on a
+  // loaded machine streams slower than the loop steps), within 60000.
+  const auto streamed = [&samples] {
+    return std::all_of(samples.begin(), samples.end(),
+                       [](const std::atomic<int>& n) { return n.load() > 500; });
+  };
   uint64_t allocations = 0;
-  for (int period = 0; period < 3000; ++period) {
+  for (int period = 0; period < 60000 && (period < 3000 || !streamed()); ++period) {
     {
       const rispa::testing::AllocationCounter counter;
       rig.step();
@@ -190,7 +197,7 @@ TEST_CASE("the control loop does not allocate with five subscribers streaming ev
   done.store(true);
   for (auto& reader : readers) reader.join();
   CHECK(server.subscribers() == 5);
-  for (const int count : samples) CHECK(count > 500);  // they were streaming meanwhile
+  for (const std::atomic<int>& count : samples) CHECK(count.load() > 500);  // they were streaming meanwhile
   CHECK(allocations == 0);
 }
 

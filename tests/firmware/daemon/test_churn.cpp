@@ -31,15 +31,20 @@ TEST_CASE("program and stream churn from several clients: no race, no lost reply
       {{"cmd", "status"}},
       {{"cmd", "stats"}},
   };
-  std::atomic<int> replies{0};
-  std::atomic<int> failures{0};
+  // Each client churns for 3 s and at least through every request type twice: under ThreadSanitizer on a
+  // loaded machine a plan build takes long, and 3 s may be only a few requests. Every one is answered.
+  const std::size_t per_client = 2 * requests.size();
   const auto end = std::chrono::steady_clock::now() + 3s;
+  std::atomic<std::size_t> sent{0};
+  std::atomic<std::size_t> replies{0};
+  std::atomic<int> failures{0};
   std::vector<std::thread> clients;
-  for (int k = 0; k < 3; ++k) {
+  for (std::size_t k = 0; k < 3; ++k) {
     clients.emplace_back([&, k] {
       try {
         rispa::service::CommandClient client(rispad.socket());
-        for (std::size_t i = static_cast<std::size_t>(k); std::chrono::steady_clock::now() < end; ++i) {
+        for (std::size_t i = k; i < k + per_client || std::chrono::steady_clock::now() < end; ++i) {
+          ++sent;
           const json reply = client.request(requests[i % requests.size()]);
           if (reply.contains("ok")) ++replies;
         }
@@ -50,7 +55,8 @@ TEST_CASE("program and stream churn from several clients: no race, no lost reply
   }
   for (auto& client : clients) client.join();
   CHECK(failures == 0);
-  CHECK(replies > 30);
+  CHECK(sent >= 3 * per_client);
+  CHECK(replies == sent);
   const json status = rispad.request({{"cmd", "status"}});
   CHECK(status["state"] != "safe");
   rispad.process().signal(SIGTERM);
