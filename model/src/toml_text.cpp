@@ -68,11 +68,15 @@ bool bare_key_start(char c) {
 // __builtin_assume, undefined behaviour, with clang and NDEBUG). Found by fuzz_config on "[# ...": so a
 // header that does not start with a key is refused here. The scan follows TOML's lexical structure only as
 // far as needed to know where a statement starts: strings (basic, literal, multi-line) and comments are
-// skipped, and brackets inside values are counted, so "[" on a continuation line of an array value is not a
+// skipped, and brackets inside values are tracked, so "[" on a continuation line of an array value is not a
 // header.
-class HeaderScanner {
+// The same scan refuses a '}' whose innermost open bracket is an array's '[': toml++ 3.3.0's parse_array
+// calls parse_value on it, which assumes it does not start at a value terminator (TOML_ASSERT_ASSUME again;
+// found by fuzz_config on "c=[}"). A '}' can only close an inline table, so there it is always a syntax
+// error.
+class StructureScanner {
  public:
-  HeaderScanner(std::string_view text, const std::string& source_name)
+  StructureScanner(std::string_view text, const std::string& source_name)
       : text_(text), source_name_(source_name) {}
 
   void run() {
@@ -81,7 +85,7 @@ class HeaderScanner {
       if (c == '\n') {
         ++line_;
         ++i_;
-        if (value_depth_ == 0) at_statement_start_ = true;
+        if (open_.empty()) at_statement_start_ = true;
       } else if (c == ' ' || c == '\t' || c == '\r') {
         ++i_;
       } else if (c == '#') {
@@ -89,13 +93,16 @@ class HeaderScanner {
       } else if (c == '"' || c == '\'') {
         at_statement_start_ = false;
         skip_string(c);
-      } else if (c == '[' && at_statement_start_ && value_depth_ == 0) {
+      } else if (c == '[' && at_statement_start_ && open_.empty()) {
         check_header();
         skip_to_end_of_line();
       } else {
         at_statement_start_ = false;
-        if (c == '[' || c == '{') ++value_depth_;
-        if ((c == ']' || c == '}') && value_depth_ > 0) --value_depth_;
+        if (c == '}' && !open_.empty() && open_.back() == '[') {
+          throw ConfigError(source_name_, line_, "", "'}' inside an array: expected a value, ',' or ']'");
+        }
+        if (c == '[' || c == '{') open_.push_back(c);
+        if ((c == ']' || c == '}') && !open_.empty()) open_.pop_back();
         ++i_;
       }
     }
@@ -154,7 +161,7 @@ class HeaderScanner {
   const std::string& source_name_;
   std::size_t i_ = 0;
   std::int64_t line_ = 1;
-  int value_depth_ = 0;
+  std::string open_;  // the value brackets open here, innermost last: '[' an array, '{' an inline table
   bool at_statement_start_ = true;
 };
 
@@ -177,7 +184,7 @@ void check_toml_text(std::string_view text, const std::string& source_name) {
     if (code == U'\n') ++line;
     i += length;
   }
-  HeaderScanner(text, source_name).run();
+  StructureScanner(text, source_name).run();
 }
 
 }  // namespace rispa::config

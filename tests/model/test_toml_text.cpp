@@ -74,6 +74,21 @@ TEST_CASE("TOML text: a table header that does not start with a key is refused w
   CHECK_THROWS_WITH(parse_file(path), Catch::StartsWith(path + ":5: a table header must start with a key"));
 }
 
+TEST_CASE("TOML text: a '}' where an array expects a value is refused with its line", "[config][fuzz]") {
+  // toml++ 3.3.0 parses a value there without checking that it does not start at a terminator (its assertion
+  // in parse_value; undefined behaviour with clang and NDEBUG).
+  CHECK(error_of("c=[}") == "f.toml:1: '}' inside an array: expected a value, ',' or ']'");
+  CHECK(error_of("a = 1\nc = [1,\n  }\n").rfind("f.toml:3: '}' inside an array", 0) == 0);
+  CHECK(error_of("c = [ { a = [ } ] } ]").rfind("f.toml:1: '}' inside an array", 0) == 0);
+  CHECK(error_of("t = { a = [1, 2 }").rfind("f.toml:1: '}' inside an array", 0) == 0);
+  // Inline tables inside arrays, and braces inside strings and comments, still parse.
+  CHECK(error_of("c = [ {a = 1}, { b = [ {c = 2} ] } ]\nd = [ \"}\", '}' ] # }\ne = [\n # }\n 1 ]\n") ==
+        "(parsed)");
+  const std::string path =
+      std::string(RISPA_SOURCE_DIR) + "/tests/fuzz/regressions/config/toml_array_closing_brace.toml";
+  CHECK_THROWS_WITH(parse_file(path), Catch::StartsWith(path + ":4: '}' inside an array"));
+}
+
 TEST_CASE("TOML text: headers with keys, and brackets inside values and strings, still parse", "[config]") {
   CHECK(error_of("[a]\n[ b ]\n[[c]]\n[[ d ]]\n[\"e f\"]\n['g']\n[h.\"i\"]\n[-]\n[_]\n[1]\n") == "(parsed)");
   // "[" starting a line inside an array value is a nested array, not a header (with a comment after it).
