@@ -353,6 +353,17 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
       std::this_thread::sleep_for(100ms);
     }
   };
+  // A protocol accepted by `protocol start` is "waiting" until the control thread starts its first phase (a
+  // plan build later: seconds under the sanitizers), and pause, skip and resume need it running.
+  const auto wait_protocol_running = [&] {
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      const nlohmann::json reply = rispa::service::CommandClient(socket).request({{"cmd", "status"}});
+      if (reply.contains("protocol") && reply["protocol"].is_object() &&
+          reply["protocol"].value("stage", "") == "running")
+        return;
+      std::this_thread::sleep_for(50ms);
+    }
+  };
   int number = 0;
   for (const std::string& command : documented_commands(values)) {
     const std::string out = scratch.file("command" + std::to_string(++number));
@@ -363,6 +374,7 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
       for (const std::string& step : setup->second) {
         (void)shell(std::string(RISPACTL_PATH) + " --socket " + socket + " " + step, out);
         std::this_thread::sleep_for(50ms);  // a fault injected trips at the next period
+        if (step.starts_with("protocol start")) wait_protocol_running();
       }
       // A calibration or identification runs only while idle and healthy: out of an injected fault's
       // recovery first.
