@@ -83,9 +83,21 @@ struct Runtime {
   Runtime(const Configuration& c, DaemonOptions o) : configuration(c), options(std::move(o)) {}
 };
 
+// Virtual time has no deadline and runs as fast as the machine allows: a SCHED_FIFO thread that never sleeps
+// would starve the plan builder and the telemetry writer it waits for (and every other process on its CPU,
+// e.g. a second simulated rig), so it keeps the normal policy and no CPU pinning.
+service::RtRequest control_thread_request(const Runtime& rt) {
+  service::RtRequest request = rt_request(rt.configuration.daemon.rt);
+  if (rt.options.virtual_time) {
+    request.fifo_priority = 0;
+    request.cpus.clear();
+  }
+  return request;
+}
+
 void control_thread(Runtime& rt) {
   try {
-    rt.rt_report = service::setup_realtime_thread(rt_request(rt.configuration.daemon.rt));
+    rt.rt_report = service::setup_realtime_thread(control_thread_request(rt));
   } catch (const std::exception& error) {
     rt.rt_report.steps.push_back(service::RtStep{"setup", false, 0, error.what()});
   }

@@ -31,15 +31,22 @@ using rispa::testing::RispadInstance;
 using rispa::testing::ScratchDir;
 
 const std::vector<std::string> kVirtualTime = {"--virtual-time"};
+// rispactl's own bound for a command that builds a plan is 30 s: a build under qemu-aarch64 with another
+// emulated test beside it (scripts/cross-test) takes longer. The tests here check results, not build time.
+const std::string kSlowBuild = "--timeout-ms 180000 ";
 
 double relative_error(double estimate, double truth) { return std::abs(estimate / truth - 1.0); }
 
 // Loads a 15 mm travelling wave at 0.5 Hz, arms it, and disarms it after 12 s of program time.
 void run_peristalsis(RispadInstance& rispad, const ScratchDir& scratch) {
-  REQUIRE(rispa::testing::rispactl(rispad.socket(), "program peristalsis frequency_hz=0.5 amplitude_mm=15",
-                                   scratch.file("program.out"))
-              .code == 0);
-  REQUIRE(rispa::testing::rispactl(rispad.socket(), "arm", scratch.file("arm.out")).code == 0);
+  const auto program = rispa::testing::rispactl(
+      rispad.socket(), kSlowBuild + "program peristalsis frequency_hz=0.5 amplitude_mm=15",
+      scratch.file("program.out"));
+  INFO(program.out);
+  REQUIRE(program.code == 0);
+  const auto arm = rispa::testing::rispactl(rispad.socket(), kSlowBuild + "arm", scratch.file("arm.out"));
+  INFO(arm.out);
+  REQUIRE(arm.code == 0);
   const nlohmann::json ran = rispad.wait_status(
       [](const nlohmann::json& s) {
         return s.value("state", "") == "running" && s.at("program").value("t_s", 0.0) > 12.0;
@@ -211,7 +218,8 @@ TEST_CASE("identify then reload-model recovers k, c and tau of every HCS on rand
       const std::string png = scratch.file("bode_hcs" + std::to_string(i) + ".png");
       CHECK((std::filesystem::exists(png) && std::filesystem::file_size(png) > 10000));
     }
-    const auto reload = rispa::testing::rispactl(rispad.socket(), "reload-model", scratch.file("reload.out"));
+    const auto reload =
+        rispa::testing::rispactl(rispad.socket(), kSlowBuild + "reload-model", scratch.file("reload.out"));
     INFO(reload.out);
     REQUIRE(reload.code == 0);
     const nlohmann::json status = rispad.request({{"cmd", "status"}});
@@ -242,7 +250,7 @@ TEST_CASE("identify is refused unless rispad is idle and healthy, and writes not
   CHECK(run.code == 1);
   CHECK(run.out.find("only while rispad is idle and healthy (it is running)") != std::string::npos);
   CHECK(run.out.find("nothing written") != std::string::npos);
-  run = rispa::testing::rispactl(rispad.socket(), "reload-model", scratch.file("r"));
+  run = rispa::testing::rispactl(rispad.socket(), kSlowBuild + "reload-model", scratch.file("r"));
   CHECK(run.code == 1);
   CHECK(run.out.find("refused while rispad is running (disarm first)") != std::string::npos);
 
@@ -295,7 +303,8 @@ TEST_CASE("reload-model refuses a broken model file and keeps the model in use",
   rispa::testing::write_file(scratch.file("identified_model.toml"),
                              "[[model.hcs]]\nindex = 2\nstiffness_n_per_m = -5.0\n");
   REQUIRE(rispa::config::add_include(config, "identified_model.toml"));
-  const auto run = rispa::testing::rispactl(rispad.socket(), "reload-model", scratch.file("reload.out"));
+  const auto run =
+      rispa::testing::rispactl(rispad.socket(), kSlowBuild + "reload-model", scratch.file("reload.out"));
   INFO(run.out);
   CHECK(run.code == 1);
   CHECK(run.out.find("identified_model.toml") != std::string::npos);
@@ -304,9 +313,10 @@ TEST_CASE("reload-model refuses a broken model file and keeps the model in use",
   const nlohmann::json status = rispad.request({{"cmd", "status"}});
   CHECK(status.at("model").at("reloads") == 0);
   // The old model still plans: a program loads and arms.
-  CHECK(rispa::testing::rispactl(rispad.socket(), "program peristalsis frequency_hz=0.5 amplitude_mm=15",
+  CHECK(rispa::testing::rispactl(rispad.socket(),
+                                 kSlowBuild + "program peristalsis frequency_hz=0.5 amplitude_mm=15",
                                  scratch.file("program.out"))
             .code == 0);
-  CHECK(rispa::testing::rispactl(rispad.socket(), "arm", scratch.file("arm.out")).code == 0);
+  CHECK(rispa::testing::rispactl(rispad.socket(), kSlowBuild + "arm", scratch.file("arm.out")).code == 0);
   CHECK(rispad.wait_state("running").value("state", "") == "running");
 }

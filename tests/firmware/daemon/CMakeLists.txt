@@ -26,7 +26,7 @@ rispa_add_test(NAME daemon_alloc_tests LABEL firmware
 rispa_add_test(NAME daemon_process_tests LABEL firmware
   SOURCES test_systemd.cpp test_command_socket.cpp test_rispad_signals.cpp test_telemetry_loss.cpp test_inject.cpp
           test_churn.cpp test_protocols.cpp test_soak.cpp test_documented_commands.cpp test_stroke_rispactl.cpp
-          test_subscribe_socket.cpp
+          test_subscribe_socket.cpp test_control_thread_policy.cpp
   LIBS rispa_daemon rispa_notify_listener)
 add_dependencies(daemon_process_tests rispad rispactl)
 target_compile_definitions(daemon_process_tests PRIVATE RISPAD_PATH="$<TARGET_FILE:rispad>"

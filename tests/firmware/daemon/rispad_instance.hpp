@@ -39,7 +39,15 @@ class RispadInstance {
     REQUIRE(client_);
     return *client_;
   }
-  nlohmann::json request(const nlohmann::json& request) { return client().request(request); }
+  // A connection left unused for longer than rispad's idle timeout ([socket] idle_timeout_s, 60 s by default:
+  // a test that spends a minute in rispactl and scripts on a loaded or emulated machine) has been closed by
+  // rispad: such a client is reopened first.
+  nlohmann::json request(const nlohmann::json& request) {
+    const auto now = std::chrono::steady_clock::now();
+    if (client_ && now - last_request_ > kReconnectAfterIdle) client_.reset();
+    last_request_ = now;
+    return client().request(request);
+  }
   // Polls status until `predicate` holds (false after `timeout`); returns the last status.
   template <typename Predicate>
   nlohmann::json wait_status(Predicate predicate,
@@ -73,7 +81,9 @@ class RispadInstance {
 
   std::string socket_;
   Process process_;
+  static constexpr std::chrono::seconds kReconnectAfterIdle{50};
   std::unique_ptr<service::CommandClient> client_;
+  std::chrono::steady_clock::time_point last_request_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace rispa::testing
