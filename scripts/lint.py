@@ -21,10 +21,10 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-# The folders clean under .clang-tidy so far: model/, drivers/ and control/. firmware/ has not been swept yet
-# (`--folders firmware` lists what is left); tests/ (Catch2's macros) and the fuzz harnesses are checked by
-# the compiler's warnings only.
-CHECKED_FOLDERS = ("model/", "drivers/", "control/")
+# The folders clean under .clang-tidy so far: model/, drivers/, control/ and firmware/service/. The rest of
+# firmware/ has not been swept yet (`--folders firmware` lists what is left); tests/ (Catch2's macros) and the
+# fuzz harnesses are checked by the compiler's warnings only.
+CHECKED_FOLDERS = ("model/", "drivers/", "control/", "firmware/service/")
 TIDY = "clang-tidy-14"
 FORMAT = "clang-format-14"
 

@@ -224,11 +224,11 @@ void supervise(Runtime& rt, bool& telemetry_error_logged) {
     const State state = rt.status.state.get();
     if (!ready_sent && (state == State::idle || state == State::running)) {
       ready_sent = true;
-      rt.notifier.ready();
+      service::Notifier::ready();
     }
     if (state != last_state) {
       last_state = state;
-      rt.notifier.status(
+      service::Notifier::status(
           std::string("state ") + to_string(state) +
           (state == State::safe ? std::string(": ") + describe_faults(rt.status.faults.get()) : ""));
     }
@@ -395,7 +395,7 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
   }
   thread.join();
   set_last_resort_hardware(nullptr);
-  rt.notifier.stopping();
+  service::Notifier::stopping();
   if (server) server->stop();
   subscriptions.stop();  // subscribers see the end of the stream: rispad is gone
   if (rt.telemetry) rt.telemetry->stop();

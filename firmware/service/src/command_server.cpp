@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstring>
 #include <new>
@@ -261,7 +262,7 @@ void CommandServer::run() {
 
 void CommandServer::deliver_finished_work() {
   uint64_t count = 0;
-  (void)!::read(done_fd_, &count, sizeof(count));
+  [[maybe_unused]] const ssize_t drained = ::read(done_fd_, &count, sizeof(count));
   std::vector<std::pair<uint64_t, std::string>> finished;
   {
     const std::lock_guard lock(work_mutex_);
@@ -287,7 +288,7 @@ void CommandServer::accept_clients() {
     const bool full = clients_.size() - reserve >= options_.max_clients;
     if (full && reserve >= options_.reserve_clients) {
       const std::string line = line_of(error_reply("too many clients"));
-      (void)!::send(fd, line.data(), line.size(), MSG_NOSIGNAL);
+      [[maybe_unused]] const ssize_t sent = ::send(fd, line.data(), line.size(), MSG_NOSIGNAL);
       ::close(fd);
       continue;
     }
@@ -301,16 +302,16 @@ void CommandServer::accept_clients() {
 }
 
 bool CommandServer::read_client(Client& client) {
-  char buffer[4096];
+  std::array<char, 4096> buffer{};
   ssize_t n = 0;
   do {
-    n = ::recv(client.fd, buffer, sizeof(buffer), 0);
+    n = ::recv(client.fd, buffer.data(), buffer.size(), 0);
   } while (n < 0 && errno == EINTR);
   if (n < 0) return errno == EAGAIN || errno == EWOULDBLOCK;
   if (n == 0) {
     client.peer_done = true;  // answer what it sent; closed once that is written
   } else {
-    client.in.append(buffer, static_cast<std::size_t>(n));
+    client.in.append(buffer.data(), static_cast<std::size_t>(n));
   }
   serve(client);
   return write_client(client);

@@ -1,6 +1,7 @@
 #include "rispa/service/latency_probe.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,9 +21,9 @@ constexpr int kCyclictestHistogramUs = 20000;  // one 50 Hz period; longer wake-
 double us(std::int64_t ns) { return static_cast<double>(ns) / kNsPerUs; }
 
 std::string number(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.0f", value);
-  return text;
+  std::array<char, 32> text{};
+  std::snprintf(text.data(), text.size(), "%.0f", value);
+  return text.data();
 }
 
 }  // namespace
@@ -102,8 +103,10 @@ std::optional<LatencyFigures> run_cyclictest(double seconds, std::int64_t period
     return std::nullopt;
   }
   std::string text;
-  char buffer[4096];
-  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe.get())) > 0;) text.append(buffer, n);
+  std::array<char, 4096> buffer{};
+  for (std::size_t n = 0; (n = std::fread(buffer.data(), 1, buffer.size(), pipe.get())) > 0;) {
+    text.append(buffer.data(), n);
+  }
   auto figures = parse_cyclictest_histogram(text);
   if (!figures)
     why = "cyclictest printed no histogram (it needs SCHED_FIFO priority " + std::to_string(priority) + ")";
@@ -141,15 +144,15 @@ std::string figures_text(const LatencyFigures& f) {
 }
 
 std::string histogram_text(const HistogramSnapshot<kLatencyBins>& latency) {
-  constexpr std::size_t edges_us[] = {10, 20, 50, 100, 200, 500, kLatencyBins};
+  constexpr std::array<std::size_t, 7> edges_us{10, 20, 50, 100, 200, 500, kLatencyBins};
   std::string text;
   std::size_t bin = 0;
   auto row = [&](const std::string& label, std::uint64_t count) {
     const auto bar = latency.count == 0 ? 0 : static_cast<std::size_t>(40 * count / latency.count);
-    char line[96];
-    std::snprintf(line, sizeof line, "  %-10s %8llu  ", label.c_str(),
+    std::array<char, 96> line{};
+    std::snprintf(line.data(), line.size(), "  %-10s %8llu  ", label.c_str(),
                   static_cast<unsigned long long>(count));
-    text += line + std::string(bar, '#') + "\n";
+    text += line.data() + std::string(bar, '#') + "\n";
   };
   for (const auto edge : edges_us) {
     std::uint64_t count = 0;

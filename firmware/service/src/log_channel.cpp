@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -45,14 +46,14 @@ std::string format_event(const LogEvent& event) {
   std::string line = severity_name(event.message->severity);
   line += ": ";
   line += event.message->text;
-  char number[32];
+  std::array<char, 32> number{};
   for (std::size_t i = 0; i < kLogValues; ++i) {
     if (event.message->fields[i] == nullptr) continue;
-    std::snprintf(number, sizeof(number), "%g", event.values[i]);
+    std::snprintf(number.data(), number.size(), "%g", event.values[i]);
     line += ' ';
     line += event.message->fields[i];
     line += '=';
-    line += number;
+    line += number.data();
   }
   return line;
 }
@@ -109,10 +110,10 @@ void LogChannel::stop() {
 void LogChannel::emit(const LogEvent& event, uint64_t suppressed, int64_t window_ns) {
   std::string line = format_event(event);
   if (suppressed > 0) {
-    char note[96];
-    std::snprintf(note, sizeof(note), " (%llu similar suppressed in %.1f s)",
+    std::array<char, 96> note{};
+    std::snprintf(note.data(), note.size(), " (%llu similar suppressed in %.1f s)",
                   static_cast<unsigned long long>(suppressed), static_cast<double>(window_ns) * 1e-9);
-    line += note;
+    line += note.data();
   }
   sink_(event.message->severity, line);
 }
@@ -144,12 +145,12 @@ std::size_t LogChannel::process(int64_t now_ns) {
 // A burst that stopped leaves a count nobody would print: report it once its window is over.
 std::size_t LogChannel::flush_suppressed(int64_t now_ns, bool force) {
   std::size_t lines = 0;
-  char line[160];
+  std::array<char, 160> line{};
   for (auto& [message, state] : rate_) {
     if (state.suppressed == 0 || (!force && now_ns - state.window_start_ns < rate_limit_ns_)) continue;
-    std::snprintf(line, sizeof(line), "%s: %s: %llu more suppressed", severity_name(message->severity),
+    std::snprintf(line.data(), line.size(), "%s: %s: %llu more suppressed", severity_name(message->severity),
                   message->text, static_cast<unsigned long long>(state.suppressed));
-    sink_(message->severity, line);
+    sink_(message->severity, line.data());
     ++lines;
     state = RateState{now_ns, 0};
   }

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
+#include <string_view>
 
 namespace rispa::service {
 
@@ -55,11 +56,10 @@ bool Notifier::kick_watchdog(int64_t now_ns) noexcept {
   last_kick_ns_ = now_ns;
   kicks_.store(kicks + 1, std::memory_order_relaxed);
   if (watchdog_fd_ < 0) return false;
-  static constexpr char kMessage[] = "WATCHDOG=1";
-  // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast): the sockets API takes a sockaddr*.
+  static constexpr std::string_view kMessage = "WATCHDOG=1";
   const auto* address = reinterpret_cast<const sockaddr*>(&watchdog_address_);
-  return ::sendto(watchdog_fd_, kMessage, sizeof(kMessage) - 1, MSG_DONTWAIT | MSG_NOSIGNAL, address,
-                  watchdog_address_size_) == static_cast<ssize_t>(sizeof(kMessage) - 1);
+  return ::sendto(watchdog_fd_, kMessage.data(), kMessage.size(), MSG_DONTWAIT | MSG_NOSIGNAL, address,
+                  watchdog_address_size_) == static_cast<ssize_t>(kMessage.size());
 }
 
 }  // namespace rispa::service

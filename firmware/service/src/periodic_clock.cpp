@@ -1,8 +1,7 @@
 #include "rispa/service/periodic_clock.hpp"
 
-#include <time.h>
-
 #include <cerrno>
+#include <ctime>
 #include <stdexcept>
 
 namespace rispa::service {

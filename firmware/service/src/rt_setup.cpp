@@ -6,6 +6,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -75,10 +76,7 @@ RtReport setup_realtime_thread(const RtRequest& request) {
 }
 
 bool RtReport::all_ok() const noexcept {
-  for (const auto& step : steps) {
-    if (!step.ok) return false;
-  }
-  return true;
+  return std::ranges::all_of(steps, [](const RtStep& step) { return step.ok; });
 }
 
 std::vector<std::string> RtReport::failures() const {

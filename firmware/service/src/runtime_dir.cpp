@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -22,9 +23,9 @@ std::string parent_of(const std::string& path) {
 }
 
 std::string octal_mode(mode_t mode) {
-  char text[8];
-  std::snprintf(text, sizeof(text), "%04o", static_cast<unsigned>(mode & 07777));
-  return text;
+  std::array<char, 8> text{};
+  std::snprintf(text.data(), text.size(), "%04o", static_cast<unsigned>(mode & 07777));
+  return text.data();
 }
 
 // mkdir 0700 when missing; an existing entry (even one made by someone else just now) is left for
@@ -81,7 +82,7 @@ std::string resolve_socket_path(const std::string& configured, const RuntimeBase
     check_socket_directory(parent_of(configured));
     return configured;
   }
-  const std::string path = base.path + "/" + configured.substr(kRuntimeVariable.size());
+  std::string path = base.path + "/" + configured.substr(kRuntimeVariable.size());
   if (base.create_if_missing) make_private_directory(base.path);
   check_socket_directory(base.path);
   const std::string directory = parent_of(path);

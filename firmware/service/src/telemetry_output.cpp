@@ -2,6 +2,7 @@
 
 #include <zstd.h>
 
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -23,6 +24,8 @@ class TelemetryOutput::Compressor {
   ~Compressor() { ZSTD_freeCCtx(context_); }
   Compressor(const Compressor&) = delete;
   Compressor& operator=(const Compressor&) = delete;
+  Compressor(Compressor&&) = delete;
+  Compressor& operator=(Compressor&&) = delete;
 
   // A new frame for a new file (or after a failed one).
   void restart() noexcept { (void)ZSTD_CCtx_reset(context_, ZSTD_reset_session_only); }
@@ -33,7 +36,7 @@ class TelemetryOutput::Compressor {
     for (;;) {
       ZSTD_outBuffer out{buffer_.data(), buffer_.size(), 0};
       const std::size_t remaining = ZSTD_compressStream2(context_, &out, &in, mode);
-      if (ZSTD_isError(remaining)) {
+      if (ZSTD_isError(remaining) != 0U) {
         *error = EIO;
         return false;
       }
@@ -53,13 +56,13 @@ class TelemetryOutput::Compressor {
 
 std::string sequence_path(const std::string& path, uint64_t sequence) {
   if (sequence <= 1) return path;
-  char tag[32];
-  std::snprintf(tag, sizeof(tag), "-%04llu", static_cast<unsigned long long>(sequence));
+  std::array<char, 32> tag{};
+  std::snprintf(tag.data(), tag.size(), "-%04llu", static_cast<unsigned long long>(sequence));
   const std::size_t slash = path.rfind('/');
   const std::size_t name = slash == std::string::npos ? 0 : slash + 1;
   const std::size_t dot = path.find('.', name + 1);  // a leading dot is part of the name
-  if (dot == std::string::npos) return path + tag;
-  return path.substr(0, dot) + tag + path.substr(dot);
+  if (dot == std::string::npos) return path + tag.data();
+  return path.substr(0, dot) + tag.data() + path.substr(dot);
 }
 
 TelemetryOutput::TelemetryOutput(std::string path, TelemetryFileOptions options)

@@ -71,7 +71,7 @@ struct RtConfig {
   int priority = 80;  // SCHED_FIFO priority of the control thread
   int cpu = -1;       // CPU affinity of the control thread, -1: none
   bool lock_memory = true;
-  int64_t prefault_stack_bytes = 256 * 1024;
+  int64_t prefault_stack_bytes = int64_t{256} * 1024;
   RtFailurePolicy on_failure = RtFailurePolicy::refuse;
 };
 

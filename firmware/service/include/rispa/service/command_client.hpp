@@ -15,6 +15,8 @@ class CommandClient {
   ~CommandClient();
   CommandClient(const CommandClient&) = delete;
   CommandClient& operator=(const CommandClient&) = delete;
+  CommandClient(CommandClient&&) = delete;
+  CommandClient& operator=(CommandClient&&) = delete;
 
   // Sends the request and waits for the reply line (throws std::runtime_error on timeout, a closed
   // connection or a reply that is not JSON).

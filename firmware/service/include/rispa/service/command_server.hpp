@@ -88,8 +88,9 @@ inline const std::vector<std::string>& default_commands() {
 struct CommandServerOptions {
   std::string socket_path;  // e.g. /run/rispa/rispad.sock
   std::vector<std::string> commands = default_commands();
-  std::size_t max_request_bytes = 64 * 1024;  // per line, without the '\n'
-  std::size_t max_output_bytes = 256 * 1024;  // unread replies beyond this: that client is not read
+  std::size_t max_request_bytes = std::size_t{64} * 1024;  // per line, without the '\n'
+  // Unread replies beyond this: that client is not read.
+  std::size_t max_output_bytes = std::size_t{256} * 1024;
   std::size_t max_clients = 16;
   std::chrono::milliseconds idle_timeout{60000};  // no request and no reply taken for this long: closed
   std::size_t reserve_clients = 4;                // slots beyond max_clients for reserve_commands
@@ -106,6 +107,8 @@ class CommandServer {
   ~CommandServer();  // stop()
   CommandServer(const CommandServer&) = delete;
   CommandServer& operator=(const CommandServer&) = delete;
+  CommandServer(CommandServer&&) = delete;
+  CommandServer& operator=(CommandServer&&) = delete;
 
   // Closes every connection, joins the threads (work in progress finishes, queued work is dropped)
   // and removes the socket file. Idempotent.
@@ -117,7 +120,7 @@ class CommandServer {
   using Clock = std::chrono::steady_clock;
   struct Client;
   struct Job {
-    uint64_t client_id;
+    uint64_t client_id = 0;
     std::function<nlohmann::json()> work;
   };
   void run();

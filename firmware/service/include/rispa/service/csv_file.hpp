@@ -17,6 +17,8 @@ class CsvFile {
   ~CsvFile();
   CsvFile(const CsvFile&) = delete;
   CsvFile& operator=(const CsvFile&) = delete;
+  CsvFile(CsvFile&&) = delete;
+  CsvFile& operator=(CsvFile&&) = delete;
   // Appends text (the caller adds the '\n'); false on a write error (errno in last_error()). A
   // line cut short (disk full, file-size limit) is cut off again, so the file keeps whole lines.
   bool write(std::string_view text) noexcept;

@@ -61,6 +61,8 @@ class LogChannel {
   ~LogChannel();  // stop()
   LogChannel(const LogChannel&) = delete;
   LogChannel& operator=(const LogChannel&) = delete;
+  LogChannel(LogChannel&&) = delete;
+  LogChannel& operator=(LogChannel&&) = delete;
 
   // Producer (one thread, normally the control thread). False (and counted) when the ring is full.
   bool post(const LogMessage& message, const std::array<double, kLogValues>& values = {}) noexcept;

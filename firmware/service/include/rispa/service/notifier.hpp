@@ -24,11 +24,14 @@ class Notifier {
   ~Notifier();
   Notifier(const Notifier&) = delete;
   Notifier& operator=(const Notifier&) = delete;
+  Notifier(Notifier&&) = delete;
+  Notifier& operator=(Notifier&&) = delete;
 
   // True when the message reached the notification socket.
-  bool ready() noexcept;                 // READY=1
-  bool status(const std::string& text);  // STATUS=<text> (newlines become spaces); not for the RT thread
-  bool stopping() noexcept;              // STOPPING=1
+  static bool ready() noexcept;  // READY=1
+  static bool status(
+      const std::string& text);     // STATUS=<text> (newlines become spaces); not for the RT thread
+  static bool stopping() noexcept;  // STOPPING=1
 
   [[nodiscard]] bool watchdog_enabled() const noexcept { return watchdog_interval_ns_ > 0; }
   // Half of WatchdogSec in ns, 0 when the watchdog is off.

@@ -30,11 +30,12 @@ struct RtReport {
 };
 
 struct RtRequest {
-  int fifo_priority = 0;                          // 1..99; 0 leaves the scheduling policy alone
-  std::vector<int> cpus;                          // empty leaves the affinity alone
-  bool lock_memory = true;                        // mlockall(MCL_CURRENT | MCL_FUTURE)
-  std::size_t prefault_stack_bytes = 256 * 1024;  // 0 skips; must be well below the thread's stack size
-  std::string thread_name;                        // empty skips; at most 15 characters (kernel limit)
+  int fifo_priority = 0;    // 1..99; 0 leaves the scheduling policy alone
+  std::vector<int> cpus;    // empty leaves the affinity alone
+  bool lock_memory = true;  // mlockall(MCL_CURRENT | MCL_FUTURE)
+  // 0 skips; must be well below the thread's stack size.
+  std::size_t prefault_stack_bytes = std::size_t{256} * 1024;
+  std::string thread_name;  // empty skips; at most 15 characters (kernel limit)
 };
 
 // Each applies to the calling thread (mlockall to the whole process) and never throws on a

@@ -43,6 +43,8 @@ class TelemetryOutput {
   ~TelemetryOutput();
   TelemetryOutput(const TelemetryOutput&) = delete;
   TelemetryOutput& operator=(const TelemetryOutput&) = delete;
+  TelemetryOutput(TelemetryOutput&&) = delete;
+  TelemetryOutput& operator=(TelemetryOutput&&) = delete;
 
   // One row, with its '\n'.
   void write_row(std::string_view row);
