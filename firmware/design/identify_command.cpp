@@ -116,6 +116,7 @@ int run_identify(const IdentifyOptions& options) {
     indices.push_back(index);
   }
   std::vector<control::IdentifiedHcs> fits;
+  fits.reserve(indices.size());
   for (const std::size_t index : indices) fits.push_back(identify_one(table, path, index));
 
   const std::string source = "telemetry " + std::filesystem::absolute(path).lexically_normal().string();

@@ -1,8 +1,12 @@
+#include <cstdio>
+#include <exception>
 #include <iostream>
 
 #include "commands.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"rispa-design: offline design tools for the RiSPA controller"};
   app.require_subcommand(1);
   int exit_code = 0;
@@ -16,4 +20,16 @@ int main(int argc, char** argv) {
     return app.exit(error) == 0 ? 0 : 2;
   }
   return exit_code;
+}
+
+}  // namespace
+
+// Whatever a command does not catch ends the program with its message (rather than std::terminate).
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "rispa-design: %s\n", error.what());
+    return 1;
+  }
 }

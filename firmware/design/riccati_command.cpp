@@ -10,6 +10,7 @@
 //   taus = [0, 0.5, 1.0]      # times to go, s, >= 0
 #include <toml++/toml.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -43,7 +44,8 @@ Eigen::MatrixXd read_matrix(const toml::table& root, const std::string& file, co
   const toml::node* node = root.get(key);
   auto fail = [&](const std::string& what) -> ProblemError {
     const auto line = node != nullptr ? static_cast<long>(node->source().begin.line) : 0L;
-    return ProblemError(file + ":" + std::to_string(line) + ": " + key + ": " + what);
+    // Braces, not the `return {...}` clang-tidy suggests: the inherited constructor is explicit.
+    return ProblemError{file + ":" + std::to_string(line) + ": " + key + ": " + what};
   };
   if (node == nullptr) throw fail("required matrix is missing");
   const auto* rows = node->as_array();
@@ -74,14 +76,19 @@ Eigen::MatrixXd read_matrix(const toml::table& root, const std::string& file, co
   return m;
 }
 
+// Its own function: performance-inefficient-string-concatenation flags any `a + b + c` in a loop, even
+// in a throw that runs once.
+ProblemError unknown_key(const std::string& path, const toml::node& node, const std::string& key) {
+  return ProblemError{path + ":" + std::to_string(node.source().begin.line) + ": unknown key '" + key + "'"};
+}
+
 int run(const std::string& path) {
   try {
     const toml::table root = config::parse_file_with_includes(path);
     for (const auto& [key, node] : root) {
       const std::string k(key.str());
       if (k != "A" && k != "B" && k != "Q" && k != "R" && k != "F" && k != "taus")
-        throw ProblemError(path + ":" + std::to_string(node.source().begin.line) + ": unknown key '" + k +
-                           "'");
+        throw unknown_key(path, node, k);
     }
     const Eigen::MatrixXd a = read_matrix(root, path, "A");
     const Eigen::MatrixXd b = read_matrix(root, path, "B");
@@ -122,16 +129,16 @@ int run(const std::string& path) {
       for (Eigen::Index j = 0; j < n; ++j)
         line += ",P_" + std::to_string(i + 1) + "_" + std::to_string(j + 1);
     std::cout << line << '\n';
-    char buffer[40];
+    std::array<char, 40> buffer{};
     for (double tau : taus) {
       const Eigen::MatrixXd p = dre.value.p(tau);
       if (!p.allFinite()) throw ProblemError(path + ": P(" + std::to_string(tau) + ") is not finite");
-      std::snprintf(buffer, sizeof buffer, "%.17g", tau);
-      line = buffer;
+      std::snprintf(buffer.data(), buffer.size(), "%.17g", tau);
+      line = buffer.data();
       for (Eigen::Index i = 0; i < n; ++i)
         for (Eigen::Index j = 0; j < n; ++j) {
-          std::snprintf(buffer, sizeof buffer, ",%.17g", p(i, j));
-          line += buffer;
+          std::snprintf(buffer.data(), buffer.size(), ",%.17g", p(i, j));
+          line += buffer.data();
         }
       std::cout << line << '\n';
     }

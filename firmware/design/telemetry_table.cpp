@@ -52,8 +52,10 @@ TelemetryTable::TelemetryTable(const std::string& path, const std::vector<std::s
     return found->second;
   };
   std::vector<std::pair<std::size_t, std::vector<double>*>> wanted_numbers;
+  wanted_numbers.reserve(numeric.size());
   for (const std::string& column : numeric) wanted_numbers.emplace_back(index_of(column), &numbers_[column]);
   std::vector<std::pair<std::size_t, std::vector<std::string>*>> wanted_texts;
+  wanted_texts.reserve(text.size());
   for (const std::string& column : text) wanted_texts.emplace_back(index_of(column), &texts_[column]);
   while (std::getline(in, line)) {
     ++line_number;

@@ -27,7 +27,7 @@ class TelemetryTable {
   [[nodiscard]] const std::vector<std::string>& texts(const std::string& column) const {
     return texts_.at(column);
   }
-  [[nodiscard]] bool has_column(const std::string& column) const { return columns_.count(column) != 0; }
+  [[nodiscard]] bool has_column(const std::string& column) const { return columns_.contains(column); }
 
  private:
   std::map<std::string, std::string> header_;

@@ -42,9 +42,7 @@ int stream_stdin(rispa::service::CommandClient& client) {
   return status;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   CLI::App app{"rispactl: control the RiSPA daemon (rispad) through its command socket"};
   std::string socket_path = "/run/rispa/rispad.sock";
   // program, stream and arm build the controller's plan before rispad replies: a long trajectory
@@ -162,7 +160,7 @@ int main(int argc, char** argv) {
       calibration.interactive = !non_interactive;
       rispa::service::CommandClient client(
           socket_path,
-          std::chrono::milliseconds(timeout_option->count() ? timeout_ms : kCalibrationTimeoutMs));
+          std::chrono::milliseconds(timeout_option->count() != 0 ? timeout_ms : kCalibrationTimeoutMs));
       return rispa::commissioning::calibrate_sensors(
                  [&client](const nlohmann::json& request) { return client.request(request); }, calibration,
                  std::cin, std::cout) == 0
@@ -207,4 +205,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "rispactl: %s\n", error.what());
   }
   return kUsageOrConnection;
+}
+
+}  // namespace
+
+// Whatever escapes the command line's setup ends the program with its message (rather than
+// std::terminate).
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "rispactl: %s\n", error.what());
+    return kUsageOrConnection;
+  }
 }

@@ -35,7 +35,7 @@ int watch(const std::string& socket_path, double rate_hz, const std::vector<std:
       return 2;
     }
     std::cout << line << std::endl;
-    if (line.find("\"type\":\"sample\"") != std::string::npos) ++samples;
+    if (line.find(R"("type":"sample")") != std::string::npos) ++samples;
   }
   return 0;
 }

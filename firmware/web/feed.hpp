@@ -17,6 +17,8 @@ class Feed {
   ~Feed();
   Feed(const Feed&) = delete;
   Feed& operator=(const Feed&) = delete;
+  Feed(Feed&&) = delete;
+  Feed& operator=(Feed&&) = delete;
 
  private:
   void run();

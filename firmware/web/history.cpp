@@ -1,5 +1,6 @@
 #include "history.hpp"
 
+#include <array>
 #include <cstdio>
 
 namespace rispa::web {
@@ -84,16 +85,16 @@ std::string History::csv() {
     for (std::size_t i = 1; i <= hcs_; ++i) out += "," + std::string(name) + std::to_string(i);
   }
   out += '\n';
-  char number[32];
+  std::array<char, 32> number{};
   for (const Sample& sample : samples_) {
-    std::snprintf(number, sizeof(number), "%.3f", sample.t_s);
-    out += number;
+    std::snprintf(number.data(), number.size(), "%.3f", sample.t_s);
+    out += number.data();
     out += "," + sample.state;
     for (const auto* values :
          {&sample.position_mm, &sample.reference_mm, &sample.command_kpa, &sample.pressure_kpa}) {
       for (std::size_t i = 0; i < hcs_; ++i) {
-        std::snprintf(number, sizeof(number), ",%.5g", i < values->size() ? (*values)[i] : 0.0);
-        out += number;
+        std::snprintf(number.data(), number.size(), ",%.5g", i < values->size() ? (*values)[i] : 0.0);
+        out += number.data();
       }
     }
     out += '\n';

@@ -40,7 +40,9 @@ class History {
   // Connected: a new subscription (its hcs count); disconnected: status cleared, never shown stale.
   void set_connected(bool connected, std::size_t hcs = 0);
 
-  struct View {
+  // The implicit move constructor moves a nlohmann::json, whose move is noexcept; clang-tidy 14 follows
+  // it into the json's code that can throw all the same.
+  struct View {            // NOLINT(bugprone-exception-escape)
     uint64_t version = 0;  // changes with every add / status / link change
     bool connected = false;
     std::size_t hcs = 0;

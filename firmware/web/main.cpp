@@ -3,9 +3,11 @@
 // actions are forwarded to rispad and need the token (access.hpp). Not real-time, unprivileged.
 
 #include <httplib.h>
-#include <signal.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <set>
@@ -48,7 +50,7 @@ nlohmann::json view_json(const rispa::web::History::View& view) {
 bool allowed_command(const nlohmann::json& request) {
   static const std::set<std::string> commands{"arm", "disarm", "stop", "reset", "program", "protocol"};
   return request.is_object() && request.contains("cmd") && request["cmd"].is_string() &&
-         commands.count(request["cmd"].get<std::string>()) != 0;
+         commands.contains(request["cmd"].get<std::string>());
 }
 
 class Web {
@@ -156,9 +158,7 @@ class Web {
   rispa::web::Feed feed_;
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   CLI::App app{"rispa-web: rispad's live view and controls in a browser"};
   Options options;
   app.add_option("--socket", options.socket_path, "rispad's command socket")->capture_default_str();
@@ -197,7 +197,10 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
 
   httplib::Server server;
-  server.new_task_queue = [] { return new httplib::ThreadPool(16); };
+  // httplib's hook hands the queue over as a raw pointer; the server deletes it when listening ends.
+  server.new_task_queue = [] {
+    return new httplib::ThreadPool(16);  // NOLINT(cppcoreguidelines-owning-memory)
+  };
   auto web = std::make_unique<Web>(options, token);
   web->routes(server);
   if (!server.bind_to_port(address.host, address.port)) {
@@ -213,8 +216,22 @@ int main(int argc, char** argv) {
             << std::endl;
   server.listen_after_bind();
   if (stopper.joinable()) {
-    pthread_kill(stopper.native_handle(), SIGTERM);  // ended otherwise: let the stopper return
+    // When the server ended otherwise the stopper still waits: a SIGTERM to the process (blocked in
+    // every thread) reaches its sigwait. After a real stop signal it stays pending, harmless.
+    kill(getpid(), SIGTERM);
     stopper.join();
   }
   return 0;
+}
+
+}  // namespace
+
+// Whatever escapes the server's setup ends the program with its message (rather than std::terminate).
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "rispa-web: %s\n", error.what());
+    return 2;
+  }
 }
