@@ -3,7 +3,7 @@
 // actions are forwarded to rispad and need the token (access.hpp). Not real-time, unprivileged.
 
 #include <httplib.h>
-#include <unistd.h>
+#include <pthread.h>
 
 #include <CLI/CLI.hpp>
 #include <csignal>
@@ -216,9 +216,9 @@ int run(int argc, char** argv) {
             << std::endl;
   server.listen_after_bind();
   if (stopper.joinable()) {
-    // When the server ended otherwise the stopper still waits: a SIGTERM to the process (blocked in
-    // every thread) reaches its sigwait. After a real stop signal it stays pending, harmless.
-    kill(getpid(), SIGTERM);
+    // Ended otherwise: the stopper still waits in sigwait, and this signal only wakes it (SIGTERM is
+    // blocked in every thread, so it terminates nothing).
+    pthread_kill(stopper.native_handle(), SIGTERM);  // NOLINT(bugprone-bad-signal-to-kill-thread)
     stopper.join();
   }
   return 0;
