@@ -44,7 +44,7 @@ void check_program(const nlohmann::json& request, std::size_t hcs_count) {
   const auto& configuration = sim_configuration();
   if (hcs_count != configuration.hcs_count() || spec.kind == rispa::daemon::ProgramKind::trajectory) return;
   try {
-    rispa::daemon::ProgramBuilder(configuration).validate(spec);
+    (void)rispa::daemon::ProgramBuilder(configuration).validate(spec);
   } catch (const std::exception& error) {
     reply_with(error.what());
   }

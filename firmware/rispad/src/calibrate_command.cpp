@@ -114,6 +114,8 @@ class Collection {
   ~Collection() { release(); }
   Collection(const Collection&) = delete;
   Collection& operator=(const Collection&) = delete;
+  Collection(Collection&&) = delete;
+  Collection& operator=(Collection&&) = delete;
 
   void hold(const std::vector<double>& positions_mm) {
     uint64_t sequence = 0;

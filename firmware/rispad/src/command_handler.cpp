@@ -1,5 +1,6 @@
 #include "rispa/daemon/command_handler.hpp"
 
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
@@ -15,7 +16,7 @@ namespace {
 nlohmann::json fault_list(FaultMask mask) {
   nlohmann::json list = nlohmann::json::array();
   for (uint32_t i = 0; i < 32; ++i) {
-    if ((mask >> i) & 1U) list.push_back(fault_name(static_cast<Fault>(FaultMask{1} << i)));
+    if (((mask >> i) & 1U) != 0) list.push_back(fault_name(static_cast<Fault>(FaultMask{1} << i)));
   }
   return list;
 }
@@ -234,9 +235,9 @@ nlohmann::json DaemonCommands::mark(const nlohmann::json& request) {
     if (!sequence) return service::error_reply("too many markers waiting for the telemetry writer");
     mailbox_.post_marker(*sequence);
   }
-  char time[32];
-  std::snprintf(time, sizeof(time), "%.3f", t_s);
-  if (log_) log_(std::string("mark at t = ") + time + " s: " + clean);
+  std::array<char, 32> time{};
+  std::snprintf(time.data(), time.size(), "%.3f", t_s);
+  if (log_) log_(std::string("mark at t = ") + time.data() + " s: " + clean);
   return {{"ok", true}, {"t_s", t_s}, {"text", clean}, {"telemetry", markers_ != nullptr}};
 }
 

@@ -1,9 +1,8 @@
 #include "rispa/daemon/control_loop.hpp"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <span>
 
 #include "rispa/daemon/log_messages.hpp"
@@ -100,7 +99,7 @@ FaultMask channel_fault(ChannelStatus status) noexcept {
 
 Fault lowest(FaultMask mask) noexcept {
   for (uint32_t i = 0; i < 32; ++i) {
-    if ((mask >> i) & 1U) return static_cast<Fault>(FaultMask{1} << i);
+    if (((mask >> i) & 1U) != 0) return static_cast<Fault>(FaultMask{1} << i);
   }
   return Fault::hardware;
 }
@@ -244,15 +243,15 @@ void ControlLoop::handle_request() noexcept {
   if (request == Request::none) return;
   Refusal refusal = Refusal::none;
   switch (request) {
-    case Request::arm:
-      if (state_ != State::idle && state_ != State::hold) {
-        refusal = Refusal::wrong_state;
-      } else if (program_ == nullptr) {
+    case Request::arm: {
+      const bool armable_state = state_ == State::idle || state_ == State::hold;
+      if (armable_state && program_ == nullptr) {
         refusal = Refusal::no_program;
-      } else if (!arm()) {
+      } else if (!armable_state || !arm()) {
         refusal = Refusal::wrong_state;
       }
       break;
+    }
     case Request::disarm:
       if (state_ == State::running || state_ == State::hold) {
         apply(Event::disarm);

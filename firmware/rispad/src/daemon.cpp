@@ -32,8 +32,10 @@
 namespace rispa::daemon {
 namespace {
 
-std::atomic<bool> g_shutdown{false};
-std::atomic<int> g_stop_signal{0};  // the first signal that asked to stop (0: none)
+// Written by the signal handler, so globals (lock-free atomics are async-signal-safe).
+std::atomic<bool> g_shutdown{false};  // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
+// The first signal that asked to stop (0: none).
+std::atomic<int> g_stop_signal{0};  // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
 
 extern "C" void on_signal(int signal) {
   int none = 0;
@@ -113,14 +115,15 @@ std::string error_text(int error) { return std::generic_category().message(error
 
 // Where every record went: written, dropped (the queue was full), lost (a write failed).
 nlohmann::json telemetry_json(const TelemetryWriter* telemetry) {
-  nlohmann::json out = {{"file", telemetry ? telemetry->path() : ""},
-                        {"written", telemetry ? telemetry->written() : 0},
-                        {"dropped", telemetry ? telemetry->dropped() : 0},
-                        {"lost", telemetry ? telemetry->lost() : 0},
-                        {"decimated", telemetry ? telemetry->decimated() : 0},
-                        {"files", telemetry ? telemetry->files() : 0},
-                        {"header_failed", telemetry ? telemetry->header_failed() : false}};
-  if (telemetry && telemetry->last_error() != 0) out["error"] = error_text(telemetry->last_error());
+  nlohmann::json out = {{"file", telemetry != nullptr ? telemetry->path() : ""},
+                        {"written", telemetry != nullptr ? telemetry->written() : 0},
+                        {"dropped", telemetry != nullptr ? telemetry->dropped() : 0},
+                        {"lost", telemetry != nullptr ? telemetry->lost() : 0},
+                        {"decimated", telemetry != nullptr ? telemetry->decimated() : 0},
+                        {"files", telemetry != nullptr ? telemetry->files() : 0},
+                        {"header_failed", telemetry != nullptr ? telemetry->header_failed() : false}};
+  if (telemetry != nullptr && telemetry->last_error() != 0)
+    out["error"] = error_text(telemetry->last_error());
   return out;
 }
 
@@ -376,9 +379,9 @@ int run_daemon(const Configuration& configuration, const DaemonOptions& options)
     server_options.max_request_bytes =
         static_cast<std::size_t>(configuration.daemon.socket.max_request_bytes);
     server_options.idle_timeout = std::chrono::seconds(configuration.daemon.socket.idle_timeout_s);
-    server_options.commands.push_back("subscribe");
-    server_options.commands.push_back("identify");
-    server_options.commands.push_back("reload-model");
+    server_options.commands.emplace_back("subscribe");
+    server_options.commands.emplace_back("identify");
+    server_options.commands.emplace_back("reload-model");
     server = std::make_unique<service::CommandServer>(server_options, socket_commands);
   } catch (const std::exception& error) {
     // The loop keeps the rig vented; without a socket nobody could arm or stop it, so end.

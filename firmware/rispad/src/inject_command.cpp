@@ -60,7 +60,7 @@ nlohmann::json inject_command(const nlohmann::json& request, SimFaultRequests* r
     }
     hcs = field->get<int64_t>();
   }
-  const std::size_t index = static_cast<std::size_t>(hcs - 1);
+  const auto index = static_cast<std::size_t>(hcs - 1);
   if (info->fault == SimFault::mux_error && !configuration.daemon.sensors.at(index).mux) {
     return service::error_reply("inject mux_error: the sensor of hcs " + std::to_string(hcs) + " has no mux");
   }

@@ -16,7 +16,7 @@ struct FaultTexts {
   FaultTexts() noexcept {
     for (std::size_t i = 0; i < kFaults; ++i) {
       const char* name = fault_name(static_cast<Fault>(FaultMask{1} << i));
-      const char* parts[] = {"fault ", name, ": safe state, all channels vented"};
+      const std::array<const char*, 3> parts = {"fault ", name, ": safe state, all channels vented"};
       std::size_t k = 0;
       for (const char* part : parts) {
         for (const char* c = part; *c != '\0' && k + 1 < text[i].size(); ++c) text[i][k++] = *c;
@@ -31,7 +31,7 @@ struct FaultTexts {
 struct StateTexts {
   std::array<service::LogMessage, kStates> message{};
   StateTexts() noexcept {
-    static constexpr const char* kTexts[kStates] = {
+    static constexpr std::array<const char*, kStates> kTexts = {
         "state boot", "state self_test: checking devices",       "state idle (vented)", "state running",
         "state hold", "state safe (vented, latched until reset)"};
     for (std::size_t i = 0; i < kStates; ++i) {
@@ -54,7 +54,7 @@ const StateTexts& state_texts() noexcept {
 std::size_t bit_index(Fault fault) noexcept {
   const auto mask = static_cast<FaultMask>(fault);
   for (std::size_t i = 0; i < kFaults; ++i) {
-    if ((mask >> i) & 1U) return i;
+    if (((mask >> i) & 1U) != 0) return i;
   }
   return 0;
 }

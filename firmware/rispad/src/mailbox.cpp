@@ -1,5 +1,6 @@
 #include "rispa/daemon/mailbox.hpp"
 
+#include <memory>
 #include <stdexcept>
 
 namespace rispa::daemon {
@@ -22,7 +23,7 @@ const char* to_string(Refusal refusal) noexcept {
 
 Mailbox::~Mailbox() {
   free_retired();  // no other thread is left: whoever destroys the mailbox may drain it
-  delete pending_.exchange(nullptr);
+  const std::unique_ptr<Program> pending(pending_.exchange(nullptr));
 }
 
 uint64_t Mailbox::post(Request request) noexcept {
@@ -32,7 +33,8 @@ uint64_t Mailbox::post(Request request) noexcept {
 }
 
 void Mailbox::post_program(std::unique_ptr<Program> program) {
-  delete pending_.exchange(program.release(), std::memory_order_acq_rel);
+  // The atomic slot holds a raw pointer; a program still in it was never taken and is freed here.
+  const std::unique_ptr<Program> replaced(pending_.exchange(program.release(), std::memory_order_acq_rel));
 }
 
 void Mailbox::collect_retired() {
@@ -46,7 +48,9 @@ void Mailbox::collect_retired() {
 }
 
 void Mailbox::free_retired() noexcept {
-  while (auto program = retired_.try_pop()) delete *program;
+  while (auto program = retired_.try_pop()) {
+    const std::unique_ptr<Program> owned(*program);  // the ring holds raw pointers: freed here
+  }
 }
 
 Request Mailbox::take_request(uint64_t& sequence) noexcept {

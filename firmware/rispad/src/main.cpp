@@ -105,7 +105,7 @@ static void set_default_thread_stack() {
   pthread_attr_destroy(&attributes);
 }
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   set_default_thread_stack();
   CLI::App app{"rispad: real-time FH-SDRE controller of the RiSPA soft gastric simulator"};
   std::string config_path;
@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--telemetry", options.telemetry_path, "write per-period telemetry CSV to this file");
   app.add_option("--program", program_json,
-                 "program replacing [program], as JSON, e.g. '{\"type\":\"preset\",\"name\":\"normal\"}'");
+                 R"(program replacing [program], as JSON, e.g. '{"type":"preset","name":"normal"}')");
   auto* program_option = app.get_option("--program");
   app.add_option("--protocol", protocol_path,
                  "protocol file (TOML [[phase]] entries) replacing [protocol] file")
@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
       options.program =
           rispa::daemon::program_spec_from_json(request, configuration.hcs_count(), "--program");
       try {
-        rispa::daemon::ProgramBuilder(configuration)
+        (void)rispa::daemon::ProgramBuilder(configuration)
             .validate(*options.program);  // the stroke, the plan's size
       } catch (const std::exception& error) {
         std::cerr << "rispad: --program: " << error.what() << '\n';
@@ -181,5 +181,16 @@ int main(int argc, char** argv) {
   } catch (const std::exception& error) {
     std::cerr << "rispad: " << error.what() << '\n';
     return check_path.empty() ? kExitFault : kExitUsage;
+  }
+}
+
+int main(int argc, char** argv) {
+  // run() answers every failure after parsing itself; this catches what CLI11 throws while the options are
+  // defined (a programming error) and a std::bad_alloc there.
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& error) {
+    std::cerr << "rispad: " << error.what() << '\n';
+    return kExitFault;
   }
 }

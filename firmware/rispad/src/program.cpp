@@ -1,6 +1,7 @@
 #include "rispa/daemon/program.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <sstream>
@@ -90,11 +91,11 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
     }
     case ProgramKind::peristalsis: {
       // The wave spans [offset, offset + amplitude] on every HCS (the ramp only scales it down).
-      const double offset_mm[] = {spec.offset_mm};
+      const std::array<double, 1> offset_mm{spec.offset_mm};
       if (auto problem = outside_stroke(offset_mm, model)) return ProgramKeyProblem{"offset_mm", *problem};
       if (spec.occlusion_pct) {
         const double a0_mm = model.hcs.front().inner_radius_m * 1e3;
-        const double peak_mm[] = {*spec.occlusion_pct / 100.0 * a0_mm};
+        const std::array<double, 1> peak_mm{*spec.occlusion_pct / 100.0 * a0_mm};
         std::ostringstream message;
         message << *spec.occlusion_pct << " % of a0 = " << a0_mm << " mm: ";
         if (peak_mm[0] < spec.offset_mm) {
@@ -105,7 +106,7 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
           return ProgramKeyProblem{"occlusion_pct", message.str() + *problem};
         return std::nullopt;
       }
-      const double peak_mm[] = {spec.offset_mm + spec.amplitude_mm};
+      const std::array<double, 1> peak_mm{spec.offset_mm + spec.amplitude_mm};
       if (auto problem = outside_stroke(peak_mm, model)) {
         return ProgramKeyProblem{"amplitude_mm",
                                  spec.offset_mm > 0.0 ? "offset_mm + amplitude_mm = " + *problem : *problem};
@@ -115,7 +116,7 @@ std::optional<ProgramKeyProblem> stroke_problem(const ProgramSpec& spec, const m
     case ProgramKind::preset: {
       const auto preset = model::preset_from_name(spec.preset);
       if (!preset) return std::nullopt;  // the parser only lets the known names through
-      const double depth_mm[] = {model::preset_depth_m(*preset) * 1e3};
+      const std::array<double, 1> depth_mm{model::preset_depth_m(*preset) * 1e3};
       if (auto problem = outside_stroke(depth_mm, model)) {
         return ProgramKeyProblem{"name", "preset '" + spec.preset + "': " + *problem};
       }
@@ -180,7 +181,7 @@ model::FileLimits ProgramBuilder::trajectory_limits() const {
   return limits;
 }
 
-control::PlanOptions ProgramBuilder::plan_options() const {
+control::PlanOptions ProgramBuilder::plan_options() {
   control::PlanOptions options;
   // The builder thread's report of a trajectory file that changed or broke while it ran (the control thread
   // then trips reference_file and vents).
@@ -291,6 +292,7 @@ std::unique_ptr<Program> ProgramBuilder::build(const ProgramSpec& spec,
     std::vector<model::ReferenceSample> last(n);
     program->reference->sample(end_s, last);
     std::vector<double> z_m;
+    z_m.reserve(last.size());
     for (const auto& sample : last) z_m.push_back(sample.z_m);
     auto hold = std::make_shared<model::RegulationReference>(z_m, z_m, configuration_->controller.horizon_s);
     program->hold_reference = hold;

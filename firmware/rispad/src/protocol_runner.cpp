@@ -1,6 +1,8 @@
 #include "rispa/daemon/protocol_runner.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <numeric>
 
 #include "rispa/daemon/telemetry_summary.hpp"
@@ -13,8 +15,9 @@ namespace {
 constexpr uint32_t kMaxProgramId = (uint32_t{1} << (64 - kStartedPeriodBits)) - 1;
 
 const char* to_string_stage(int stage) {
-  static const char* const names[] = {"none", "waiting_for_arm", "running", "paused", "ended"};
-  return names[stage];
+  static constexpr std::array<const char*, 5> kNames = {"none", "waiting_for_arm", "running", "paused",
+                                                        "ended"};
+  return kNames[static_cast<std::size_t>(stage)];
 }
 
 }  // namespace

@@ -1,23 +1,26 @@
 #include "rispa/daemon/safety_hooks.hpp"
 
-#include <signal.h>
 #include <unistd.h>
 
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <string_view>
 
 #include "rispa/service/periodic_clock.hpp"
 
 namespace rispa::daemon {
 namespace {
 
-std::atomic<Hardware*> g_hardware{nullptr};
-std::terminate_handler g_previous = nullptr;
-constexpr int kMaxSignal = 65;  // above SIGRTMAX (64 on Linux)
+// The crash signal handler and the terminate handler get nothing from their caller: what they use is global.
+std::atomic<Hardware*> g_hardware{nullptr};   // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
+std::terminate_handler g_previous = nullptr;  // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
+constexpr int kMaxSignal = 65;                // above SIGRTMAX (64 on Linux)
+// NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): see above
 std::array<struct sigaction, kMaxSignal> g_previous_actions{};
 
 // Whoever gets here first vents (the exchange makes it once). The drivers' vent path is plain
@@ -37,8 +40,8 @@ bool vent_once() noexcept {
 
 extern "C" void on_crash_signal(int signal) {
   if (vent_once()) {
-    static constexpr char kLine[] = "rispad: fatal signal: all channels vented, valve_enable low\n";
-    (void)!::write(STDERR_FILENO, kLine, sizeof kLine - 1);
+    static constexpr std::string_view kLine = "rispad: fatal signal: all channels vented, valve_enable low\n";
+    [[maybe_unused]] const ssize_t written = ::write(STDERR_FILENO, kLine.data(), kLine.size());
   }
   // Back to what was there before (the default action), then re-raise: the signal stays pending
   // while this handler runs and ends the process on return. A fault re-executes the instruction.

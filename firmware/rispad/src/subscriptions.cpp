@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <stdexcept>
@@ -97,11 +98,12 @@ Subscription parse_subscription(const nlohmann::json& request, double loop_hz) {
     if (key != "cmd" && key != "rate_hz" && key != "fields" && key != "status_hz")
       throw std::invalid_argument("unknown key '" + config::bounded(key) + "'");
   }
-  char loop_text[32];
-  std::snprintf(loop_text, sizeof(loop_text), "%g", loop_hz);
+  std::array<char, 32> loop_text{};
+  std::snprintf(loop_text.data(), loop_text.size(), "%g", loop_hz);
   if (const auto rate = request.find("rate_hz"); rate != request.end()) {
     if (!rate->is_number() || !(rate->get<double>() > 0.0 && rate->get<double>() <= loop_hz)) {
-      throw std::invalid_argument(std::string("rate_hz lies in (0, ") + loop_text + "] (the loop's rate)");
+      throw std::invalid_argument(std::string("rate_hz lies in (0, ") + loop_text.data() +
+                                  "] (the loop's rate)");
     }
     subscription.every = static_cast<uint64_t>(std::max(1.0, std::round(loop_hz / rate->get<double>())));
   }
@@ -136,8 +138,11 @@ Subscription parse_subscription(const nlohmann::json& request, double loop_hz) {
 
 SubscriptionServer::SubscriptionServer(const RecordBroadcast& records, std::function<nlohmann::json()> status,
                                        SubscriptionOptions options)
-    : records_(records), status_(std::move(status)), options_(options), cursor_(records.published()) {
-  wake_fd_ = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+    : records_(records),
+      status_(std::move(status)),
+      options_(options),
+      wake_fd_(::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK)),
+      cursor_(records.published()) {
   if (wake_fd_ < 0) throw std::system_error(errno, std::generic_category(), "eventfd");
   thread_ = std::thread([this] { run(); });
 }
@@ -151,7 +156,7 @@ void SubscriptionServer::stop() {
     stopping_ = true;
   }
   const uint64_t one = 1;
-  (void)!::write(wake_fd_, &one, sizeof(one));
+  [[maybe_unused]] const ssize_t woken = ::write(wake_fd_, &one, sizeof(one));
   thread_.join();
   for (auto& subscriber : subscribers_) ::close(subscriber.fd);
   subscribers_.clear();
@@ -167,7 +172,7 @@ void SubscriptionServer::add(int fd, const Subscription& subscription) {
     if (!stopping_) {
       incoming_.emplace_back(fd, subscription);
       const uint64_t one = 1;
-      (void)!::write(wake_fd_, &one, sizeof(one));
+      [[maybe_unused]] const ssize_t woken = ::write(wake_fd_, &one, sizeof(one));
       return;
     }
   }
@@ -185,7 +190,7 @@ void SubscriptionServer::take_new() {
     if (subscribers_.size() >= options_.max_subscribers) {
       const std::string line = line_of(service::error_reply(
           "too many subscribers (" + std::to_string(options_.max_subscribers) + " are streaming)"));
-      (void)!::send(fd, line.data(), line.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+      [[maybe_unused]] const ssize_t sent = ::send(fd, line.data(), line.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
       ::close(fd);
       continue;
     }
@@ -195,7 +200,7 @@ void SubscriptionServer::take_new() {
     subscriber.next_sequence = cursor_;
     subscriber.next_status = now;
     subscriber.last_taken = now;
-    const double every = static_cast<double>(subscriber.subscription.every);
+    const auto every = static_cast<double>(subscriber.subscription.every);
     subscriber.out = line_of({{"ok", true},
                               {"type", "subscribed"},
                               {"rate_hz", options_.loop_hz / every},
@@ -242,7 +247,7 @@ void SubscriptionServer::send_status(std::chrono::steady_clock::time_point now) 
   }
 }
 
-bool SubscriptionServer::flush(Subscriber& subscriber, std::chrono::steady_clock::time_point now) {
+bool SubscriptionServer::flush(Subscriber& subscriber, std::chrono::steady_clock::time_point now) const {
   while (!subscriber.out.empty()) {
     const ssize_t n =
         ::send(subscriber.fd, subscriber.out.data(), subscriber.out.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
@@ -272,15 +277,15 @@ void SubscriptionServer::run() {
     const bool woken = fds[0].revents != 0;
     if (woken) {
       uint64_t count = 0;
-      (void)!::read(wake_fd_, &count, sizeof(count));
+      [[maybe_unused]] const ssize_t drained = ::read(wake_fd_, &count, sizeof(count));
       const std::lock_guard lock(new_mutex_);
       if (stopping_) return;
     }
     std::vector<bool> gone(subscribers_.size(), false);
     for (std::size_t i = 0; i < subscribers_.size(); ++i) {
       if ((fds[i + 1].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
-      char discard[512];
-      const ssize_t n = ::recv(subscribers_[i].fd, discard, sizeof(discard), MSG_DONTWAIT);
+      std::array<char, 512> discard{};
+      const ssize_t n = ::recv(subscribers_[i].fd, discard.data(), discard.size(), MSG_DONTWAIT);
       gone[i] = n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR);
     }
     // Every record published since the last round, as far as the ring still holds them.

@@ -18,9 +18,9 @@ namespace {
 class Lines {
  public:
   void number(const std::string& key, double value) {
-    char text[40];
-    const auto result = std::to_chars(text, text + sizeof(text), value);
-    raw(key, std::string(text, result.ptr));
+    std::array<char, 40> text{};
+    const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
+    raw(key, std::string(text.data(), result.ptr));
   }
   void integer(const std::string& key, long long value) { raw(key, std::to_string(value)); }
   void boolean(const std::string& key, bool value) { raw(key, value ? "true" : "false"); }
@@ -39,10 +39,10 @@ class Lines {
         out += '\\';
         out += c;
       } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-        char escape[8];
-        std::snprintf(escape, sizeof(escape), "\\u%04x",
+        std::array<char, 8> escape{};
+        std::snprintf(escape.data(), escape.size(), "\\u%04x",
                       static_cast<unsigned>(static_cast<unsigned char>(c)));
-        out += escape;
+        out += escape.data();
       } else {
         out += c;
       }
@@ -186,6 +186,8 @@ std::string sha256_file_hex(const std::string& path) {
   while (in) {
     in.read(buffer.data(), buffer.size());
     const auto n = static_cast<std::size_t>(in.gcount());
+    // nettle takes bytes as uint8_t, std::ifstream reads char.
+    // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast)
     if (n > 0) sha256_update(&context, n, reinterpret_cast<const std::uint8_t*>(buffer.data()));
   }
   if (in.bad()) return "unreadable";
@@ -193,9 +195,9 @@ std::string sha256_file_hex(const std::string& path) {
   sha256_digest(&context, digest.size(), digest.data());
   std::string hex;
   for (const std::uint8_t value : digest) {
-    char byte[3];
-    std::snprintf(byte, sizeof(byte), "%02x", static_cast<unsigned>(value));
-    hex += byte;
+    std::array<char, 3> byte{};
+    std::snprintf(byte.data(), byte.size(), "%02x", static_cast<unsigned>(value));
+    hex += byte.data();
   }
   return hex;
 }

@@ -1,5 +1,6 @@
 #include "rispa/daemon/telemetry_record.hpp"
 
+#include <array>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -12,10 +13,10 @@ namespace rispa::daemon {
 namespace {
 
 void append_number(std::string& line, double value, const char* format) {
-  char buffer[32];
-  const int n = std::snprintf(buffer, sizeof(buffer), format, value);
+  std::array<char, 32> buffer{};
+  const int n = std::snprintf(buffer.data(), buffer.size(), format, value);
   line.push_back(',');
-  line.append(buffer, static_cast<std::size_t>(n > 0 ? n : 0));
+  line.append(buffer.data(), static_cast<std::size_t>(n > 0 ? n : 0));
 }
 
 void append_columns(std::string& header, const char* prefix, std::size_t n) {
@@ -44,9 +45,9 @@ service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, 
   // The writer thread's own: the last marker printed.
   auto marker_printed = std::make_shared<uint64_t>(0);
   format.line = [hcs_count, with_truth, extras, marker_printed](const TelemetryRecord& r, std::string& line) {
-    char t[32];
-    std::snprintf(t, sizeof(t), "%.4f", r.t_s);
-    line += t;
+    std::array<char, 32> t{};
+    std::snprintf(t.data(), t.size(), "%.4f", r.t_s);
+    line += t.data();
     line += ',';
     line += to_string(r.state);
     const auto columns = [&](const std::array<double, kMaxHcs>& values, const char* format_spec) {
@@ -60,13 +61,13 @@ service::CsvFormat<TelemetryRecord> telemetry_csv_format(std::size_t hcs_count, 
     columns(r.command_kpa, "%.4f");
     columns(r.pressure_kpa, "%.4f");
     columns(r.saturated_s, "%.2f");
-    char tail[224];
-    std::snprintf(tail, sizeof(tail), ",%s,%d,%.3f,%.3f,%" PRIu64 ",%s,%u,%u,%" PRIu64 ",%.4f",
+    std::array<char, 224> tail{};
+    std::snprintf(tail.data(), tail.size(), ",%s,%d,%.3f,%.3f,%" PRIu64 ",%s,%u,%u,%" PRIu64 ",%.4f",
                   describe_faults(r.faults).c_str(), r.valve_enable ? 1 : 0,
                   static_cast<double>(r.latency_ns) * 1e-3, static_cast<double>(r.exec_ns) * 1e-3,
                   r.missed_periods, std::string(drivers::to_string(r.can_state)).c_str(),
                   unsigned{r.can_tx_errors}, unsigned{r.can_rx_errors}, r.can_tx_enobufs, r.program_t_s);
-    line += tail;
+    line += tail.data();
     line += ',';
     line += std::to_string(r.phase);
     line += ',';

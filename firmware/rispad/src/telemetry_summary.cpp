@@ -1,5 +1,6 @@
 #include "rispa/daemon/telemetry_summary.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -71,19 +72,19 @@ void TelemetrySummary::finish() {
 }
 
 std::string TelemetrySummary::line(const SummaryStats& stats) const {
-  char text[320];
+  std::array<char, 320> text{};
   const double saturated_s = static_cast<double>(stats.saturated_records) * record_interval_s_;
   const std::string error = stats.actuated_records == 0
                                 ? std::string("not actuated")
                                 : "RMSE " + std::to_string(rmse_mm(stats, hcs_count_)) + " mm, max |error| " +
                                       std::to_string(stats.max_abs_error_mm) + " mm";
   std::snprintf(
-      text, sizeof(text),
+      text.data(), text.size(),
       "t %.2f..%.2f s, %llu records: %s, saturated %.2f s, %llu faults, %llu overruns, %llu missed periods",
       stats.start_t_s, stats.end_t_s, static_cast<unsigned long long>(stats.records), error.c_str(),
       saturated_s, static_cast<unsigned long long>(stats.faults),
       static_cast<unsigned long long>(stats.overruns), static_cast<unsigned long long>(stats.missed_periods));
-  return text;
+  return text.data();
 }
 
 std::vector<std::string> TelemetrySummary::take_log_lines() {

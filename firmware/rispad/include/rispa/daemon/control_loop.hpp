@@ -63,6 +63,8 @@ class ControlLoop {
   ~ControlLoop();
   ControlLoop(const ControlLoop&) = delete;
   ControlLoop& operator=(const ControlLoop&) = delete;
+  ControlLoop(ControlLoop&&) = delete;
+  ControlLoop& operator=(ControlLoop&&) = delete;
 
   // Boot → self-test; the schedule starts at start_ns (the clock's time).
   void begin(int64_t start_ns) noexcept;

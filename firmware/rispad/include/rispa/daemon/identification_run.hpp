@@ -28,7 +28,7 @@ class IdentificationRun {
 
   // The commands at program time t_s (one per HCS in `command_kpa`); returns the excited HCS's 1-based
   // index, its phase (0 after the end, everything vented).
-  uint16_t command_kpa(double t_s, std::span<double> command_kpa) const noexcept {
+  [[nodiscard]] uint16_t command_kpa(double t_s, std::span<double> command_kpa) const noexcept {
     for (double& p : command_kpa) p = 0.0;
     const double per_hcs_s = control::Excitation::duration_s();
     if (!(t_s >= 0.0) || t_s >= duration_s()) return 0;

@@ -34,6 +34,8 @@ class Mailbox {
   ~Mailbox();
   Mailbox(const Mailbox&) = delete;
   Mailbox& operator=(const Mailbox&) = delete;
+  Mailbox(Mailbox&&) = delete;
+  Mailbox& operator=(Mailbox&&) = delete;
 
   // ---- command side (one thread at a time: the caller serialises) ----
   // Returns the sequence number to wait for with acknowledged().

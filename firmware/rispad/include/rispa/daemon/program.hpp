@@ -85,7 +85,7 @@ class ProgramBuilder {
   // Checks what the program needs besides building the controller's plan (the stroke, a trajectory file,
   // the plan's size): what `rispad --check-config` and `--program` run. Throws like build(). Returns the
   // reference's own duration (infinite for periodic ones), which a protocol's `until = "end"` takes.
-  double validate(const ProgramSpec& spec) const;
+  [[nodiscard]] double validate(const ProgramSpec& spec) const;
   // Empty when the controller's plan for `reference` fits ProgramPlan::kMaxTableEntries, else why not (the
   // sample count against the limit, one line). Only a periodic program's table (start-up plus one period) has
   // a size; the others are planned in chunks whatever their length.
@@ -116,7 +116,7 @@ class ProgramBuilder {
       std::shared_ptr<const model::Reference> reference) const;
   [[nodiscard]] std::shared_ptr<const control::ProgramPlan> make_plan(
       std::unique_ptr<model::TrajectoryStream> stream) const;
-  [[nodiscard]] control::PlanOptions plan_options() const;
+  [[nodiscard]] static control::PlanOptions plan_options();
   // The model new plans are built from (Configuration::model_in_use).
   [[nodiscard]] std::shared_ptr<const model::RingParameters> model_in_use() const;
   [[nodiscard]] std::shared_ptr<const IdentificationRun> identification_run(const ProgramSpec& spec) const;

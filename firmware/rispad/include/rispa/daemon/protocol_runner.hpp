@@ -47,6 +47,8 @@ class ProtocolRunner {
   ~ProtocolRunner();
   ProtocolRunner(const ProtocolRunner&) = delete;
   ProtocolRunner& operator=(const ProtocolRunner&) = delete;
+  ProtocolRunner(ProtocolRunner&&) = delete;
+  ProtocolRunner& operator=(ProtocolRunner&&) = delete;
 
   // Names of the phases go to the telemetry summary when a protocol starts (null: none).
   void set_summary(TelemetrySummary* summary) noexcept { summary_ = summary; }

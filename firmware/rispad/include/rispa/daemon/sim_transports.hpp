@@ -21,6 +21,8 @@ namespace rispa::daemon {
 
 // PlantPort over SimulatedPlant: counts from the plant's sensor curve scaled by the sensor's gain
 // (the curve is the reference gain 1T / 50 mA / 1 pulse), set-points and outlet pressures in kPa.
+// Final, and never deleted through PlantPort (whose destructor is protected): no virtual destructor needed.
+// NOLINTNEXTLINE(cppcoreguidelines-virtual-class-destructor)
 class PlantAdapter final : public drivers::sim::PlantPort {
  public:
   explicit PlantAdapter(model::SimulatedPlant& plant) noexcept : plant_(&plant) {}
@@ -68,7 +70,7 @@ class SimTransports final : public Transports {
 
  private:
   struct SensorRoute {
-    drivers::sim::SimI2cBus* bus;
+    drivers::sim::SimI2cBus* bus = nullptr;
     std::optional<uint8_t> mux_address;
   };
   void publish_rig() noexcept;

@@ -43,7 +43,7 @@ struct SubscriptionOptions {
   double loop_hz = 50.0;
   std::size_t hcs_count = 0;
   std::size_t max_subscribers = 16;
-  std::size_t max_buffered_bytes = 64 * 1024;
+  std::size_t max_buffered_bytes = std::size_t{64} * 1024;
   std::chrono::milliseconds stall_timeout{5000};
   std::chrono::milliseconds poll_interval{5};  // how often new records are looked for
 };
@@ -56,6 +56,8 @@ class SubscriptionServer {
   ~SubscriptionServer();  // stop()
   SubscriptionServer(const SubscriptionServer&) = delete;
   SubscriptionServer& operator=(const SubscriptionServer&) = delete;
+  SubscriptionServer(SubscriptionServer&&) = delete;
+  SubscriptionServer& operator=(SubscriptionServer&&) = delete;
 
   // Takes the socket (any thread): it gets the "subscribed" line, or an error line and is closed
   // when max_subscribers are streaming already.
@@ -73,7 +75,7 @@ class SubscriptionServer {
   void take_new();
   void offer(const TelemetryRecord& record, uint64_t sequence);
   void send_status(std::chrono::steady_clock::time_point now);
-  bool flush(Subscriber& subscriber, std::chrono::steady_clock::time_point now);  // false: drop it
+  bool flush(Subscriber& subscriber, std::chrono::steady_clock::time_point now) const;  // false: drop it
 
   const RecordBroadcast& records_;
   std::function<nlohmann::json()> status_;

@@ -29,14 +29,11 @@ class BroadcastRing {
   void publish(const T& record) noexcept {
     const uint64_t sequence = published_.load(std::memory_order_relaxed);
     Slot& slot = slots_[sequence & kMask];
+    std::array<uint64_t, kWords> words{};  // the last word's bytes past the record stay 0
+    std::memcpy(words.data(), &record, sizeof(T));
     slot.version.store(2 * sequence + 1, std::memory_order_relaxed);  // odd: being written
     std::atomic_thread_fence(std::memory_order_release);
-    const auto* bytes = reinterpret_cast<const unsigned char*>(&record);
-    for (std::size_t i = 0; i < kWords; ++i) {
-      uint64_t word = 0;
-      std::memcpy(&word, bytes + i * 8, i + 1 < kWords ? 8 : sizeof(T) - i * 8);
-      slot.words[i].store(word, std::memory_order_relaxed);
-    }
+    for (std::size_t i = 0; i < kWords; ++i) slot.words[i].store(words[i], std::memory_order_relaxed);
     slot.version.store(2 * sequence + 2, std::memory_order_release);
     published_.store(sequence + 1, std::memory_order_release);
   }
@@ -49,7 +46,7 @@ class BroadcastRing {
     const Slot& slot = slots_[sequence & kMask];
     const uint64_t before = slot.version.load(std::memory_order_acquire);
     if (before != 2 * sequence + 2) return std::nullopt;
-    std::array<uint64_t, kWords> words;
+    std::array<uint64_t, kWords> words{};
     for (std::size_t i = 0; i < kWords; ++i) words[i] = slot.words[i].load(std::memory_order_relaxed);
     std::atomic_thread_fence(std::memory_order_acquire);
     if (slot.version.load(std::memory_order_relaxed) != before) return std::nullopt;  // overwritten meanwhile

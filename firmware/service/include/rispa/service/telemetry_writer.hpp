@@ -51,6 +51,8 @@ class TelemetryWriter {
   ~TelemetryWriter() { stop(); }
   TelemetryWriter(const TelemetryWriter&) = delete;
   TelemetryWriter& operator=(const TelemetryWriter&) = delete;
+  TelemetryWriter(TelemetryWriter&&) = delete;
+  TelemetryWriter& operator=(TelemetryWriter&&) = delete;
 
   // Control thread (the single producer). False when full; the record is dropped and counted.
   bool push(const T& record) noexcept {
