@@ -21,10 +21,9 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-# The folders clean under .clang-tidy so far: model/, drivers/, control/ and firmware/service/. The rest of
-# firmware/ has not been swept yet (`--folders firmware` lists what is left); tests/ (Catch2's macros) and the
-# fuzz harnesses are checked by the compiler's warnings only.
-CHECKED_FOLDERS = ("model/", "drivers/", "control/", "firmware/service/")
+# Every first-party folder but tests/: tests/ (Catch2's macros) and the fuzz harnesses are checked by the
+# compiler's warnings only.
+CHECKED_FOLDERS = ("model/", "drivers/", "control/", "firmware/")
 TIDY = "clang-tidy-14"
 FORMAT = "clang-format-14"
 
@@ -58,7 +57,20 @@ def first_party_units(build, folders):
     return list(units.values())
 
 
-def cache_key(entry, tidy_version, tidy_config):
+def tidy_configs(unit):
+    """Every .clang-tidy from the unit's folder up to the root's: the checks clang-tidy applies to it."""
+    texts = []
+    folder = Path(unit).resolve().parent
+    while True:
+        config = folder / ".clang-tidy"
+        if config.exists():
+            texts.append(config.read_bytes())
+        if folder == ROOT or folder == folder.parent:
+            return b"\0".join(texts)
+        folder = folder.parent
+
+
+def cache_key(entry, tidy_version):
     """SHA-256 of what clang-tidy's answer depends on, or None when the unit cannot be preprocessed."""
     arguments = entry["arguments"] if "arguments" in entry else shlex.split(entry["command"])
     # The compile command without its output, preprocessing only, without line markers (they hold paths).
@@ -69,7 +81,7 @@ def cache_key(entry, tidy_version, tidy_config):
         return None
     root = str(ROOT).encode()
     digest = hashlib.sha256()
-    for part in (tidy_version, tidy_config, os.path.relpath(entry["file"], ROOT).encode(),
+    for part in (tidy_version, tidy_configs(entry["file"]), os.path.relpath(entry["file"], ROOT).encode(),
                  " ".join(preprocess).replace(str(ROOT), "").encode(), result.stdout.replace(root, b"")):
         digest.update(hashlib.sha256(part).digest())
     return digest.hexdigest()
@@ -87,10 +99,9 @@ def check_tidy(build, jobs, cache_dir, folders):
         print(f"lint: no first-party unit in {build}/compile_commands.json")
         return False
     tidy_version = subprocess.run([TIDY, "--version"], capture_output=True, check=True).stdout
-    tidy_config = (ROOT / ".clang-tidy").read_bytes()
 
     def one(entry):
-        key = cache_key(entry, tidy_version, tidy_config) if cache_dir else None
+        key = cache_key(entry, tidy_version) if cache_dir else None
         if key and (cache_dir / key).exists():
             return entry, True, 0, [], ""
         code, findings, text = run_tidy(entry, build)
