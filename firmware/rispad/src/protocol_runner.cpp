@@ -317,9 +317,18 @@ void ProtocolRunner::step() {
   next_ = std::move(next);
 }
 
+// Why pause or skip cannot act yet. A protocol that is waiting has been accepted but its first phase has not
+// begun: until `arm` (loaded at start), or for the plan build of a `protocol start`.
+nlohmann::json ProtocolRunner::not_running_error() const {
+  if (stage_ != Stage::waiting) return error("no protocol is running");
+  if (status_.state.get() == State::idle)
+    return error("the protocol waits for arm: its first phase has not begun");
+  return error("the protocol is starting: its first phase has not begun, try again in a moment");
+}
+
 nlohmann::json ProtocolRunner::pause() {
-  if (stage_ != Stage::running)
-    return error(stage_ == Stage::paused ? "the protocol is paused already" : "no protocol is running");
+  if (stage_ == Stage::paused) return error("the protocol is paused already");
+  if (stage_ != Stage::running) return not_running_error();
   if (!current_.started) return error("the phase has not started yet");
   const double program_t_s = status_.program_time_s.get();
   if (!post(hold_here(current_.vented, true))) {
@@ -351,7 +360,7 @@ nlohmann::json ProtocolRunner::resume() {
 }
 
 nlohmann::json ProtocolRunner::skip() {
-  if (stage_ != Stage::running && stage_ != Stage::paused) return error("no protocol is running");
+  if (stage_ != Stage::running && stage_ != Stage::paused) return not_running_error();
   std::optional<Slot> next = following(current_);
   if (!next) return abort("the last phase was skipped");
   next->start_mm = here_mm();

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <csignal>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -383,4 +384,37 @@ TEST_CASE("protocol: repeat, until = \"end\", rest and from_rest keep the schedu
   // The protocol ends at 21 s: hold ([program] on_end), no phase.
   CHECK(csv.text(row_at(21.0), "phase") == "0");
   CHECK(csv.text(row_at(22.0), "state") == "hold");
+}
+
+TEST_CASE("protocol: pause and skip before the first phase has begun say why, and work once it runs",
+          "[daemon][protocol][socket]") {
+  rispa::testing::ScratchDir scratch;
+  // config/sim.toml without arm_at_start: the protocol loaded at start waits for `arm`.
+  std::ifstream in(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
+  std::string config((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = config.find("arm_at_start = true");
+  REQUIRE(at != std::string::npos);
+  config.replace(at, std::string("arm_at_start = true").size(), "arm_at_start = false");
+  std::ofstream(scratch.file("waits.toml")) << config;
+  rispa::testing::RispadInstance rispad(scratch, "waits", {"--protocol", kExample}, {},
+                                        scratch.file("waits.toml"));
+  const json idle = rispad.wait_status([](const json& s) {
+    return s.value("state", "") == "idle" && s["protocol"].value("stage", "") == "waiting_for_arm";
+  });
+  REQUIRE(idle["protocol"].value("stage", "") == "waiting_for_arm");
+  const std::string out = scratch.file("ctl.out");
+  for (const char* command : {"protocol pause", "protocol skip"}) {
+    INFO(command);
+    const Ctl ctl = rispactl(rispad.socket(), command, out);
+    CHECK(ctl.code == 1);
+    CHECK_THAT(ctl.out, Catch::Contains("the protocol waits for arm: its first phase has not begun"));
+  }
+  REQUIRE(rispactl(rispad.socket(), "arm", out).code == 0);
+  const json running =
+      rispad.wait_status([](const json& s) { return s["protocol"].value("stage", "") == "running"; });
+  REQUIRE(running["protocol"].value("stage", "") == "running");
+  const Ctl paused = rispactl(rispad.socket(), "protocol pause", out);
+  INFO(paused.out);
+  CHECK(paused.code == 0);
+  CHECK(rispactl(rispad.socket(), "protocol abort", out).code == 0);
 }

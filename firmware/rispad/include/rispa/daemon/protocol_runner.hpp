@@ -89,6 +89,7 @@ class ProtocolRunner {
   void run();
   nlohmann::json execute(Job& job);
   nlohmann::json start(Protocol protocol, uint64_t stops_seen);
+  [[nodiscard]] nlohmann::json not_running_error() const;
   nlohmann::json pause();
   nlohmann::json resume();
   nlohmann::json skip();
