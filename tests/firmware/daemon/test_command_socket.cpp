@@ -19,6 +19,7 @@
 #include "adversary_clients.hpp"
 #include "process.hpp"
 #include "rispa/service/command_client.hpp"
+#include "rispad_instance.hpp"
 
 using namespace std::chrono_literals;
 using nlohmann::json;
@@ -36,20 +37,6 @@ json wait_for_state(rispa::service::CommandClient& client, const std::string& st
   } while (std::chrono::steady_clock::now() < end);
   FAIL("state stayed " << status.value("state", "?") << ", wanted " << state);
   return status;
-}
-
-// Connects, retrying while rispad is still starting.
-std::unique_ptr<rispa::service::CommandClient> connect_when_up(const std::string& socket,
-                                                               std::chrono::milliseconds timeout = 5000ms) {
-  for (int i = 0; i < 500; ++i) {
-    try {
-      return std::make_unique<rispa::service::CommandClient>(socket, timeout);
-    } catch (const std::system_error&) {
-      std::this_thread::sleep_for(10ms);
-    }
-  }
-  FAIL("rispad did not listen on " << socket);
-  return nullptr;
 }
 
 long resident_kib(pid_t pid) {
@@ -213,12 +200,10 @@ TEST_CASE("command socket: status, programs, stream, stop, arm, disarm, reset, b
 TEST_CASE("command socket: the operator's stop and disarm get through adversarial clients",
           "[daemon][socket][e2e]") {
   rispa::testing::ScratchDir scratch;
-  const std::string socket = scratch.file("rispad.sock");
-  rispa::testing::Process rispad(
-      {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml", "--socket", socket},
-      scratch.file("rispad"));
-  auto client = connect_when_up(socket);
-  REQUIRE(client);
+  rispa::testing::RispadInstance instance(scratch, "rispad");
+  const std::string& socket = instance.socket();
+  rispa::service::CommandClient* client = &instance.client();
+  rispa::testing::Process& rispad = instance.process();
   wait_for_state(*client, "running");
 
   // A trajectory path that is a FIFO: refused at once (it blocked the socket thread for ever), as
@@ -287,12 +272,9 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
 TEST_CASE("command socket: error replies name what and where, bounded, never quoting a file",
           "[daemon][socket][e2e]") {
   rispa::testing::ScratchDir scratch;
-  const std::string socket = scratch.file("rispad.sock");
-  rispa::testing::Process rispad(
-      {RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml", "--socket", socket},
-      scratch.file("rispad"));
-  auto client = connect_when_up(socket);
-  REQUIRE(client);
+  rispa::testing::RispadInstance instance(scratch, "rispad");
+  rispa::service::CommandClient* client = &instance.client();
+  rispa::testing::Process& rispad = instance.process();
   const auto error_of = [&](const json& request) {
     const json reply = client->request(request);
     INFO(request.dump().substr(0, 200) << " -> " << reply.dump());

@@ -18,6 +18,7 @@
 #include "process.hpp"
 #include "rispa/daemon/program.hpp"
 #include "rispa/daemon/protocol.hpp"
+#include "rispa/daemon/telemetry_summary.hpp"
 #include "rispactl_run.hpp"
 #include "rispad_instance.hpp"
 #include "telemetry_csv.hpp"
@@ -27,6 +28,7 @@ using rispa::testing::rispactl;
 
 using namespace std::chrono_literals;
 using nlohmann::json;
+using rispa::daemon::SummaryStats;
 using rispa::testing::TelemetryCsv;
 
 namespace {
@@ -68,35 +70,26 @@ double step_at(const TelemetryCsv& csv, const char* column, std::size_t row) {
   return step;
 }
 
-// The test's own summary of the rows of one `phase` value (the definitions in telemetry_summary.hpp).
-struct Recomputed {
-  uint64_t records = 0;
-  uint64_t actuated = 0;
-  double error_sq = 0.0;
-  double max_abs = 0.0;
-  uint64_t saturated = 0;
-  uint64_t faults = 0;
-  uint64_t overruns = 0;
-};
-
-std::map<int, Recomputed> recompute(const TelemetryCsv& csv) {
-  std::map<int, Recomputed> phases;
+// The test's own summary of the rows of each `phase` value, computed from the CSV by the definitions in
+// telemetry_summary.hpp (into its SummaryStats).
+std::map<int, SummaryStats> recompute(const TelemetryCsv& csv) {
+  std::map<int, SummaryStats> phases;
   std::string previous_faults;
   for (std::size_t row = 0; row < csv.size(); ++row) {
-    Recomputed& r = phases[std::stoi(csv.text(row, "phase"))];
+    SummaryStats& r = phases[std::stoi(csv.text(row, "phase"))];
     ++r.records;
     if (csv.text(row, "valve_enable") == "1") {
-      ++r.actuated;
+      ++r.actuated_records;
       for (std::size_t i = 0; i < kHcs; ++i) {
         const double e = csv.number(row, hcs("meas", i)) - csv.number(row, hcs("ref", i));
-        r.error_sq += e * e;
-        r.max_abs = std::max(r.max_abs, std::abs(e));
+        r.error_sq_sum += e * e;
+        r.max_abs_error_mm = std::max(r.max_abs_error_mm, std::abs(e));
       }
     }
     bool saturated = false;
     for (std::size_t i = 0; i < kHcs; ++i)
       saturated = saturated || csv.number(row, hcs("cmd", i)) >= kPmaxKpa;
-    if (saturated) ++r.saturated;
+    if (saturated) ++r.saturated_records;
     const std::string faults = csv.text(row, "faults");
     if (!faults.empty() && faults != previous_faults) ++r.faults;
     previous_faults = faults;
@@ -192,21 +185,21 @@ TEST_CASE("protocol: four phases switch at their set times, without a jump, summ
   for (const json& phase : summary["phases"]) {
     const int index = phase["phase"].get<int>();
     INFO("phase " << index);
-    const Recomputed& r = recomputed.at(index);
+    const SummaryStats& r = recomputed.at(index);
     CHECK(phase["name"] == names[index - 1]);
     CHECK(phase["records"].get<uint64_t>() == r.records);
-    CHECK(phase["actuated_records"].get<uint64_t>() == r.actuated);
-    CHECK(phase["saturated_s"].get<double>() == Approx(static_cast<double>(r.saturated) * kPeriodS));
+    CHECK(phase["actuated_records"].get<uint64_t>() == r.actuated_records);
+    CHECK(phase["saturated_s"].get<double>() == Approx(static_cast<double>(r.saturated_records) * kPeriodS));
     CHECK(phase["faults"].get<uint64_t>() == r.faults);
     CHECK(phase["overruns"].get<uint64_t>() == r.overruns);
-    if (r.actuated == 0) {
+    if (r.actuated_records == 0) {
       CHECK(phase["rmse_mm"].is_null());
       continue;
     }
     // The CSV rounds positions to 10 nm.
     CHECK(phase["rmse_mm"].get<double>() ==
-          Approx(std::sqrt(r.error_sq / static_cast<double>(r.actuated * kHcs))).margin(1e-4));
-    CHECK(phase["max_abs_error_mm"].get<double>() == Approx(r.max_abs).margin(1e-4));
+          Approx(std::sqrt(r.error_sq_sum / static_cast<double>(r.actuated_records * kHcs))).margin(1e-4));
+    CHECK(phase["max_abs_error_mm"].get<double>() == Approx(r.max_abs_error_mm).margin(1e-4));
   }
   CHECK(summary["run"]["records"].get<uint64_t>() == csv.size());
   CHECK_THAT(err, Catch::Contains("summary: phase 2 'pathological'"));
