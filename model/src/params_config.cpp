@@ -4,6 +4,8 @@
 #include <limits>
 #include <string>
 
+#include "rispa/config/section_reader.hpp"
+
 namespace rispa::model {
 namespace {
 

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <string>
 
+#include "rispa/config/section_reader.hpp"
 #include "rispa/model/params_config.hpp"
 
 using rispa::config::ConfigError;

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "rispa/config/bounded_text.hpp"
+#include "rispa/config/section_reader.hpp"
 #include "rispa/daemon/inject_command.hpp"
 #include "rispa/daemon/program_request.hpp"
 #include "rispa/daemon/protocol.hpp"

@@ -31,8 +31,13 @@
 // The plant keeps the model's ring count. Its regulator lag is regulator_time_constant_s, not the model's
 // regulator_lag_s (load_plant copies it into the plant's HcsParameters).
 
-#include "rispa/config/section_reader.hpp"
 #include "rispa/model/ring_parameters.hpp"
+
+// Declared only: the loaders take a reader by reference, so the many units that include this header for
+// PlantConfiguration do not parse toml++ (section_reader.hpp), which only the loaders' callers need.
+namespace rispa::config {
+class SectionReader;
+}  // namespace rispa::config
 
 namespace rispa::model {
 
