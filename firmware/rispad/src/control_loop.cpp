@@ -243,15 +243,16 @@ void ControlLoop::handle_request() noexcept {
   if (request == Request::none) return;
   Refusal refusal = Refusal::none;
   switch (request) {
-    case Request::arm: {
-      const bool armable_state = state_ == State::idle || state_ == State::hold;
-      if (armable_state && program_ == nullptr) {
+    case Request::arm:
+      // Two causes of wrong_state, checked in their order: not idle or hold, and arm() refusing.
+      if (state_ != State::idle && state_ != State::hold) {  // NOLINT(bugprone-branch-clone)
+        refusal = Refusal::wrong_state;
+      } else if (program_ == nullptr) {
         refusal = Refusal::no_program;
-      } else if (!armable_state || !arm()) {
+      } else if (!arm()) {
         refusal = Refusal::wrong_state;
       }
       break;
-    }
     case Request::disarm:
       if (state_ == State::running || state_ == State::hold) {
         apply(Event::disarm);
