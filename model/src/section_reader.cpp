@@ -37,6 +37,12 @@ std::string describe_range(double min, double max) {
 
 }  // namespace
 
+std::string format_number(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
 ConfigError::ConfigError(std::string file, int64_t line, std::string key, const std::string& message)
     : std::runtime_error(format_location(file, line, key, message)),
       file_(std::move(file)),

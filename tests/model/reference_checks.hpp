@@ -8,6 +8,8 @@
 
 namespace rispa::testing {
 
+inline constexpr double kStrokeM = 0.020;  // HcsParameters' default stroke_m
+
 inline std::vector<model::ReferenceSample> sample_at(const model::Reference& reference, double t_s) {
   std::vector<model::ReferenceSample> out(reference.hcs_count());
   reference.sample(t_s, out);

@@ -13,7 +13,7 @@ using rispa::testing::sample_at;
 
 namespace {
 
-constexpr double kStrokeM = 0.020;
+using rispa::testing::kStrokeM;
 
 struct Peaks {
   std::vector<double> times_s;

@@ -19,7 +19,7 @@ using rispa::testing::TempFile;
 
 namespace {
 
-constexpr double kStrokeM = 0.020;
+using rispa::testing::kStrokeM;
 
 // The same stroke for each of `hcs` HCS.
 std::vector<double> strokes(std::size_t hcs, double stroke_m = kStrokeM) {

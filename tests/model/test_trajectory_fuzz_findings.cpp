@@ -6,14 +6,15 @@
 #include <string>
 #include <vector>
 
+#include "reference_checks.hpp"
 #include "rispa/model/reference.hpp"
 
 using rispa::model::ReferenceSample;
 using rispa::model::TrajectoryError;
 using rispa::model::TrajectoryReference;
+using rispa::testing::kStrokeM;
 
 TEST_CASE("Trajectory file: fuzz findings are rejected or sample finitely inside the stroke", "[fuzz]") {
-  constexpr double kStrokeM = 0.020;
   const std::filesystem::path folder =
       std::string(RISPA_SOURCE_DIR) + "/tests/fuzz/regressions/trajectory_csv";
   std::size_t inputs = 0;

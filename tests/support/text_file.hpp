@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 namespace rispa::testing {
@@ -18,6 +19,14 @@ inline std::string read_file(const std::filesystem::path& path) {
 
 inline void write_file(const std::filesystem::path& path, const std::string& text) {
   std::ofstream(path) << text;
+}
+
+// Replaces the first `from` in `text` with `to`; a `from` that is not there is the test's error, named.
+inline void replace_once(std::string& text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  if (at == std::string::npos)
+    throw std::invalid_argument("replace_once: \"" + from + "\" is not in the text");
+  text.replace(at, from.size(), to);
 }
 
 }  // namespace rispa::testing

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <vector>
 
 #include "rispa/config/includes.hpp"
@@ -17,11 +16,7 @@ namespace {
 using config::ConfigError;
 using config::SectionReader;
 
-std::string number(double value) {
-  std::ostringstream text;
-  text << value;
-  return text.str();
-}
+using config::format_number;
 
 // The stroke guard against the model's stroke: no nearer than the stroke (a program may go there), no further
 // than kStrokeGuardMarginFraction of it past either end.
@@ -33,19 +28,21 @@ void check_stroke_guard(SectionReader& root, const Configuration& configuration)
   const LimitsConfig& limits = configuration.daemon.limits;
   auto section = root.table("limits");
   if (limits.stroke_min_mm < -margin_mm) {
-    section.fail("stroke_min_mm", "must be at least " + number(-margin_mm) +
-                                      " mm (a quarter of the model's " + number(shortest->stroke_m * 1e3) +
+    section.fail("stroke_min_mm", "must be at least " + format_number(-margin_mm) +
+                                      " mm (a quarter of the model's " +
+                                      format_number(shortest->stroke_m * 1e3) +
                                       " mm stroke below 0): wider, the guard "
                                       "misses a sensor reading the ring far out of its stroke");
   }
   const double upper_mm = shortest->stroke_m * 1e3 + margin_mm;
   if (limits.stroke_max_mm > upper_mm) {
-    section.fail("stroke_max_mm", "must be at most " + number(upper_mm) + " mm (the model's " +
-                                      number(shortest->stroke_m * 1e3) +
+    section.fail("stroke_max_mm", "must be at most " + format_number(upper_mm) + " mm (the model's " +
+                                      format_number(shortest->stroke_m * 1e3) +
                                       " mm stroke plus a quarter): wider, a run-away HCS is not caught");
   }
   if (limits.stroke_max_mm < longest->stroke_m * 1e3) {
-    section.fail("stroke_max_mm", "must be at least the model's stroke (" + number(longest->stroke_m * 1e3) +
+    section.fail("stroke_max_mm", "must be at least the model's stroke (" +
+                                      format_number(longest->stroke_m * 1e3) +
                                       " mm): a program may go there, and the guard would trip on it");
   }
 }
@@ -83,10 +80,10 @@ void check_regulator_lag(SectionReader& root, const Configuration& configuration
   const double window_s =
       daemon.valve_node.stuck_open_window_periods * static_cast<double>(daemon.loop.period_ns) * 1e-9;
   if (settle_s > window_s) {
-    root.table(section).fail(key, "a pressure falling from p_max takes " + number(settle_s) +
+    root.table(section).fail(key, "a pressure falling from p_max takes " + format_number(settle_s) +
                                       " s to come within the stuck-open margin, longer than [valve_node] "
                                       "stuck_open_window_periods (" +
-                                      number(window_s) + " s): healthy valves would read stuck open");
+                                      format_number(window_s) + " s): healthy valves would read stuck open");
   }
 }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <sstream>
 #include <string>
 
 #include "rispa/daemon/section_parsers.hpp"
@@ -16,15 +15,12 @@ std::string count_mismatch(std::size_t got, const char* what, std::size_t expect
   return "has " + std::to_string(got) + " entries for " + std::to_string(expected) + " " + what;
 }
 
-std::string number(double value) {
-  std::ostringstream text;
-  text << value;
-  return text.str();
-}
+using config::format_number;
 
 // `periods` loop periods as a time, for the messages: "5 periods (100 ms)".
 std::string periods_text(int64_t periods, double period_ms) {
-  return std::to_string(periods) + " periods (" + number(static_cast<double>(periods) * period_ms) + " ms)";
+  return std::to_string(periods) + " periods (" + format_number(static_cast<double>(periods) * period_ms) +
+         " ms)";
 }
 
 // A count of periods whose duration must lie in [min_ms, max_ms] (the bounds of daemon_config.hpp).
@@ -32,10 +28,11 @@ void require_window(SectionReader& section, std::string_view key, int64_t period
                     double min_ms, double max_ms, const std::string& why) {
   const double window_ms = static_cast<double>(periods) * period_ms;
   if (window_ms >= min_ms && window_ms <= max_ms) return;
-  section.fail(key,
-               periods_text(periods, period_ms) + " at the " + number(period_ms) + " ms loop period is " +
-                   (window_ms < min_ms ? "shorter than " + number(min_ms) : "longer than " + number(max_ms)) +
-                   " ms: " + why);
+  section.fail(key, periods_text(periods, period_ms) + " at the " + format_number(period_ms) +
+                        " ms loop period is " +
+                        (window_ms < min_ms ? "shorter than " + format_number(min_ms)
+                                            : "longer than " + format_number(max_ms)) +
+                        " ms: " + why);
 }
 
 // The checks between a sensor and the loop, the limits: each names the sensor's key.
@@ -45,8 +42,8 @@ void check_sensor(SectionReader& table, const drivers::vcnl4040::SensorConfig& s
   const double sample_ms = drivers::vcnl4040::sample_period_ms(sensor.integration_time, sensor.duty);
   if (sample_ms > period_ms * (1.0 + 1e-9)) {
     table.fail(table.has("integration_time") || !table.has("duty") ? "integration_time" : "duty",
-               "the sensor samples every " + number(sample_ms) +
-                   " ms (integration time x duty), slower than the " + number(period_ms) +
+               "the sensor samples every " + format_number(sample_ms) +
+                   " ms (integration time x duty), slower than the " + format_number(period_ms) +
                    " ms loop period: positions would be stale and read as a stuck sensor");
   }
   require_window(table, "stuck_periods", sensor.stuck_periods, period_ms, 0.0, kMaxStuckWindowMs,
@@ -55,14 +52,14 @@ void check_sensor(SectionReader& table, const drivers::vcnl4040::SensorConfig& s
   if (recovery_s > sections.limits.self_test_timeout_s / 2.0) {
     table.fail("recovery_periods", periods_text(sensor.recovery_periods, period_ms) +
                                        " do not fit in half of [limits] self_test_timeout_s (" +
-                                       number(sections.limits.self_test_timeout_s) +
+                                       format_number(sections.limits.self_test_timeout_s) +
                                        " s): the self-test could never pass");
   }
   const double table_end_mm = sensor.calibration.back().distance_mm;
   if (table_end_mm < sections.limits.stroke_max_mm) {
     table.fail("calibration_mm",
-               "ends at " + number(table_end_mm) + " mm, short of [limits] stroke_max_mm (" +
-                   number(sections.limits.stroke_max_mm) +
+               "ends at " + format_number(table_end_mm) + " mm, short of [limits] stroke_max_mm (" +
+                   format_number(sections.limits.stroke_max_mm) +
                    " mm): a position past the table reads as its end, so the stroke guard could "
                    "never see it");
   }
@@ -72,7 +69,7 @@ void check_valve_node(SectionReader& node, const DaemonSections& sections) {
   const double period_ms = static_cast<double>(sections.loop.period_ns) * 1e-6;
   const drivers::valve_node::ValveNodeConfig& valve = sections.valve_node;
   if (valve.feedback_timeout_ms < 2.0 * period_ms) {
-    node.fail("feedback_timeout_ms", "must be at least two loop periods (" + number(2.0 * period_ms) +
+    node.fail("feedback_timeout_ms", "must be at least two loop periods (" + format_number(2.0 * period_ms) +
                                          " ms): pressure feedback comes once per period");
   }
   require_window(node, "stuck_open_window_periods", valve.stuck_open_window_periods, period_ms,
@@ -82,8 +79,9 @@ void check_valve_node(SectionReader& node, const DaemonSections& sections) {
       *std::max_element(sections.limits.p_max_kpa.begin(), sections.limits.p_max_kpa.end());
   const double max_margin_kpa = kMaxStuckOpenMarginFraction * p_max_kpa;
   if (valve.stuck_open_margin_kpa > max_margin_kpa) {
-    node.fail("stuck_open_margin_kpa", number(valve.stuck_open_margin_kpa) +
-                                           " kPa is more than a quarter of p_max (" + number(max_margin_kpa) +
+    node.fail("stuck_open_margin_kpa", format_number(valve.stuck_open_margin_kpa) +
+                                           " kPa is more than a quarter of p_max (" +
+                                           format_number(max_margin_kpa) +
                                            " kPa): a valve stuck open while vented would go unnoticed");
   }
 }
@@ -94,7 +92,7 @@ void check_limits(SectionReader& section, const DaemonSections& sections) {
   const double full_scale_kpa = sections.valve_node.full_scale_kpa;
   if (!(limits.p_trip_kpa < full_scale_kpa)) {
     section.fail("p_trip_kpa",
-                 "must be below [valve_node] full_scale_kpa (" + number(full_scale_kpa) +
+                 "must be below [valve_node] full_scale_kpa (" + format_number(full_scale_kpa) +
                      " kPa): the node's pressure feedback saturates there, so the guard could never trip");
   }
   require_window(section, "persistence_periods", limits.persistence_periods, period_ms, 0.0,
@@ -103,7 +101,7 @@ void check_limits(SectionReader& section, const DaemonSections& sections) {
   const double full_swing_kpa_per_s = p_max_kpa / (period_ms * 1e-3);
   if (p_max_kpa > 0.0 && limits.rate_limit_kpa_per_s > full_swing_kpa_per_s) {
     section.fail("rate_limit_kpa_per_s", "must be at most p_max per loop period (" +
-                                             number(full_swing_kpa_per_s) +
+                                             format_number(full_swing_kpa_per_s) +
                                              " kPa/s): a larger limit can never act");
   }
 }

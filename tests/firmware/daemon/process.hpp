@@ -9,25 +9,17 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "../../support/scratch_dir.hpp"
+#include "../../support/text_file.hpp"
 
 extern char** environ;
 
 namespace rispa::testing {
-
-inline std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 class Process {
  public:
@@ -92,8 +84,8 @@ class Process {
     (void)wait();
     return -1000;
   }
-  [[nodiscard]] std::string out() const { return read_text(out_path_); }
-  [[nodiscard]] std::string err() const { return read_text(err_path_); }
+  [[nodiscard]] std::string out() const { return read_file(out_path_); }
+  [[nodiscard]] std::string err() const { return read_file(err_path_); }
 
  private:
   std::string out_path_;

@@ -1,9 +1,11 @@
 #pragma once
 // Runs the rispactl binary against a daemon's socket through sh, as an operator would type it: exit code and
-// output (stdout and stderr, captured in `out_path`). For the tests of daemon_process_tests (RISPACTL_PATH).
+// output (stdout and stderr, captured in `out_path`) and how long it took. For the tests of
+// daemon_process_tests (RISPACTL_PATH).
 
 #include <sys/wait.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <string>
 
@@ -14,12 +16,16 @@ namespace rispa::testing {
 struct Ctl {
   int code = -1;
   std::string out;
+  std::chrono::milliseconds took{0};
 };
 
 inline Ctl rispactl(const std::string& socket, const std::string& args, const std::string& out_path) {
+  const auto start = std::chrono::steady_clock::now();
   const int status = std::system(
       (std::string(RISPACTL_PATH) + " --socket " + socket + " " + args + " > " + out_path + " 2>&1").c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(out_path)};
+  const auto took =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(out_path), took};
 }
 
 }  // namespace rispa::testing

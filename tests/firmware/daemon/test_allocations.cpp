@@ -144,7 +144,7 @@ TEST_CASE("protocol phases switch at their period, vented and re-armed, without 
   CHECK(json["phases"][1]["actuated_records"] == 0);  // the rest phase
   CHECK(json["phases"][2]["actuated_records"] ==
         100);  // the regulation ends at its time_s: the phase with it
-  CHECK_THAT(rispa::testing::read_text(scratch.file("t.csv")), Catch::Contains(",3,meal\n"));
+  CHECK_THAT(rispa::testing::read_file(scratch.file("t.csv")), Catch::Contains(",3,meal\n"));
 }
 
 TEST_CASE("the control loop does not allocate with five subscribers streaming every period",

@@ -155,7 +155,7 @@ TEST_CASE("check-config and start-up refuse a trajectory that is not a regular f
   rispa::testing::ScratchDir scratch;
   // valid_base.toml with its [program] replaced by a trajectory at `file`.
   const auto config_with_trajectory = [&](const std::string& file) {
-    std::string base = rispa::testing::read_text(kConfigs + "valid_base.toml");
+    std::string base = rispa::testing::read_file(kConfigs + "valid_base.toml");
     base.erase(base.find("[program]"));
     const std::string path = scratch.file("trajectory.toml");
     std::ofstream(path) << base << "[program]\ntype = \"trajectory\"\nfile = \"" << file << "\"\n";

@@ -19,6 +19,7 @@
 #include "adversary_clients.hpp"
 #include "process.hpp"
 #include "rispa/service/command_client.hpp"
+#include "rispactl_run.hpp"
 #include "rispad_instance.hpp"
 
 using namespace std::chrono_literals;
@@ -46,26 +47,6 @@ long resident_kib(pid_t pid) {
     if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
   }
   return -1;
-}
-
-struct CtlResult {
-  int code = -1;
-  std::string out;
-  std::chrono::milliseconds took{0};
-};
-
-// The real rispactl, as the operator runs it.
-CtlResult rispactl(const std::string& socket, const std::string& command, const std::string& out_path) {
-  const auto start = std::chrono::steady_clock::now();
-  const int status = std::system((std::string(RISPACTL_PATH) + " --socket " + socket + " --timeout-ms 3000 " +
-                                  command + " > " + out_path + " 2>&1")
-                                     .c_str());
-  CtlResult result;
-  result.took =
-      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
-  result.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.out = rispa::testing::read_text(out_path);
-  return result;
 }
 
 // A trajectory of `duration_s` at 50 Hz for 5 HCS: its plan takes a while to build.
@@ -242,7 +223,8 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
   // Each time includes starting a rispactl process (up to a second for an ASan build on a loaded 2-core
   // machine); a socket the adversaries had blocked would answer only after rispactl's 5 s timeout.
   constexpr auto kOperatorReplyBound = 2000ms;
-  const CtlResult stop = rispactl(socket, "stop", scratch.file("stop.out"));
+  const rispa::testing::Ctl stop =
+      rispa::testing::rispactl(socket, "--timeout-ms 3000 stop", scratch.file("stop.out"));
   INFO("rispactl stop: " << stop.out);
   CHECK(stop.code == 0);
   CHECK(stop.took < kOperatorReplyBound);
@@ -253,11 +235,13 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
   CHECK(built["ok"] == false);
   CHECK(built["error"].get<std::string>().rfind("cancelled", 0) == 0);
   std::this_thread::sleep_for(300ms);
-  const CtlResult status = rispactl(socket, "status", scratch.file("status.out"));
+  const rispa::testing::Ctl status =
+      rispa::testing::rispactl(socket, "--timeout-ms 3000 status", scratch.file("status.out"));
   CHECK(status.code == 0);
   CHECK(status.took < kOperatorReplyBound);
   CHECK(json::parse(status.out)["state"] == "hold");
-  const CtlResult disarm = rispactl(socket, "disarm", scratch.file("disarm.out"));
+  const rispa::testing::Ctl disarm =
+      rispa::testing::rispactl(socket, "--timeout-ms 3000 disarm", scratch.file("disarm.out"));
   INFO("rispactl disarm: " << disarm.out);
   CHECK(disarm.code == 0);
   CHECK(disarm.took < kOperatorReplyBound);

@@ -30,13 +30,14 @@
 
 #include "process.hpp"
 #include "rispad_instance.hpp"
+#include "sim_config.hpp"
 
 using namespace std::chrono_literals;
 
 namespace {
 
 const std::string kSource = RISPA_SOURCE_DIR;
-const std::string kSimConfig = kSource + "/config/sim.toml";
+using rispa::testing::kSimConfig;
 const std::string kProtocol = kSource + "/config/protocols/healthy_then_pathological.toml";
 
 std::string collapse_spaces(const std::string& text) {
@@ -190,7 +191,7 @@ std::string substitute(std::string command, const Values& v) {
 std::vector<std::string> documented_commands(const Values& values) {
   std::vector<std::string> raw;
   for (const char* file : {"/README.md", "/firmware/rispad/README.md"}) {
-    for (const std::string& c : commands_in(rispa::testing::read_text(kSource + file))) raw.push_back(c);
+    for (const std::string& c : commands_in(rispa::testing::read_file(kSource + file))) raw.push_back(c);
   }
   std::vector<std::string> expanded;
   for (const std::string& c : raw) {
@@ -234,7 +235,7 @@ struct Shell {
 
 Shell shell(const std::string& command, const std::string& output_path) {
   const int status = std::system((command + " > " + output_path + " 2>&1").c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, rispa::testing::read_text(output_path)};
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, rispa::testing::read_file(output_path)};
 }
 
 // rispactl with the test daemon's socket; rispad in virtual time for 1 s on its own socket unless it says
@@ -401,6 +402,6 @@ TEST_CASE("documentation: every command README.md and firmware/rispad/README.md 
   reset_until_not_safe();
   rispad.process().signal(SIGTERM);
   const int code = rispad.process().wait_for(10000ms);
-  INFO("the daemon's log: " << rispa::testing::read_text(scratch.file("docs.err")).substr(0, 3000));
+  INFO("the daemon's log: " << rispa::testing::read_file(scratch.file("docs.err")).substr(0, 3000));
   CHECK(code == 0);
 }

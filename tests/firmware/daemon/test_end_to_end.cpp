@@ -8,12 +8,13 @@
 #include <string>
 
 #include "process.hpp"
+#include "sim_config.hpp"
 #include "telemetry_csv.hpp"
 
 namespace {
 
-const std::string kSimConfig = std::string(RISPA_SOURCE_DIR) + "/config/sim.toml";
-constexpr std::size_t kHcs = 5;
+using rispa::testing::kHcs;
+using rispa::testing::kSimConfig;
 
 rispa::testing::TelemetryCsv run_program(const rispa::testing::ScratchDir& scratch,
                                          const std::string& program, double duration_s) {

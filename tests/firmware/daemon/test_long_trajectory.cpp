@@ -12,10 +12,11 @@
 #include <vector>
 
 #include "process.hpp"
+#include "sim_config.hpp"
 
 namespace {
 
-constexpr std::size_t kHcs = 5;
+using rispa::testing::kHcs;
 constexpr double kHcsD = 5.0;
 
 // 40 min at 50 Hz of a wave that never repeats (incommensurate sines, 2..14 mm):

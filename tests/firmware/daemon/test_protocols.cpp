@@ -21,6 +21,7 @@
 #include "rispa/daemon/telemetry_summary.hpp"
 #include "rispactl_run.hpp"
 #include "rispad_instance.hpp"
+#include "sim_config.hpp"
 #include "telemetry_csv.hpp"
 
 using rispa::testing::Ctl;
@@ -33,7 +34,7 @@ using rispa::testing::TelemetryCsv;
 
 namespace {
 
-constexpr std::size_t kHcs = 5;
+using rispa::testing::kHcs;
 constexpr double kPeriodS = 0.02;
 constexpr double kPmaxKpa = 50.0;  // config/sim.toml [limits] p_max_kpa
 const std::string kExample =
@@ -317,7 +318,7 @@ TEST_CASE("protocol: a broken file is refused before anything moves", "[daemon][
 
   // [protocol] file in the configuration, checked by --check-config (relative to the configuration).
   const std::string with_protocol = scratch.file("with_protocol.toml");
-  std::ofstream(with_protocol) << rispa::testing::read_text(config)
+  std::ofstream(with_protocol) << rispa::testing::read_file(config)
                                << "\n[protocol]\nfile = \"broken.toml\"\n";
   std::string out;
   CHECK(rispa::testing::run({RISPAD_PATH, "--check-config", with_protocol}, scratch.file("check"), &out,

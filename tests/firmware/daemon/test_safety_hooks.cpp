@@ -14,26 +14,27 @@
 #include <string>
 #include <thread>
 
+#include "../../support/forked_child.hpp"
 #include "rispa/daemon/safety_hooks.hpp"
 #include "sim_rig.hpp"
 
 namespace {
 
-int g_report_fd = -1;
-rispa::testing::SimRig* g_rig = nullptr;
+int g_hook_report_fd = -1;
+rispa::testing::SimRig* g_hook_rig = nullptr;
 
-void write_line(const std::string& line) { (void)!::write(g_report_fd, line.data(), line.size()); }
+void write_line(const std::string& line) { (void)!::write(g_hook_report_fd, line.data(), line.size()); }
 
 [[noreturn]] void report_and_exit() {
-  write_line("after " + g_rig->devices_line() + "\n");
+  write_line("after " + g_hook_rig->devices_line() + "\n");
   ::_exit(0);
 }
 
 // The child: a rig regulating to 15 mm (valves open, enable high), then a thread that throws.
 [[noreturn]] void child(int fd) {
-  g_report_fd = fd;
+  g_hook_report_fd = fd;
   rispa::testing::SimRig rig(R"({"type":"regulation","target_mm":[15],"time_s":3})");
-  g_rig = &rig;
+  g_hook_rig = &rig;
   rig.step(50);
   write_line("before " + rig.devices_line() + "\n");
   std::set_terminate(report_and_exit);  // becomes the handler the hook calls after venting
@@ -47,22 +48,7 @@ void write_line(const std::string& line) { (void)!::write(g_report_fd, line.data
 
 TEST_CASE("an exception escaping a thread while armed vents every channel and drops valve_enable",
           "[daemon][safety]") {
-  int fds[2];
-  REQUIRE(::pipe(fds) == 0);
-  const pid_t pid = ::fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    ::close(fds[0]);
-    child(fds[1]);
-  }
-  ::close(fds[1]);
-  std::string report;
-  char buffer[512];
-  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) > 0;)
-    report.append(buffer, static_cast<std::size_t>(n));
-  ::close(fds[0]);
-  int status = 0;
-  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  const auto [report, status] = rispa::testing::run_in_forked_child(child);
   INFO(report);
   REQUIRE(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 0);

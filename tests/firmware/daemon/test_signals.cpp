@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <string>
 
+#include "../../support/forked_child.hpp"
 #include "rispa/daemon/daemon.hpp"
 #include "rispa/daemon/safety_hooks.hpp"
 #include "rispa/daemon/signal_policy.hpp"
@@ -22,15 +23,15 @@ using rispa::daemon::SignalPolicy;
 
 namespace {
 
-int g_report_fd = -1;
-rispa::testing::SimRig* g_rig = nullptr;
+int g_signal_report_fd = -1;
+rispa::testing::SimRig* g_signalled_rig = nullptr;
 
-void report(const std::string& line) { (void)!::write(g_report_fd, line.data(), line.size()); }
+void report(const std::string& line) { (void)!::write(g_signal_report_fd, line.data(), line.size()); }
 
 // Stands in for the default disposition the crash handler re-raises under: report, then die of it.
 // In a signal handler: formatted without allocating.
 extern "C" void report_and_die(int signal) {
-  auto& board = g_rig->sim().board();
+  auto& board = g_signalled_rig->sim().board();
   char line[128];
   int n =
       std::snprintf(line, sizeof line, "after enable=%d setpoints=", board.valve_enable().value() ? 1 : 0);
@@ -38,26 +39,16 @@ extern "C" void report_and_die(int signal) {
     n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), i < 4 ? "%u," : "%u\n",
                        static_cast<unsigned>(board.node().setpoint_raw(i)));
   }
-  if (n > 0) (void)!::write(g_report_fd, line, static_cast<std::size_t>(n));
+  if (n > 0) (void)!::write(g_signal_report_fd, line, static_cast<std::size_t>(n));
   ::signal(signal, SIG_DFL);
   ::raise(signal);
 }
 
-struct Outcome {
-  std::string report;
-  int status = 0;
-};
-
 // The rig is built (and regulating) in the parent; each child inherits a copy.
-Outcome send_to_child(rispa::testing::SimRig& rig, int signal) {
-  int fds[2];
-  REQUIRE(::pipe(fds) == 0);
-  const pid_t pid = ::fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    ::close(fds[0]);
-    g_report_fd = fds[1];
-    g_rig = &rig;
+rispa::testing::ChildOutcome send_to_child(rispa::testing::SimRig& rig, int signal) {
+  return rispa::testing::run_in_forked_child([&rig, signal](int report_fd) {
+    g_signal_report_fd = report_fd;
+    g_signalled_rig = &rig;
     report("before " + rig.devices_line() + "\n");
     ::signal(signal, report_and_die);  // the "previous" disposition of the crash signals
     rispa::daemon::install_signal_handlers();
@@ -67,15 +58,7 @@ Outcome send_to_child(rispa::testing::SimRig& rig, int signal) {
     report("after " + rig.devices_line() + " state=" + rispa::daemon::to_string(rig.loop().state()) +
            " finished=" + std::to_string(rig.loop().finished() ? 1 : 0) + "\n");
     ::_exit(0);
-  }
-  ::close(fds[1]);
-  Outcome outcome;
-  char buffer[512];
-  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) > 0;)
-    outcome.report.append(buffer, static_cast<std::size_t>(n));
-  ::close(fds[0]);
-  REQUIRE(::waitpid(pid, &outcome.status, 0) == pid);
-  return outcome;
+  });
 }
 
 }  // namespace
@@ -107,7 +90,7 @@ TEST_CASE(
   for (int signal = 1; signal <= SIGRTMAX; ++signal) {
     const SignalPolicy policy = rispa::daemon::signal_policy(signal);
     if (policy == SignalPolicy::keep || (signal > SIGSYS && signal < SIGRTMIN)) continue;
-    const Outcome outcome = send_to_child(rig, signal);
+    const rispa::testing::ChildOutcome outcome = send_to_child(rig, signal);
     INFO(rispa::daemon::signal_name(signal) << ": " << outcome.report);
     CHECK(outcome.report.find("before enable=1 setpoints=") != std::string::npos);
     CHECK(outcome.report.find("before enable=1 setpoints=0,0,0,0,0") == std::string::npos);

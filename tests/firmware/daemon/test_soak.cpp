@@ -65,10 +65,10 @@ TEST_CASE("soak: 3 h of a four-phase protocol in virtual time, flat memory, the 
           "[daemon][telemetry][soak]") {
   ScratchDir scratch;
   const std::string hour =
-      rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/protocols/soak_hour.toml");
+      rispa::testing::read_file(std::string(RISPA_SOURCE_DIR) + "/config/protocols/soak_hour.toml");
   REQUIRE(!hour.empty());
   const std::string protocol = write_text(scratch.file("soak.toml"), hour + hour + hour);
-  std::string config = rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
+  std::string config = rispa::testing::read_file(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
   const std::size_t section = config.find("[telemetry]\n");
   REQUIRE(section != std::string::npos);
   config.insert(section + 12, "every = 50\n");
@@ -93,7 +93,7 @@ TEST_CASE("soak: 3 h of a four-phase protocol in virtual time, flat memory, the 
   INFO(rispad.err());
   REQUIRE(code == 0);
 
-  const auto summary = nlohmann::json::parse(rispa::testing::read_text(csv + ".summary.json"));
+  const auto summary = nlohmann::json::parse(rispa::testing::read_file(csv + ".summary.json"));
   REQUIRE(summary["phases"].size() == 12);
   std::vector<double> sq(3, 0.0), n(3, 0.0);
   for (const auto& phase : summary["phases"]) {

@@ -12,12 +12,13 @@
 #include <thread>
 
 #include "process.hpp"
+#include "sim_config.hpp"
 
 using namespace std::chrono_literals;
 
 namespace {
 
-const std::string kSimConfig = std::string(RISPA_SOURCE_DIR) + "/config/sim.toml";
+using rispa::testing::kSimConfig;
 
 }  // namespace
 

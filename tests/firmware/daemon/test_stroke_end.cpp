@@ -11,22 +11,19 @@
 #include <vector>
 
 #include "process.hpp"
+#include "sim_config.hpp"
 #include "telemetry_csv.hpp"
 
 namespace {
 
-constexpr std::size_t kHcs = 5;
+using rispa::testing::kHcs;
 
-void replace_once(std::string& text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  REQUIRE(at != std::string::npos);
-  text.replace(at, from.size(), to);
-}
+using rispa::testing::replace_once;
 
 // config/sim.toml with the rig's stiffness, damping and mass scaled as given and `limits` added to [limits].
 std::string rig_config(const rispa::testing::ScratchDir& scratch, double stiffness, double damping,
                        double mass, const std::string& limits = "") {
-  std::string text = rispa::testing::read_text(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
+  std::string text = rispa::testing::read_file(std::string(RISPA_SOURCE_DIR) + "/config/sim.toml");
   replace_once(text, "stiffness_n_per_m_scale = 1.1",
                "stiffness_n_per_m_scale = " + std::to_string(stiffness));
   replace_once(text, "damping_n_s_per_m_scale = 0.9", "damping_n_s_per_m_scale = " + std::to_string(damping));

@@ -23,17 +23,13 @@ namespace {
 
 const std::string kBase = std::string(RISPA_SOURCE_DIR) + "/tests/firmware/daemon/configs/valid_base.toml";
 
-void replace_once(std::string& text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  REQUIRE(at != std::string::npos);
-  text.replace(at, from.size(), to);
-}
+using rispa::testing::replace_once;
 
 // valid_base.toml with a 10 mm stroke (and the guard around it), running an 8 mm wave; `program` replaces
 // the wave's keys when given. Written to `name` in the scratch directory.
 std::string short_stroke_config(const rispa::testing::ScratchDir& scratch, const std::string& name,
                                 const std::string& program = "") {
-  std::string text = rispa::testing::read_text(kBase);
+  std::string text = rispa::testing::read_file(kBase);
   replace_once(text, "ring_count = 1", "ring_count = 1\nstroke_m = 0.010");
   replace_once(text, "stroke_min_mm = -3.0", "stroke_min_mm = -2.0");
   replace_once(text, "stroke_max_mm = 23.0", "stroke_max_mm = 12.0");

@@ -14,6 +14,7 @@
 #include "process.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/service/telemetry_output.hpp"
+#include "sim_config.hpp"
 #include "telemetry_csv.hpp"
 
 namespace {
@@ -21,12 +22,12 @@ namespace {
 using rispa::testing::ScratchDir;
 using rispa::testing::TelemetryCsv;
 
-const std::string kSimConfig = std::string(RISPA_SOURCE_DIR) + "/config/sim.toml";
+using rispa::testing::kSimConfig;
 const std::string kProgram = R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":10})";
 
 // config/sim.toml with `settings` added to its [telemetry] section, written into the scratch directory.
 std::string sim_config_with(const ScratchDir& scratch, const std::string& settings) {
-  std::string text = rispa::testing::read_text(kSimConfig);
+  std::string text = rispa::testing::read_file(kSimConfig);
   const std::size_t at = text.find("[telemetry]\n");
   REQUIRE(at != std::string::npos);
   text.insert(at + 12, settings + '\n');
@@ -133,9 +134,9 @@ TEST_CASE("telemetry every = 5: a fifth of the rows, the summary still from ever
   for (std::size_t row = 0; row < fifth.size(); ++row) CHECK(fifth.text(row, "t") == all.text(5 * row, "t"));
   CHECK(fifth.comments().at("telemetry.every") == "5");
   const auto summary_all =
-      nlohmann::json::parse(rispa::testing::read_text(scratch.file("all.csv.summary.json")));
+      nlohmann::json::parse(rispa::testing::read_file(scratch.file("all.csv.summary.json")));
   const auto summary_fifth =
-      nlohmann::json::parse(rispa::testing::read_text(scratch.file("fifth.csv.summary.json")));
+      nlohmann::json::parse(rispa::testing::read_file(scratch.file("fifth.csv.summary.json")));
   CHECK(summary_fifth["run"]["records"] == 250);
   CHECK(summary_fifth["run"]["rmse_mm"].get<double>() ==
         Approx(summary_all["run"]["rmse_mm"].get<double>()).epsilon(1e-12));

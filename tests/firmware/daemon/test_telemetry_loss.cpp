@@ -108,7 +108,7 @@ TEST_CASE(
   const std::string err = rispad.err();
   INFO(err);
   CHECK(code == 3);
-  const std::string text = rispa::testing::read_text(csv);
+  const std::string text = rispa::testing::read_file(csv);
   REQUIRE(!text.empty());
   CHECK(text.back() == '\n');
   const std::size_t rows =

@@ -155,11 +155,11 @@ TEST_CASE("rt readiness: the worst line decides, as JSON for status", "[rt_readi
   machine.view.memlock_limit_bytes = SystemView::kUnlimited;
   const auto lines = rispa::service::check_rt_readiness(machine.view, {80, -1});
   CHECK(rispa::service::worst(lines) == Verdict::warn);  // the non-RT kernel, no isolated CPU
-  const auto json = rispa::service::to_json(lines);
-  CHECK(json["verdict"] == "warn");
-  REQUIRE(json["checks"].size() == 7);
-  CHECK(json["checks"][0]["check"] == "preemption");
-  CHECK(json["checks"][0]["verdict"] == "warn");
+  const auto report_json = rispa::service::to_json(lines);
+  CHECK(report_json["verdict"] == "warn");
+  REQUIRE(report_json["checks"].size() == 7);
+  CHECK(report_json["checks"][0]["check"] == "preemption");
+  CHECK(report_json["checks"][0]["verdict"] == "warn");
 }
 
 TEST_CASE("rt readiness: the latency verdict by the 50 Hz thresholds", "[rt_readiness]") {

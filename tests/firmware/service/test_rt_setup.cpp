@@ -78,9 +78,9 @@ TEST_CASE("full real-time set-up reports every step in order") {
     CHECK(names == expected);
     CHECK(report.steps.back().ok);
     CHECK(report.steps.back().detail == "256 KiB");
-    const auto json = report.to_json();
-    CHECK(json["ok"].get<bool>() == report.all_ok());
-    CHECK(json["steps"].size() == expected.size());
+    const auto report_json = report.to_json();
+    CHECK(report_json["ok"].get<bool>() == report.all_ok());
+    CHECK(report_json["steps"].size() == expected.size());
     CHECK(report.failures().empty() == report.all_ok());
     CHECK(report.summary().find(report.all_ok() ? "ok" : "DEGRADED") != std::string::npos);
     if (request.lock_memory) ::munlockall();

@@ -39,6 +39,9 @@ class ConfigError : public std::runtime_error {
 toml::table parse_file(const std::string& path);
 toml::table parse_string(std::string_view text, const std::string& source_name);
 
+// A number as the configuration's error messages show it: up to six significant digits ("0.25", "1e+06").
+std::string format_number(double value);
+
 class SectionReader {
  public:
   // `table` must outlive the reader. `path` is the dotted key of the table ("" for the root).
