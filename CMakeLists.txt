@@ -29,14 +29,14 @@ if((RISPA_SANITIZE OR RISPA_FUZZ) AND RISPA_TSAN)
   message(FATAL_ERROR "RISPA_TSAN excludes RISPA_SANITIZE and RISPA_FUZZ: use separate build folders")
 endif()
 
-# Unity builds: CMake compiles a target's sources eight at a time as one translation unit, so that the headers
-# they share (Eigen, Catch2, nlohmann/json, the project's own) are parsed and their templates instantiated once
-# per batch instead of once per file. A cold normal build takes 5.2 min instead of 7.5 on two cores. Off for
-# the folder scripts/lint.py reads, whose compile_commands.json must name every source; and for a debugging
-# session that wants one file recompiled alone.
-option(RISPA_UNITY_BUILD "Compile each target's sources in batches of eight (CMake unity builds)" ON)
+# Unity builds: CMake compiles a target's sources up to sixteen at a time as one translation unit, so that the
+# headers they share (Eigen, Catch2, nlohmann/json, the project's own) are parsed and their templates
+# instantiated once per batch instead of once per file. Cold, two cores: the normal build 7.5 min one file at a
+# time, 4.6 min in batches of eight, 3.9 in batches of sixteen. scripts/lint.py runs clang-tidy over the same
+# batches. Off (-DRISPA_UNITY_BUILD=OFF) for a debugging session that wants one file recompiled alone.
+option(RISPA_UNITY_BUILD "Compile each target's sources in batches of sixteen (CMake unity builds)" ON)
 set(CMAKE_UNITY_BUILD ${RISPA_UNITY_BUILD})
-set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 16)
 
 include(GNUInstallDirs)
 

@@ -8,17 +8,30 @@ clang-tidy parses every translation unit again (10-20 CPU s each with Eigen), so
 ccache caches objects: a unit that was clean is not checked again while its preprocessed text, its flags,
 .clang-tidy and clang-tidy's version are unchanged (key: their SHA-256, with the checkout's path taken out so
 that clones share hits). Units with findings are never cached. Exits 1 on any finding, 2 on a usage error.
+
+In a unity build (RISPA_UNITY_BUILD, the default) a unit is one of CMake's batches, unity_N_cxx.cxx, which
+includes up to sixteen sources: clang-tidy then parses the headers they share, and runs its matchers over them,
+once for the batch instead of once per source (the daemon's first eight sources: 18 s against about 90 s). The
+sources' findings are reported as in a unit of their own (HeaderFilterRegex covers them); the one finding of the
+batch file itself, bugprone-suspicious-include on its `#include "....cpp"` lines, is CMake's doing and ignored.
+clang-tidy applies the checks of the main file's folder to everything in a unit, and a batch lives in the build
+folder: each batch is checked with its sources' checks instead (--checks), once per set of checks when its
+sources' folders have different .clang-tidy files, each finding kept where its file's own checks apply.
 """
 
 import argparse
 import concurrent.futures
+import functools
 import hashlib
 import json
 import os
+import re
 import shlex
 import subprocess
 import sys
 from pathlib import Path
+
+import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 # Every first-party folder but tests/: tests/ (Catch2's macros) and the fuzz harnesses are checked by the
@@ -46,15 +59,28 @@ def check_format():
     return not unformatted
 
 
+UNITY_INCLUDE = re.compile(r'^#include "(.+)"$', re.MULTILINE)
+
+
+def unit_sources(entry):
+    """The sources a compile_commands.json entry compiles: a unity batch's included files, else its own."""
+    file = Path(entry["directory"], entry["file"]).resolve()
+    if file.suffix == ".cxx" and file.parent.name == "Unity" and file.name.startswith("unity_"):
+        return [os.path.relpath(path, ROOT) for path in UNITY_INCLUDE.findall(file.read_text())]
+    return [os.path.relpath(file, ROOT)]
+
+
 def first_party_units(build, folders):
+    """(entry, its first-party sources) for every unit with one, each source once: a source compiled into two
+    targets (the allocation tests rebuild some with other flags) is checked in the first."""
     database = json.loads((build / "compile_commands.json").read_text())
-    units = {}
+    units, seen = [], set()
     for entry in database:
-        relative = os.path.relpath(entry["file"], ROOT)
-        # A source compiled into two targets (the allocation tests rebuild some with other flags) once.
-        if relative.startswith(folders) and relative not in units:
-            units[relative] = entry
-    return list(units.values())
+        sources = [source for source in unit_sources(entry) if source.startswith(folders)]
+        if sources and not set(sources) <= seen:
+            seen.update(sources)
+            units.append((entry, sources))
+    return units
 
 
 def tidy_configs(unit):
@@ -70,7 +96,7 @@ def tidy_configs(unit):
         folder = folder.parent
 
 
-def cache_key(entry, tidy_version):
+def cache_key(entry, sources, tidy_version):
     """SHA-256 of what clang-tidy's answer depends on, or None when the unit cannot be preprocessed."""
     arguments = entry["arguments"] if "arguments" in entry else shlex.split(entry["command"])
     # The compile command without its output, preprocessing only, without line markers (they hold paths).
@@ -81,16 +107,45 @@ def cache_key(entry, tidy_version):
         return None
     root = str(ROOT).encode()
     digest = hashlib.sha256()
-    for part in (tidy_version, tidy_configs(entry["file"]), os.path.relpath(entry["file"], ROOT).encode(),
+    configs = b"\1".join(tidy_configs(ROOT / source) for source in sources)
+    for part in (tidy_version, configs, os.path.relpath(entry["file"], ROOT).encode(),
                  " ".join(preprocess).replace(str(ROOT), "").encode(), result.stdout.replace(root, b"")):
         digest.update(hashlib.sha256(part).digest())
     return digest.hexdigest()
 
 
-def run_tidy(entry, build):
-    result = subprocess.run([TIDY, "-p", str(build), "--quiet", entry["file"]], capture_output=True, text=True)
-    findings = [line for line in result.stdout.splitlines() if ": warning: " in line or ": error: " in line]
-    return result.returncode, findings, result.stdout
+@functools.lru_cache(maxsize=None)
+def folder_checks(folder):
+    """The Checks clang-tidy applies to a file in `folder` (its .clang-tidy files merged), without whitespace."""
+    dump = subprocess.run([TIDY, "--dump-config", str(Path(folder) / "unit.cpp")], capture_output=True,
+                          text=True, check=True).stdout
+    return "".join(yaml.safe_load(dump)["Checks"].split())
+
+
+def file_checks(path):
+    return folder_checks(str(Path(path).resolve().parent))
+
+
+def run_tidy(entry, sources, build):
+    """clang-tidy over one unit: (exit code, findings, output), with each source's own checks."""
+    batch_file = str(Path(entry["directory"], entry["file"]).resolve())
+    check_sets = sorted({file_checks(ROOT / source) for source in sources})
+    code, findings, output = 0, [], ""
+    for checks in check_sets:
+        result = subprocess.run([TIDY, "-p", str(build), "--quiet", f"--checks={checks}", entry["file"]],
+                                capture_output=True, text=True)
+        code = code or result.returncode
+        output += result.stdout
+        for line in result.stdout.splitlines():
+            if ": warning: " not in line and ": error: " not in line:
+                continue
+            if line.startswith(batch_file + ":") and line.endswith("[bugprone-suspicious-include]"):
+                continue  # the batch's own #include of each source
+            located = line.split(":", 1)[0]
+            if len(check_sets) > 1 and Path(located).is_file() and file_checks(located) != checks:
+                continue  # judged in the run with that file's checks
+            findings.append(line)
+    return code, findings, output
 
 
 def check_tidy(build, jobs, cache_dir, folders):
@@ -100,14 +155,15 @@ def check_tidy(build, jobs, cache_dir, folders):
         return False
     tidy_version = subprocess.run([TIDY, "--version"], capture_output=True, check=True).stdout
 
-    def one(entry):
-        key = cache_key(entry, tidy_version) if cache_dir else None
+    def one(unit):
+        entry, sources = unit
+        key = cache_key(entry, sources, tidy_version) if cache_dir else None
         if key and (cache_dir / key).exists():
-            return entry, True, 0, [], ""
-        code, findings, text = run_tidy(entry, build)
+            return sources, True, 0, [], ""
+        code, findings, text = run_tidy(entry, sources, build)
         if key and code == 0 and not findings:
             (cache_dir / key).touch()
-        return entry, False, code, findings, text
+        return sources, False, code, findings, text
 
     if cache_dir:
         cache_dir.mkdir(parents=True, exist_ok=True)
@@ -115,16 +171,18 @@ def check_tidy(build, jobs, cache_dir, folders):
     cached = 0
     seen = set()
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
-        for done in concurrent.futures.as_completed([pool.submit(one, entry) for entry in units]):
-            entry, hit, code, findings, text = done.result()
+        for done in concurrent.futures.as_completed([pool.submit(one, unit) for unit in units]):
+            sources, hit, code, findings, text = done.result()
             cached += hit
             if code != 0 or findings:
                 clean = False
                 new = [f for f in findings if f not in seen]
                 seen.update(new)
-                print(f"lint: clang-tidy on {os.path.relpath(entry['file'], ROOT)}: {len(findings)} finding(s)")
+                print(f"lint: clang-tidy on {', '.join(sources)}: {len(findings)} finding(s)")
                 print("\n".join(new) if new else text.strip()[:2000], flush=True)
-    print(f"lint: clang-tidy checked {len(units)} units ({cached} unchanged since a clean run)")
+    source_count = sum(len(sources) for _, sources in units)
+    print(f"lint: clang-tidy checked {source_count} sources in {len(units)} units "
+          f"({cached} unchanged since a clean run)")
     return clean
 
 

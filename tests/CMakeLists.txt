@@ -1,6 +1,9 @@
 # One Catch2 main, compiled once and shared by every test executable.
 add_library(rispa_catch_main STATIC support/catch_main.cpp)
 target_link_libraries(rispa_catch_main PUBLIC Catch2::Catch2)
+# Catch2's runner and reporters, not code under test: unoptimised, it compiles in two thirds of the time
+# (36 s against 56 s under ASan+UBSan) and the tests run as fast.
+target_compile_options(rispa_catch_main PRIVATE -O0)
 
 # rispa_add_test(NAME <exe> LABEL <label> SOURCES ... LIBS ...)
 # Builds a Catch2 executable and registers each TEST_CASE with ctest, labelled for subsets

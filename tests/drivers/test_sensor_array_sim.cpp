@@ -192,9 +192,7 @@ TEST_CASE("a stuck sensor is reported stuck after stuck_periods unchanged readin
   for (auto& c : configs) c.stuck_periods = 4;
   Rig rig(configs);
   settle(rig);
-  sim::SensorFaults stuck;
-  stuck.stuck = true;
-  rig.board.sensor(3).set_faults(stuck);
+  rig.board.sensor(3).set_faults({.stuck = true});
   // The frozen value is read once as new, then 4 more times unchanged.
   int k = 10;
   for (int unchanged = 0; unchanged < 4; ++unchanged) {
@@ -220,9 +218,7 @@ TEST_CASE("a stuck sensor is reported stuck after stuck_periods unchanged readin
 TEST_CASE("a disconnected sensor is reported in the next period and re-initialised on reconnection") {
   Rig rig;
   settle(rig);
-  sim::SensorFaults gone;
-  gone.disconnected = true;
-  rig.board.sensor(1).set_faults(gone);
+  rig.board.sensor(1).set_faults({.disconnected = true});
   int k = 0;
   for (; k < 3; ++k) {
     wiggle(rig, k);
@@ -248,9 +244,7 @@ TEST_CASE("a disconnected sensor is reported in the next period and re-initialis
 TEST_CASE("a wrong ID is reported at init and - for a swapped part - within one period") {
   SECTION("at init") {
     Rig rig;
-    sim::SensorFaults other;
-    other.wrong_id = true;
-    rig.board.sensor(4).set_faults(other);
+    rig.board.sensor(4).set_faults({.wrong_id = true});
     const auto statuses = rig.sensors.init();
     CHECK(statuses[4] == SensorStatus::wrong_id);
     CHECK(statuses[0] == SensorStatus::ok);
@@ -259,9 +253,7 @@ TEST_CASE("a wrong ID is reported at init and - for a swapped part - within one 
   SECTION("while running") {
     Rig rig;
     settle(rig);
-    sim::SensorFaults other;
-    other.wrong_id = true;
-    rig.board.sensor(4).set_faults(other);
+    rig.board.sensor(4).set_faults({.wrong_id = true});
     wiggle(rig, 0);
     rig.step();
     CHECK(rig.readings[4].status == SensorStatus::wrong_id);
@@ -274,9 +266,7 @@ TEST_CASE("a sensor reset (configuration lost) is reported config_mismatch and r
   Rig rig;
   settle(rig);
   // Power glitch on sensor 2 only: swap in the part and back, which powers it up twice.
-  sim::SensorFaults other;
-  other.wrong_id = true;
-  rig.board.sensor(2).set_faults(other);
+  rig.board.sensor(2).set_faults({.wrong_id = true});
   rig.board.sensor(2).set_faults({});
   CHECK_FALSE(rig.board.sensor(2).powered_on());
   wiggle(rig, 0);
@@ -294,9 +284,7 @@ TEST_CASE("a sensor reset (configuration lost) is reported config_mismatch and r
 TEST_CASE("count saturation is reported saturated with the counts at full scale") {
   Rig rig;
   settle(rig);
-  sim::SensorFaults sat;
-  sat.saturated = true;
-  rig.board.sensor(0).set_faults(sat);
+  rig.board.sensor(0).set_faults({.saturated = true});
   wiggle(rig, 0);
   rig.step();  // the advance after the fault makes the saturated sample
   wiggle(rig, 1);

@@ -273,8 +273,8 @@ TEST_CASE("command socket: error replies name what and where, bounded, never quo
   };
 
   // A file's contents: "t: 'root' is not a number" read /etc/passwd through the daemon.
-  const std::string secret_file = scratch.file("secret.csv");
-  std::ofstream(secret_file) << "root,x,0,0,root,bash\n0,1,2,3,4,5\n1,hunter2,2,3,4,5\n";
+  const std::string secret_file =
+      scratch.write("secret.csv", "root,x,0,0,root,bash\n0,1,2,3,4,5\n1,hunter2,2,3,4,5\n");
   const std::string secret = error_of(trajectory(secret_file));
   CHECK(secret == secret_file + ":3: z1: not a number");
   const std::string passwd = error_of(trajectory("/etc/passwd"));

@@ -95,8 +95,7 @@ TEST_CASE("a trajectory file changed in place while it runs trips reference_file
     rows += line;
   }
   const rispa::testing::ScratchDir scratch;
-  const std::string path = scratch.file("changing.csv");
-  std::ofstream(path) << rows;
+  const std::string path = scratch.write("changing.csv", rows);
   SimRig rig("{\"type\": \"trajectory\", \"file\": \"" + path + "\"}");
   REQUIRE(rig.step_until(State::running, 200) > 0);
   rig.step(500);

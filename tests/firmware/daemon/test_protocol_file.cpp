@@ -33,8 +33,7 @@ struct Refusal {
 
 // Writes `text` to a file and loads it: the ConfigError it raises (an empty key when it loads).
 Refusal refusal_of(const rispa::testing::ScratchDir& scratch, const std::string& text) {
-  const std::string path = scratch.file("protocol.toml");
-  std::ofstream(path) << text;
+  const std::string path = scratch.write("protocol.toml", text);
   try {
     (void)rispa::daemon::load_protocol(path, sim());
   } catch (const rispa::config::ConfigError& error) {

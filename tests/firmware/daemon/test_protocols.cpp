@@ -210,13 +210,13 @@ TEST_CASE("protocol: four phases switch at their set times, without a jump, summ
 TEST_CASE("protocol: start, mark, pause, resume, skip, abort and check over the socket",
           "[daemon][protocol][socket]") {
   rispa::testing::ScratchDir scratch;
-  const std::string protocol = scratch.file("three.toml");
-  std::ofstream(protocol)
-      << "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.1\namplitude_mm = 8\n"
-         "duration_s = 30\n\n[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\n"
-         "time_s = 2\nduration_s = 30\n\n[[phase]]\nname = \"still\"\ntype = \"hold\"\nduration_s = 30\n";
-  const std::string broken = scratch.file("broken.toml");
-  std::ofstream(broken) << "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 0\n";
+  const std::string protocol = scratch.write(
+      "three.toml",
+      "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.1\namplitude_mm = 8\n"
+      "duration_s = 30\n\n[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\n"
+      "time_s = 2\nduration_s = 30\n\n[[phase]]\nname = \"still\"\ntype = \"hold\"\nduration_s = 30\n");
+  const std::string broken =
+      scratch.write("broken.toml", "[[phase]]\nname = \"x\"\ntype = \"rest\"\nduration_s = 0\n");
   const std::string telemetry = scratch.file("rt.csv");
   rispa::testing::RispadInstance rispad(scratch, "proto", {"--telemetry", telemetry});
   REQUIRE(rispad.wait_state("running")["state"] == "running");
@@ -304,9 +304,8 @@ TEST_CASE("protocol: start, mark, pause, resume, skip, abort and check over the 
 
 TEST_CASE("protocol: a broken file is refused before anything moves", "[daemon][protocol][e2e]") {
   rispa::testing::ScratchDir scratch;
-  const std::string broken = scratch.file("broken.toml");
-  std::ofstream(broken)
-      << "[[phase]]\nname = \"x\"\ntype = \"preset\"\npreset = \"hiccup\"\nduration_s = 5\n";
+  const std::string broken = scratch.write(
+      "broken.toml", "[[phase]]\nname = \"x\"\ntype = \"preset\"\npreset = \"hiccup\"\nduration_s = 5\n");
   std::string err;
   const std::string config = std::string(RISPA_SOURCE_DIR) + "/config/sim.toml";
   CHECK(rispa::testing::run(
@@ -336,15 +335,15 @@ TEST_CASE("protocol: a broken file is refused before anything moves", "[daemon][
 TEST_CASE("protocol: repeat, until = \"end\", rest and from_rest keep the schedule",
           "[daemon][protocol][e2e]") {
   rispa::testing::ScratchDir scratch;
-  const std::string protocol = scratch.file("repeat.toml");
-  std::ofstream(protocol)
-      << "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.2\namplitude_mm = 8\n"
-         "duration_s = 5\nrepeat = 2\n\n"
-         "[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\ntime_s = 2\n"
-         "shape = \"paced\"\nuntil = \"end\"\nrepeat = 2\n\n"
-         "[[phase]]\nname = \"rest\"\ntype = \"rest\"\nduration_s = 3\n\n"
-         "[[phase]]\nname = \"again\"\ntype = \"regulation\"\ntarget_mm = [4]\ntime_s = 2\n"
-         "shape = \"paced\"\nduration_s = 4\nfrom_rest = true\n";
+  const std::string protocol = scratch.write(
+      "repeat.toml",
+      "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.2\namplitude_mm = 8\n"
+      "duration_s = 5\nrepeat = 2\n\n"
+      "[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\ntime_s = 2\n"
+      "shape = \"paced\"\nuntil = \"end\"\nrepeat = 2\n\n"
+      "[[phase]]\nname = \"rest\"\ntype = \"rest\"\nduration_s = 3\n\n"
+      "[[phase]]\nname = \"again\"\ntype = \"regulation\"\ntarget_mm = [4]\ntime_s = 2\n"
+      "shape = \"paced\"\nduration_s = 4\nfrom_rest = true\n");
   const std::string telemetry = scratch.file("run.csv");
   std::string err;
   REQUIRE(rispa::testing::run({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",

@@ -30,8 +30,7 @@ std::string rig_config(const rispa::testing::ScratchDir& scratch, double stiffne
   replace_once(text, "mass_kg_scale = 1.1", "mass_kg_scale = " + std::to_string(mass));
   if (!limits.empty())
     replace_once(text, "self_test_timeout_s = 2.0", "self_test_timeout_s = 2.0\n" + limits);
-  const std::string path = scratch.file("rig.toml");
-  std::ofstream(path) << text;
+  const std::string path = scratch.write("rig.toml", text);
   return path;
 }
 

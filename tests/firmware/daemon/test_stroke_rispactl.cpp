@@ -22,10 +22,10 @@ using rispa::testing::rispactl;
 TEST_CASE("stroke rule: rispactl's program, stream and protocol refuse a reference beyond the stroke",
           "[daemon][stroke][e2e]") {
   rispa::testing::ScratchDir scratch;
-  const std::string protocol = scratch.file("beyond.toml");
-  std::ofstream(protocol)
-      << "[[phase]]\nname = \"deep\"\ntype = \"regulation\"\ntarget_mm = 20.5\ntime_s = 3\n"
-         "duration_s = 5\n";
+  const std::string protocol =
+      scratch.write("beyond.toml",
+                    "[[phase]]\nname = \"deep\"\ntype = \"regulation\"\ntarget_mm = 20.5\ntime_s = 3\n"
+                    "duration_s = 5\n");
   rispa::testing::RispadInstance rispad(scratch, "stroke");
   REQUIRE(rispad.wait_state("running")["state"] == "running");
   const std::string out = scratch.file("ctl");

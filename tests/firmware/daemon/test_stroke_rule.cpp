@@ -36,8 +36,7 @@ std::string short_stroke_config(const rispa::testing::ScratchDir& scratch, const
   replace_once(text, "amplitude_mm = 15.0", "amplitude_mm = 8.0");
   if (!program.empty())
     replace_once(text, "type = \"peristalsis\"\nfrequency_hz = 0.05\namplitude_mm = 8.0", program);
-  const std::string path = scratch.file(name);
-  std::ofstream(path) << text;
+  const std::string path = scratch.write(name, text);
   return path;
 }
 
@@ -67,8 +66,7 @@ std::vector<Beyond> beyond_stroke(const std::string& trajectory_csv) {
 }
 
 std::string write_trajectory(const rispa::testing::ScratchDir& scratch) {
-  const std::string path = scratch.file("beyond.csv");
-  std::ofstream(path) << "t,z1,z2,z3,z4,z5\n0,0,0,0,0,0\n2,12,5,5,5,5\n";
+  const std::string path = scratch.write("beyond.csv", "t,z1,z2,z3,z4,z5\n0,0,0,0,0,0\n2,12,5,5,5,5\n");
   return path;
 }
 

@@ -55,9 +55,9 @@ TEST_CASE("a subscribe request's rate, fields and status rate", "[daemon][subscr
   CHECK(ten.every == 5);
   CHECK(ten.fields == std::vector<std::string>{"position_mm", "command_kpa"});  // in the documented order
   CHECK(parse_subscription(nlohmann::json::parse(R"({"rate_hz":50})"), 50.0).every == 1);
-  const auto refused = [](const char* json) {
+  const auto refused = [](const char* request) {
     try {
-      (void)parse_subscription(nlohmann::json::parse(json), 50.0);
+      (void)parse_subscription(nlohmann::json::parse(request), 50.0);
     } catch (const std::invalid_argument& error) {
       return std::string(error.what());
     }

@@ -31,8 +31,7 @@ std::string sim_config_with(const ScratchDir& scratch, const std::string& settin
   const std::size_t at = text.find("[telemetry]\n");
   REQUIRE(at != std::string::npos);
   text.insert(at + 12, settings + '\n');
-  const std::string path = scratch.file("sim.toml");
-  std::ofstream(path) << text;
+  const std::string path = scratch.write("sim.toml", text);
   return path;
 }
 

@@ -98,11 +98,9 @@ TEST_CASE("malformed requests get error replies and the connection survives") {
   CHECK(handler.calls == 1);
   CHECK(client.request({{"cmd", "stats"}})["ok"] == true);  // still connected
   // Two requests in one write, answered in order.
-  CHECK(client
-            .request_line(R"({"cmd":"status"})"
-                          "\n"
-                          R"({"cmd":"reset"})")
-            .find("status") != std::string::npos);
+  CHECK(
+      client.request_line(std::string(R"({"cmd":"status"})") + '\n' + R"({"cmd":"reset"})").find("status") !=
+      std::string::npos);
   CHECK(client.read_reply_line().find("reset") != std::string::npos);
   CHECK(client.request_line(R"({"cmd":"disarm"})").find("disarm") != std::string::npos);
 }
@@ -233,10 +231,7 @@ TEST_CASE("a slow command is answered later; the other clients are served meanwh
   CHECK(built["built"] == true);
   CHECK(built["ok"] == true);
   // On its own connection the replies keep the order of the requests.
-  CHECK(builder
-            .request_line(R"({"cmd":"program"})"
-                          "\n"
-                          R"({"cmd":"status"})")
+  CHECK(builder.request_line(std::string(R"({"cmd":"program"})") + '\n' + R"({"cmd":"status"})")
             .find("built") != std::string::npos);
   CHECK(builder.read_reply_line().find("status") != std::string::npos);
 }

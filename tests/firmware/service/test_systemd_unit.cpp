@@ -18,7 +18,7 @@ struct Output {
   std::string text;  // stdout and stderr
 };
 
-Output run(const std::string& command) {
+Output run_shell(const std::string& command) {
   Output out;
   std::FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
   REQUIRE(pipe != nullptr);
@@ -72,7 +72,7 @@ void check_verifies(const std::string& unit_path, const std::string& name, const
   rewritten.replace(at, exec_start.size(), "\nExecStart=/bin/true ");
   const std::string copy = dir.file(name);
   std::ofstream(copy) << rewritten;
-  const Output out = run("systemd-analyze verify " + copy);
+  const Output out = run_shell("systemd-analyze verify " + copy);
   INFO(out.text);
   CHECK(out.exit_code == 0);
   CHECK(out.text.find(name + ":") == std::string::npos);
@@ -80,7 +80,7 @@ void check_verifies(const std::string& unit_path, const std::string& name, const
 
 double exposure_of(const std::string& unit_path, const std::string& name) {
   require_systemd_analyze();
-  const Output out = run("systemd-analyze security --offline=true " + unit_path);
+  const Output out = run_shell("systemd-analyze security --offline=true " + unit_path);
   const std::string overall = "Overall exposure level for " + name + ": ";
   INFO(out.text);
   const auto at = out.text.find(overall);

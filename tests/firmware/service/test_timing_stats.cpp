@@ -54,12 +54,12 @@ TEST_CASE("timing stats count overruns, missed periods and overflow") {
   CHECK(snap.latency.percentile_ns(1.0) == 2'000'000);
   CHECK(snap.exec.max_ns == 30'000'000);
 
-  const auto json = snap.to_json();
-  CHECK(json["period_us"].get<double>() == 20'000.0);
-  CHECK(json["overruns"].get<int>() == 2);
-  CHECK(json["latency_us"]["max_us"].get<double>() == 2'000.0);
-  CHECK(json["exec_us"]["count"].get<int>() == 3);
-  CHECK(json["exec_us"].contains("p99_us"));
+  const auto snapshot_json = snap.to_json();
+  CHECK(snapshot_json["period_us"].get<double>() == 20'000.0);
+  CHECK(snapshot_json["overruns"].get<int>() == 2);
+  CHECK(snapshot_json["latency_us"]["max_us"].get<double>() == 2'000.0);
+  CHECK(snapshot_json["exec_us"]["count"].get<int>() == 3);
+  CHECK(snapshot_json["exec_us"].contains("p99_us"));
 
   stats->reset();
   CHECK(stats->snapshot().ticks == 0);
