@@ -1,5 +1,5 @@
 // The decompositions riccati_impl.hpp declares (Kronecker-form solve, symmetric and general eigenvalues, the
-// PBH test), in dynamic size: compiled once here, apart from riccati.cpp so that the two compile in parallel.
+// PBH test), in dynamic size: compiled once here, for every size riccati.cpp and the tests instantiate.
 #include <Eigen/Eigenvalues>
 #include <complex>
 
