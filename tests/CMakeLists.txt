@@ -22,6 +22,10 @@ function(rispa_add_test)
     TEST_PREFIX "${ARG_LABEL}:"
     PROPERTIES LABELS ${ARG_LABEL} SKIP_RETURN_CODE 4
     EXTRA_ARGS --warn NoAssertions)
+  # The COST of the long tests (long_tests.cmake), read after every folder's discovered tests.
+  get_property(test_includes DIRECTORY PROPERTY TEST_INCLUDE_FILES)
+  list(REMOVE_ITEM test_includes ${PROJECT_SOURCE_DIR}/tests/long_tests.cmake)
+  set_property(DIRECTORY PROPERTY TEST_INCLUDE_FILES ${test_includes} ${PROJECT_SOURCE_DIR}/tests/long_tests.cmake)
 endfunction()
 
 add_subdirectory(model)

@@ -24,5 +24,6 @@ else()
       --peer $<TARGET_FILE:valve_node_peer>)
 endif()
 add_test(NAME "kernel:linux backends under qemu (vcan0, i2c-stub, gpio-sim)" COMMAND ${rispa_kernel_test_command})
+# COST: 15-35 s (normal, ASan+UBSan), so ctest -j starts it among the first (tests/long_tests.cmake).
 set_tests_properties("kernel:linux backends under qemu (vcan0, i2c-stub, gpio-sim)" PROPERTIES
-  LABELS kernel SKIP_RETURN_CODE 4 TIMEOUT 180)
+  LABELS kernel SKIP_RETURN_CODE 4 TIMEOUT 180 COST 35)
