@@ -32,7 +32,7 @@ endif()
 # Unity builds: CMake compiles a target's sources up to sixteen at a time as one translation unit, so that the
 # headers they share (Eigen, Catch2, nlohmann/json, the project's own) are parsed and their templates
 # instantiated once per batch instead of once per file. Cold, two cores: the normal build 7.5 min one file at a
-# time, 4.6 min in batches of eight, 3.9 in batches of sixteen. scripts/lint.py runs clang-tidy over the same
+# time, 4.6 min in batches of eight, 4.2 in batches of sixteen. scripts/lint.py runs clang-tidy over the same
 # batches. Off (-DRISPA_UNITY_BUILD=OFF) for a debugging session that wants one file recompiled alone.
 option(RISPA_UNITY_BUILD "Compile each target's sources in batches of sixteen (CMake unity builds)" ON)
 set(CMAKE_UNITY_BUILD ${RISPA_UNITY_BUILD})
