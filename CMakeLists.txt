@@ -76,6 +76,20 @@ add_library(rispa_warnings INTERFACE)
 target_compile_options(rispa_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Werror -Wconversion -Wsign-conversion -Wshadow
   -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wdouble-promotion)
+
+# rispa_add_library(<name> SOURCES ... [INCLUDE_DIR <dir>] [PUBLIC ...] [PRIVATE ...]): the project library
+# rispa_<name>, also called rispa::<name>, with <dir> as its public header folder, linked with the project's
+# warnings.
+function(rispa_add_library name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "INCLUDE_DIR" "SOURCES;PUBLIC;PRIVATE")
+  add_library(rispa_${name} ${arg_SOURCES})
+  add_library(rispa::${name} ALIAS rispa_${name})
+  if(arg_INCLUDE_DIR)
+    target_include_directories(rispa_${name} PUBLIC ${arg_INCLUDE_DIR})
+  endif()
+  target_link_libraries(rispa_${name} PUBLIC ${arg_PUBLIC} PRIVATE ${arg_PRIVATE} rispa_warnings)
+endfunction()
+
 if(RISPA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

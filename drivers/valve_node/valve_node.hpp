@@ -82,22 +82,11 @@ class ValveNode final : public PressureOutputArray {
   bool written_ = false;
   std::chrono::nanoseconds last_write_{0};
 
-  // Counters.
-  Counter polls_;
-  Counter frames_received_;
-  Counter rpdos_sent_;
-  Counter missed_actuations_;
-  Counter write_errors_;
-  Counter tx_enobufs_;
-  Counter heartbeats_;
-  Counter heartbeat_timeouts_;
-  Counter nmt_starts_;
-  Counter emcys_;
-  Counter bus_offs_;
-  Counter error_passives_;
-  Counter error_frames_;
-  Counter stuck_open_events_;
-  Counter late_writes_;
+  // Counters for the status dump, in its order: the traffic and the writes that failed; the node's
+  // heartbeat and NMT; the errors the node and the bus report, and the writes that came late.
+  Counter polls_, frames_received_, rpdos_sent_, missed_actuations_, write_errors_, tx_enobufs_;
+  Counter heartbeats_, heartbeat_timeouts_, nmt_starts_;
+  Counter emcys_, bus_offs_, error_passives_, error_frames_, stuck_open_events_, late_writes_;
   Published<LinkStatus> published_status_;
   Published<std::uint16_t> last_emcy_code_;
 };

@@ -27,34 +27,18 @@ inline constexpr std::uint8_t kIntFlag = 0x0B;
 inline constexpr std::uint8_t kId = 0x0C;
 }  // namespace reg
 
+// The configuration fields: each enum's enumerators are the field's codes in order from 0, as the
+// datasheet's register tables list them.
 // PS_CONF1 [7:6]: IRED on/off duty ratio.
-enum class Duty : std::uint8_t { d1_40 = 0, d1_80 = 1, d1_160 = 2, d1_320 = 3 };
+enum class Duty : std::uint8_t { d1_40, d1_80, d1_160, d1_320 };
 // PS_CONF1 [5:4]: interrupt persistence (1..4 samples).
-enum class Persistence : std::uint8_t { p1 = 0, p2 = 1, p3 = 2, p4 = 3 };
+enum class Persistence : std::uint8_t { p1, p2, p3, p4 };
 // PS_CONF1 [3:1]: integration time in units of T.
-enum class IntegrationTime : std::uint8_t {
-  t1 = 0,
-  t1_5 = 1,
-  t2 = 2,
-  t2_5 = 3,
-  t3 = 4,
-  t3_5 = 5,
-  t4 = 6,
-  t8 = 7
-};
+enum class IntegrationTime : std::uint8_t { t1, t1_5, t2, t2_5, t3, t3_5, t4, t8 };
 // PS_CONF3 [6:5]: pulses per measurement.
-enum class MultiPulse : std::uint8_t { p1 = 0, p2 = 1, p4 = 2, p8 = 3 };
+enum class MultiPulse : std::uint8_t { p1, p2, p4, p8 };
 // PS_MS [2:0]: LED current.
-enum class LedCurrent : std::uint8_t {
-  ma50 = 0,
-  ma75 = 1,
-  ma100 = 2,
-  ma120 = 3,
-  ma140 = 4,
-  ma160 = 5,
-  ma180 = 6,
-  ma200 = 7
-};
+enum class LedCurrent : std::uint8_t { ma50, ma75, ma100, ma120, ma140, ma160, ma180, ma200 };
 
 // PS_CONF1 / PS_CONF2 / PS_CONF3 / PS_MS bits.
 inline constexpr std::uint16_t kPsSd = 1U << 0;           // PS_CONF1 bit 0: 1 = shut down (power-up default)

@@ -1,46 +1,45 @@
 # rispa_daemon: everything of rispad but main() (tests link it in-process); rispad: the executable.
-add_library(rispa_daemon
-  src/check_rt.cpp
-  src/command_handler.cpp
-  src/configuration.cpp
-  src/can_bus_watch.cpp
-  src/control_loop.cpp
-  src/daemon.cpp
-  src/daemon_sections_loader.cpp
-  src/device_hardware.cpp
-  src/envelope_guard.cpp
-  src/fault.cpp
-  src/hardware_factory.cpp
-  src/identify_command.cpp
-  src/reload_model_command.cpp
-  src/inject_command.cpp
-  src/calibrate_command.cpp
-  src/linux_transports.cpp
-  src/log_messages.cpp
-  src/mailbox.cpp
-  src/marker_book.cpp
-  src/output_shaper.cpp
-  src/program.cpp
-  src/program_request.cpp
-  src/protocol.cpp
-  src/protocol_runner.cpp
-  src/safety_hooks.cpp
-  src/saturation_monitor.cpp
-  src/section_parsers.cpp
-  src/signal_policy.cpp
-  src/sim_faults.cpp
-  src/sim_transports.cpp
-  src/state_machine.cpp
-  src/subscriptions.cpp
-  src/telemetry_header.cpp
-  src/telemetry_record.cpp
-  src/telemetry_summary.cpp
-)
-add_library(rispa::daemon ALIAS rispa_daemon)
-target_include_directories(rispa_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(rispa_daemon
-  PUBLIC rispa::model rispa::control rispa::drivers rispa_drivers_sim rispa::service nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PkgConfig::NETTLE rispa_warnings)
+rispa_add_library(daemon
+  SOURCES
+    src/check_rt.cpp
+    src/command_handler.cpp
+    src/configuration.cpp
+    src/can_bus_watch.cpp
+    src/control_loop.cpp
+    src/daemon.cpp
+    src/daemon_sections_loader.cpp
+    src/device_hardware.cpp
+    src/envelope_guard.cpp
+    src/fault.cpp
+    src/hardware_factory.cpp
+    src/identify_command.cpp
+    src/reload_model_command.cpp
+    src/inject_command.cpp
+    src/calibrate_command.cpp
+    src/linux_transports.cpp
+    src/log_messages.cpp
+    src/mailbox.cpp
+    src/marker_book.cpp
+    src/output_shaper.cpp
+    src/program.cpp
+    src/program_request.cpp
+    src/protocol.cpp
+    src/protocol_runner.cpp
+    src/safety_hooks.cpp
+    src/saturation_monitor.cpp
+    src/section_parsers.cpp
+    src/signal_policy.cpp
+    src/sim_faults.cpp
+    src/sim_transports.cpp
+    src/state_machine.cpp
+    src/subscriptions.cpp
+    src/telemetry_header.cpp
+    src/telemetry_record.cpp
+    src/telemetry_summary.cpp
+  INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC rispa::model rispa::control rispa::drivers rispa_drivers_sim rispa::service
+         nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE PkgConfig::NETTLE)
 
 # The telemetry header's firmware commit, baked in at configure time ("unknown" outside a git checkout;
 # "-dirty" with uncommitted changes then). Only telemetry_header.cpp includes it.

@@ -48,17 +48,13 @@ void check_error(Load load, const std::string& text, const std::string& key, int
 
 TEST_CASE("[model]: defaults, ring count, common values and per-HCS overrides") {
   CHECK(model_from("[model]\n") == RingParameters::defaults());
+  // The overrides as an array of inline tables: the same TOML as [[model.hcs]] sections (the [plant] test).
   const RingParameters ring = model_from(R"(
 [model]
 ring_count = 2
 stiffness_n_per_m = 320
 lever_arm_m = 0.0
-[[model.hcs]]
-index = 7
-mass_kg = 0.03
-[[model.hcs]]
-index = 1
-damping_n_s_per_m = 140.0
+hcs = [{ index = 7, mass_kg = 0.03 }, { index = 1, damping_n_s_per_m = 140.0 }]
 )");
   REQUIRE(ring.hcs_count() == 10);
   CHECK(ring.ring_count == 2);
@@ -73,23 +69,31 @@ damping_n_s_per_m = 140.0
 }
 
 TEST_CASE("[model]: validation errors name the file, line and key") {
-  check_error(model_from, "[model]\nmass_kg = 0.0\n", "model.mass_kg", 2,
-              "HCS 1: must be a finite value > 0");
-  check_error(model_from, "[model]\ndamping_n_s_per_m = -1\n", "model.damping_n_s_per_m", 2);
-  check_error(model_from, "[model]\n\nbellows_area_m2 = 0\n", "model.bellows_area_m2", 3);
-  check_error(model_from, "[model]\ninner_radius_m = 0.05\n", "model.inner_radius_m", 2, "a0 < b");
-  check_error(model_from, "[model]\nstroke_m = 0.03\n", "model.stroke_m", 2, "inner_radius_m");
-  check_error(model_from, "[model]\n[[model.hcs]]\nindex = 3\nstiffness_n_per_m = 0\n",
-              "model.hcs[1].stiffness_n_per_m", 4, "HCS 3");
-  // A combination that breaks a default: the default's key is named.
-  check_error(model_from, "[model]\nouter_radius_m = 0.02\n", "model.outer_radius_m", 2);
-  check_error(model_from, "[model]\nring_count = 0\n", "model.ring_count", 2);
-  check_error(model_from, "[model]\nmass = 0.025\n", "model.mass", 2, "unknown key");
-  check_error(model_from, "[model]\n[[model.hcs]]\nindex = 6\n", "model.hcs[1].index", 3, "out of range");
-  check_error(model_from, "[model]\n[[model.hcs]]\nindex = 2\n[[model.hcs]]\nindex = 2\n",
-              "model.hcs[2].index", 5, "already overridden");
-  check_error(model_from, "[model]\n[[model.hcs]]\nindex = 2\nmass_kg_scale = 2\n",
-              "model.hcs[1].mass_kg_scale", 4, "unknown key");
+  SECTION("a value out of its range") {
+    check_error(model_from, "[model]\nmass_kg = 0.0\n", "model.mass_kg", 2,
+                "HCS 1: must be a finite value > 0");
+    check_error(model_from, "[model]\ndamping_n_s_per_m = -1\n", "model.damping_n_s_per_m", 2);
+    check_error(model_from, "[model]\n\nbellows_area_m2 = 0\n", "model.bellows_area_m2", 3);
+    check_error(model_from, "[model]\nring_count = 0\n", "model.ring_count", 2);
+  }
+  SECTION("a geometry no HCS can have") {
+    check_error(model_from, "[model]\ninner_radius_m = 0.05\n", "model.inner_radius_m", 2, "a0 < b");
+    check_error(model_from, "[model]\nstroke_m = 0.03\n", "model.stroke_m", 2, "inner_radius_m");
+    // A combination that breaks a default: the default's key is named.
+    check_error(model_from, "[model]\nouter_radius_m = 0.02\n", "model.outer_radius_m", 2);
+  }
+  SECTION("an unknown key, in [model] and in an HCS's table") {
+    check_error(model_from, "[model]\nmass = 0.025\n", "model.mass", 2, "unknown key");
+    check_error(model_from, "[model]\n[[model.hcs]]\nindex = 2\nmass_kg_scale = 2\n",
+                "model.hcs[1].mass_kg_scale", 4, "unknown key");
+  }
+  SECTION("an HCS's table that is wrong") {
+    check_error(model_from, "[model]\n[[model.hcs]]\nindex = 3\nstiffness_n_per_m = 0\n",
+                "model.hcs[1].stiffness_n_per_m", 4, "HCS 3");
+    check_error(model_from, "[model]\n[[model.hcs]]\nindex = 6\n", "model.hcs[1].index", 3, "out of range");
+    check_error(model_from, "[model]\n[[model.hcs]]\nindex = 2\n[[model.hcs]]\nindex = 2\n",
+                "model.hcs[2].index", 5, "already overridden");
+  }
 }
 
 TEST_CASE("[plant]: defaults to the model; scale factors and absolute values override it") {

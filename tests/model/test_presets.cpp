@@ -7,13 +7,9 @@
 #include "rispa/model/reference.hpp"
 
 using namespace rispa::model;
-using rispa::testing::check_derivatives;
-using rispa::testing::linspace;
-using rispa::testing::sample_at;
+using namespace rispa::testing;
 
 namespace {
-
-using rispa::testing::kStrokeM;
 
 struct Peaks {
   std::vector<double> times_s;

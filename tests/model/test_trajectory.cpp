@@ -11,15 +11,10 @@
 #include "reference_checks.hpp"
 #include "rispa/model/reference.hpp"
 
-using rispa::model::TrajectoryError;
-using rispa::model::TrajectoryReference;
-using rispa::testing::check_derivatives;
-using rispa::testing::sample_at;
-using rispa::testing::TempFile;
+using namespace rispa::model;
+using namespace rispa::testing;
 
 namespace {
-
-using rispa::testing::kStrokeM;
 
 // The same stroke for each of `hcs` HCS.
 std::vector<double> strokes(std::size_t hcs, double stroke_m = kStrokeM) {
@@ -179,7 +174,7 @@ TEST_CASE("Trajectory file: messages never quote the file's contents") {
 }
 
 TEST_CASE("Trajectory file: only regular files, within the size and time limits") {
-  const auto error_of = [](const std::string& path, const rispa::model::FileLimits& limits) -> std::string {
+  const auto error_of = [](const std::string& path, const FileLimits& limits) -> std::string {
     try {
       (void)TrajectoryReference::load(path, strokes(2), limits);
     } catch (const TrajectoryError& error) {
@@ -187,7 +182,7 @@ TEST_CASE("Trajectory file: only regular files, within the size and time limits"
     }
     return "loaded";
   };
-  const rispa::model::FileLimits defaults;
+  const FileLimits defaults;
   // A directory read as a stream used to end in ":0: read error"; a FIFO blocked the reader until a
   // writer came; /dev/zero was read until memory ran out.
   const std::string dir = std::filesystem::temp_directory_path().string();
@@ -206,13 +201,13 @@ TEST_CASE("Trajectory file: only regular files, within the size and time limits"
   for (int k = 0; k < 40000; ++k) rows += std::to_string(k) + ",1.000,2.000\n";  // about 600 kB
   const TempFile big("big.csv", rows);
   CHECK(error_of(big.path(), defaults) == "loaded");
-  rispa::model::FileLimits small;
+  FileLimits small;
   small.max_bytes = 100000;
   CHECK(error_of(big.path(), small) == big.path() + ": is larger than the limit of 100000 bytes");
   // /proc files report size 0: the bytes actually read count as well.
-  CHECK_THAT(error_of("/proc/self/maps", rispa::model::FileLimits{16, defaults.max_time}),
+  CHECK_THAT(error_of("/proc/self/maps", FileLimits{16, defaults.max_time}),
              Catch::Contains("larger than the limit of 16 bytes"));
-  rispa::model::FileLimits hasty;
+  FileLimits hasty;
   hasty.max_time = std::chrono::milliseconds(0);
   CHECK_THAT(error_of(big.path(), hasty), Catch::Contains("reading took longer than the limit of 0 ms"));
 }

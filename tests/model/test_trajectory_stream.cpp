@@ -14,10 +14,7 @@
 #include "rispa/model/reference.hpp"
 #include "rispa/model/reference_stream.hpp"
 
-using rispa::model::ReferenceSample;
-using rispa::model::TrajectoryError;
-using rispa::model::TrajectoryReference;
-using rispa::model::TrajectoryStream;
+using namespace rispa::model;
 using rispa::testing::TempFile;
 
 namespace {

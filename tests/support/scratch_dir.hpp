@@ -5,9 +5,10 @@
 #include <stdlib.h>
 
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 #include <string>
+
+#include "text_file.hpp"
 
 namespace rispa::testing {
 
@@ -30,9 +31,7 @@ class ScratchDir {
   // Writes `text` to the file `name` in the directory and returns its path.
   std::string write(const std::string& name, const std::string& text) const {
     const std::string path = file(name);
-    std::ofstream out(path);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + path);
+    write_file(path, text);
     return path;
   }
 

@@ -1,6 +1,6 @@
 #pragma once
 // Whole-file reads and writes for the tests (a missing file reads as empty: the checks that follow say what
-// was expected in it).
+// was expected in it; a write that fails throws, naming the file).
 
 #include <filesystem>
 #include <fstream>
@@ -18,7 +18,9 @@ inline std::string read_file(const std::filesystem::path& path) {
 }
 
 inline void write_file(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream(path) << text;
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
 // Replaces the first `from` in `text` with `to`; a `from` that is not there is the test's error, named.

@@ -11,12 +11,7 @@
 using rispa::daemon::Fault;
 using rispa::daemon::Request;
 using rispa::daemon::State;
-using rispa::kernel_checks::gpio_sim_level;
-using rispa::kernel_checks::gpio_sim_pull;
-using rispa::kernel_checks::GpioSimRig;
-using rispa::kernel_checks::kEstopLine;
-using rispa::kernel_checks::kStatusLine;
-using rispa::kernel_checks::kValveEnableLine;
+using namespace rispa::kernel_checks;
 
 namespace {
 constexpr const char* kProgram = R"({"type":"regulation","target_mm":[10],"time_s":60})";
@@ -45,7 +40,7 @@ void reset_and_rearm(GpioSimRig& rig) {
 
 TEST_CASE(
     "gpio: the control loop drives valve_enable high on arm and low on an e-stop press (level and edge)") {
-  rispa::kernel_checks::require_gpio_sim();
+  require_gpio_sim();
   gpio_sim_pull(kEstopLine, true);  // released
   GpioSimRig rig(kProgram);
   CHECK(gpio_sim_level(kValveEnableLine) == 0);  // requested low, low through the self-test
@@ -82,7 +77,7 @@ TEST_CASE(
 }
 
 TEST_CASE("gpio: the status line toggles every period while the loop runs") {
-  rispa::kernel_checks::require_gpio_sim();
+  require_gpio_sim();
   gpio_sim_pull(kEstopLine, true);
   GpioSimRig rig(kProgram);
   CHECK(gpio_sim_level(kStatusLine) == 0);

@@ -14,16 +14,12 @@
 
 using namespace rispa::drivers;
 using rispa::daemon::LinuxTransports;
-using rispa::kernel_checks::gpio_sim_level;
-using rispa::kernel_checks::gpio_sim_pull;
-using rispa::kernel_checks::kEstopLine;
-using rispa::kernel_checks::kStatusLine;
-using rispa::kernel_checks::kValveEnableLine;
+using namespace rispa::kernel_checks;
 
 TEST_CASE("gpio: rispad's lines requested on gpio-sim with valve_enable and status low until driven") {
-  rispa::kernel_checks::require_gpio_sim();
+  require_gpio_sim();
   gpio_sim_pull(kEstopLine, true);  // released
-  const auto configuration = rispa::kernel_checks::gpio_configuration();
+  const auto configuration = gpio_configuration();
   LinuxTransports transports(configuration);
   // The request itself sets the safe value: the line never shows anything else.
   CHECK(gpio_sim_level(kValveEnableLine) == 0);
@@ -42,9 +38,9 @@ TEST_CASE("gpio: rispad's lines requested on gpio-sim with valve_enable and stat
 }
 
 TEST_CASE("gpio: valve_enable_active_low inverts the physical level") {
-  rispa::kernel_checks::require_gpio_sim();
+  require_gpio_sim();
   gpio_sim_pull(kEstopLine, true);
-  auto configuration = rispa::kernel_checks::gpio_configuration();
+  auto configuration = gpio_configuration();
   configuration.daemon.gpio.valve_enable.active_low = true;
   LinuxTransports transports(configuration);
   CHECK(gpio_sim_level(kValveEnableLine) == 1);  // inactive = high on an active-low line
@@ -53,9 +49,9 @@ TEST_CASE("gpio: valve_enable_active_low inverts the physical level") {
 }
 
 TEST_CASE("gpio: e-stop level and edges as the board lines driver polls them") {
-  rispa::kernel_checks::require_gpio_sim();
+  require_gpio_sim();
   gpio_sim_pull(kEstopLine, true);
-  const auto configuration = rispa::kernel_checks::gpio_configuration();
+  const auto configuration = gpio_configuration();
   LinuxTransports transports(configuration);
   gpio::BoardLines lines(transports.valve_enable(), transports.estop(), transports.status_led());
   (void)lines.poll_estop();  // whatever the request itself raised
@@ -87,9 +83,9 @@ TEST_CASE("gpio: e-stop level and edges as the board lines driver polls them") {
 }
 
 TEST_CASE("gpio: a missing chip or a line the chip lacks or a line in use is refused at start") {
-  rispa::kernel_checks::require_gpio_sim();
+  require_gpio_sim();
   gpio_sim_pull(kEstopLine, true);
-  auto configuration = rispa::kernel_checks::gpio_configuration();
+  auto configuration = gpio_configuration();
   SECTION("missing chip") {
     configuration.daemon.gpio.chip = "gpio-sim-absent";
     REQUIRE_THROWS_AS(LinuxTransports(configuration), std::system_error);

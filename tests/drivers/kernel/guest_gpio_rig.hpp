@@ -1,25 +1,17 @@
 #pragma once
 // rispad's control loop on the simulated plant, with its three GPIO lines on the gpio-sim chip: the
 // lines are opened by LinuxTransports exactly as on the board, the sensors and the valve node are
-// the simulated rig's. The loop is stepped one period at a time on a virtual clock.
+// the simulated rig's. The loop is stepped one period at a time on a virtual clock (SimRig).
 #include <catch2/catch.hpp>
 #include <memory>
 #include <string>
 
-#include "../../support/loop_stepper.hpp"
+#include "../../firmware/daemon/sim_rig.hpp"
 #include "guest_environment.hpp"
 #include "rispa/daemon/configuration.hpp"
-#include "rispa/daemon/control_loop.hpp"
 #include "rispa/daemon/device_hardware.hpp"
 #include "rispa/daemon/linux_transports.hpp"
-#include "rispa/daemon/mailbox.hpp"
-#include "rispa/daemon/program.hpp"
-#include "rispa/daemon/program_request.hpp"
-#include "rispa/daemon/published_status.hpp"
 #include "rispa/daemon/sim_transports.hpp"
-#include "rispa/service/log_channel.hpp"
-#include "rispa/service/periodic_clock.hpp"
-#include "rispa/service/timing_stats.hpp"
 
 namespace rispa::kernel_checks {
 
@@ -82,57 +74,22 @@ class GpioSimTransports final : public daemon::Transports {
   TeeGpioLine valve_enable_;
 };
 
-class GpioSimRig {
+// The simulated rig (SimRig) with GpioSimTransports: its program, armed once the self-test passes, and
+// every device's initialisation must succeed; the loop is finished (valves vented) when the rig goes.
+class GpioSimRig final : public testing::SimRig {
  public:
-  // `program_json` is armed once the self-test passes.
   explicit GpioSimRig(const std::string& program_json)
-      : configuration_(gpio_configuration()),
-        hardware_(configuration_, std::make_unique<GpioSimTransports>(configuration_)),
-        clock_(configuration_.daemon.loop.period_ns),
-        log_([](service::Severity, const std::string&) {}),
-        timing_(configuration_.daemon.loop.period_ns) {
-    const daemon::ProgramSpec spec = daemon::program_spec_from_json(nlohmann::json::parse(program_json),
-                                                                    configuration_.hcs_count(), "check");
-    auto program = daemon::ProgramBuilder(configuration_)
-                       .build(spec, std::vector<double>(configuration_.hcs_count(), 0.0));
-    const auto problems = hardware_.initialise(std::chrono::nanoseconds{clock_.now_ns()});
-    REQUIRE(problems.empty());
-    daemon::LoopServices services;
-    services.log = &log_;
-    services.timing = &timing_;
-    daemon::LoopOptions options;
-    options.arm_at_start = true;
-    options.virtual_time = true;
-    loop_ = std::make_unique<daemon::ControlLoop>(configuration_, hardware_, mailbox_, status_, services,
-                                                  options, std::move(program));
-    clock_.restart();
-    loop_->begin(clock_.now_ns());
+      : SimRig(from_json(program_json), {}, true, {}, gpio_configuration(),
+               [](const daemon::Configuration& configuration) {
+                 return std::make_unique<GpioSimTransports>(configuration);
+               }) {
+    REQUIRE(initialise_problems().empty());
   }
-  ~GpioSimRig() { loop_->finish(clock_.now_ns()); }
+  ~GpioSimRig() { loop().finish(clock().now_ns()); }
   GpioSimRig(const GpioSimRig&) = delete;
   GpioSimRig& operator=(const GpioSimRig&) = delete;
   GpioSimRig(GpioSimRig&&) = delete;
   GpioSimRig& operator=(GpioSimRig&&) = delete;
-
-  void step(int periods = 1) { testing::step_loop(*loop_, clock_, periods); }
-  // Steps until `state` (at most max_periods); returns the periods it took, -1 if never.
-  int step_until(daemon::State state, int max_periods) {
-    return testing::step_loop_until(*loop_, clock_, state, max_periods);
-  }
-  [[nodiscard]] daemon::ControlLoop& loop() noexcept { return *loop_; }
-  [[nodiscard]] daemon::Mailbox& mailbox() noexcept { return mailbox_; }
-  [[nodiscard]] daemon::PublishedStatus& status() noexcept { return status_; }
-  [[nodiscard]] daemon::DeviceHardware& hardware() noexcept { return hardware_; }
-
- private:
-  daemon::Configuration configuration_;
-  daemon::DeviceHardware hardware_;
-  service::VirtualClock clock_;
-  service::LogChannel log_;
-  service::TimingStats timing_;
-  daemon::Mailbox mailbox_;
-  daemon::PublishedStatus status_;
-  std::unique_ptr<daemon::ControlLoop> loop_;
 };
 
 }  // namespace rispa::kernel_checks

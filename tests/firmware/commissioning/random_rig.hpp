@@ -5,6 +5,7 @@
 // scale at rest), sensor noise as sim.toml's unless given. Its calibration tables are in calibration.toml
 // (included): the nominal curve of that mount, which the sensors' errors make wrong.
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -19,6 +20,8 @@
 namespace rispa::testing {
 
 inline constexpr double kRandomRigRestDistanceM = 0.006;
+// The seeds of the rigs that the commissioning tests (calibrate sensors, identify) run on.
+inline constexpr std::array<unsigned, 2> kCommissioningRigSeeds{15U, 2026U};
 
 // The nominal tables of the random rig's mount, one [[sensor]] per HCS.
 inline std::string nominal_calibration(std::size_t hcs_count) {

@@ -13,6 +13,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "commissioning_steps.hpp"
 #include "process.hpp"
 #include "random_rig.hpp"
 #include "rispa/config/includes.hpp"
@@ -157,7 +158,7 @@ std::string true_model_config(const ScratchDir& scratch, const std::string& conf
 
 TEST_CASE("identify then reload-model recovers k, c and tau of every HCS on random simulated rigs",
           "[commissioning][process][identify]") {
-  for (const unsigned seed : {15u, 2026u}) {
+  for (const unsigned seed : rispa::testing::kCommissioningRigSeeds) {
     ScratchDir scratch("rispa-identify");
     const std::string config = rispa::testing::write_random_rig(scratch, seed);
     const auto truth = rispa::daemon::load_configuration(config);  // the plant rispad simulates
@@ -166,11 +167,7 @@ TEST_CASE("identify then reload-model recovers k, c and tau of every HCS on rand
             Approx(truth.plant->parameters.hcs[4].stiffness_n_per_m).epsilon(1e-12));
     {
       RispadInstance rispad(scratch, "calibrating", kVirtualTime, {}, config);
-      REQUIRE(rispad.wait_state("idle").value("state", "") == "idle");
-      const auto run = rispa::testing::rispactl(rispad.socket(), "calibrate sensors --non-interactive",
-                                                scratch.file("calibrate.out"));
-      INFO(run.out);
-      REQUIRE(run.code == 0);
+      rispa::testing::calibrate_sensors_when_idle(rispad, scratch.file("calibrate.out"));
     }
     // The calibrated rig on the nominal model, for the comparison at the end.
     const double nominal_rmse = peristalsis_rmse_mm(scratch, "nominal", config, truth.hcs_count());

@@ -5,9 +5,9 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "../../support/loop_stepper.hpp"
 #include "rispa/daemon/configuration.hpp"
 #include "rispa/daemon/control_loop.hpp"
 #include "rispa/daemon/device_hardware.hpp"
@@ -48,19 +48,24 @@ class SimRig {
 
   // A test's decorator around the rig's hardware, which the loop then drives (the rig keeps the devices).
   using HardwareWrap = std::function<std::unique_ptr<daemon::Hardware>(daemon::Hardware&)>;
+  // The devices' transports, for a rig that is not config/sim.toml's simulated one.
+  using TransportsMaker = std::function<std::unique_ptr<daemon::Transports>(const daemon::Configuration&)>;
 
   // `virtual_time` false: the loop behaves as in real time (never waits for the plan's builder), the clock
-  // still stepped by the test.
+  // still stepped by the test. `make_transports` (with its `configuration`) replaces the simulated rig's.
   SimRig(const ProgramMaker& make_program, daemon::LoopServices extra, bool virtual_time,
-         const HardwareWrap& wrap = {})
-      : configuration_(sim_configuration()),
-        hardware_(daemon::make_hardware(configuration_)),
+         const HardwareWrap& wrap = {}, daemon::Configuration configuration = sim_configuration(),
+         const TransportsMaker& make_transports = {})
+      : configuration_(std::move(configuration)),
+        hardware_(make_transports ? std::make_unique<daemon::DeviceHardware>(configuration_,
+                                                                             make_transports(configuration_))
+                                  : daemon::make_hardware(configuration_)),
         wrapped_(wrap ? wrap(*hardware_) : nullptr),
         clock_(configuration_.daemon.loop.period_ns),
         log_([this](service::Severity, const std::string& line) { log_lines_.push_back(line); }),
         timing_(configuration_.daemon.loop.period_ns) {
     auto program = make_program(configuration_);
-    (void)hardware_->initialise(std::chrono::nanoseconds{clock_.now_ns()});
+    initialise_problems_ = hardware_->initialise(std::chrono::nanoseconds{clock_.now_ns()});
     extra.log = &log_;
     extra.timing = &timing_;
     daemon::LoopOptions options;
@@ -73,10 +78,17 @@ class SimRig {
     loop_->begin(clock_.now_ns());
   }
 
-  void step(int periods = 1) { testing::step_loop(*loop_, clock_, periods); }
+  // The test thread in the control thread's place: one cycle a period, on the virtual clock.
+  void step(int periods = 1) {
+    for (int i = 0; i < periods; ++i) loop_->cycle(clock_.wait_next());
+  }
   // Steps until `state` (at most max_periods); returns the periods it took, -1 if never.
   int step_until(daemon::State state, int max_periods) {
-    return testing::step_loop_until(*loop_, clock_, state, max_periods);
+    for (int i = 1; i <= max_periods; ++i) {
+      step();
+      if (loop_->state() == state) return i;
+    }
+    return -1;
   }
   // Formats the queued log lines (the test thread is the log consumer).
   const std::vector<std::string>& log_lines() {
@@ -89,8 +101,13 @@ class SimRig {
   [[nodiscard]] daemon::Mailbox& mailbox() noexcept { return mailbox_; }
   [[nodiscard]] daemon::PublishedStatus& status() noexcept { return status_; }
   [[nodiscard]] daemon::DeviceHardware& hardware() noexcept { return *hardware_; }
-  [[nodiscard]] daemon::SimTransports& sim() noexcept {
-    return static_cast<daemon::SimTransports&>(hardware_->transports());
+  // What the devices' initialise() reported before the loop began (empty: all well).
+  [[nodiscard]] const std::vector<std::string>& initialise_problems() const noexcept {
+    return initialise_problems_;
+  }
+  // The simulated rig's transports (std::bad_cast on a rig with other transports).
+  [[nodiscard]] daemon::SimTransports& sim() {
+    return dynamic_cast<daemon::SimTransports&>(hardware_->transports());
   }
   [[nodiscard]] service::VirtualClock& clock() noexcept { return clock_; }
   // What the valve node and the enable line hold: "enable=1 setpoints=28000,...".
@@ -108,6 +125,7 @@ class SimRig {
   daemon::Configuration configuration_;
   std::unique_ptr<daemon::DeviceHardware> hardware_;
   std::unique_ptr<daemon::Hardware> wrapped_;
+  std::vector<std::string> initialise_problems_;
   service::VirtualClock clock_;
   std::vector<std::string> log_lines_;
   service::LogChannel log_;

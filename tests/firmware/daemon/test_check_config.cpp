@@ -1,13 +1,17 @@
-// rispad --check-config on the shipped configurations and on broken ones: every broken file makes
-// it exit 2 with a message naming the file, the line and the key.
+// rispad --check-config on the shipped configurations and on broken ones: every broken file of configs/
+// (its `# expect` lines say what it must be rejected for) makes it exit 2 with a message naming the file,
+// the line and the key.
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "process.hpp"
 
@@ -15,23 +19,48 @@ namespace {
 
 const std::string kConfigs = std::string(RISPA_SOURCE_DIR) + "/tests/firmware/daemon/configs/";
 
-// 1-based line of the first line containing `marker`.
+// What a broken configuration says of itself in its `# expect <what>: <text>` lines: the key the message
+// names in "key '<key>'" (none for a syntax error), a text on the line it must name (none: line 1, the
+// file's root) and a word of the message.
+struct Expectation {
+  std::string key;
+  std::string line_marker;
+  std::string message;
+};
+
+Expectation expectation_of(const std::string& path) {
+  Expectation expected;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    for (auto [prefix, field] :
+         {std::pair{"# expect key: ", &expected.key}, std::pair{"# expect line: ", &expected.line_marker},
+          std::pair{"# expect message: ", &expected.message}}) {
+      if (line.rfind(prefix, 0) == 0) *field = line.substr(std::string(prefix).size());
+    }
+  }
+  return expected;
+}
+
+// 1-based number of the first line, other than the expectation's, that contains `marker`.
 int line_of(const std::string& path, const std::string& marker) {
   std::ifstream in(path);
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
-    if (line.find(marker) != std::string::npos) return number;
+    if (line.rfind("# expect ", 0) != 0 && line.find(marker) != std::string::npos) return number;
   }
   FAIL("marker '" << marker << "' not in " << path);
   return 0;
 }
 
-struct Broken {
-  const char* file;
-  const char* key;     // expected in "key '<key>'" ("" for a syntax error)
-  const char* marker;  // text on the line the message must name ("" : line 1, the file's root)
-  const char* why;     // a word of the message
-};
+// The broken configurations: every file of configs/ but the valid_*.toml ones, in name order.
+std::vector<std::string> broken_configurations() {
+  std::vector<std::string> paths;
+  for (const auto& entry : std::filesystem::directory_iterator(kConfigs)) {
+    if (entry.path().filename().string().rfind("valid_", 0) != 0) paths.push_back(entry.path().string());
+  }
+  std::sort(paths.begin(), paths.end());
+  return paths;
+}
 
 }  // namespace
 
@@ -50,85 +79,21 @@ TEST_CASE("check-config accepts the shipped configurations", "[daemon][config][e
 }
 
 TEST_CASE("check-config rejects broken configurations with file, line and key", "[daemon][config][e2e]") {
-  static const Broken kBroken[] = {
-      {"01_syntax_error.toml", "", "2500.0 kPa/s", "syntax"},
-      {"02_unknown_key.toml", "loop.period_hz", "period_hz = 50", "unknown key"},
-      {"03_wrong_type.toml", "rt.priority", "priority = \"high\"", "expected an integer"},
-      {"04_out_of_range.toml", "limits.p_trip_kpa", "p_trip_kpa = 2000.0", "out of range"},
-      {"05_missing_section.toml", "limits", "", "required section is missing"},
-      {"06_channel_count.toml", "sensor", "[[sensor]]", "4 entries for 5 HCS"},
-      {"07_non_monotonic_calibration.toml", "sensor[2].calibration_counts", "7425.2, 7425.2",
-       "must fall strictly"},
-      {"08_bad_choice.toml", "hardware.backend", "backend = \"simulation\"", "not one of"},
-      {"09_trip_below_pmax.toml", "limits.p_trip_kpa", "p_trip_kpa = 45.0", "above every p_max_kpa"},
-      {"10_duplicate_mux_channel.toml", "sensor[4]", "# HCS 4", "shares bus /dev/i2c-1"},
-      {"11_bad_model_parameter.toml", "model.mass_kg", "mass_kg = -0.025", "must be"},
-      {"12_sample_period_mismatch.toml", "controller.sample_period_s", "sample_period_s = 0.01",
-       "loop period"},
-      {"13_program_target_count.toml", "program.target_mm", "target_mm = [15.0, 15.0, 15.0]",
-       "3 values for 5 HCS"},
-      {"14_calibration_length.toml", "sensor[1].calibration_counts",
-       "calibration_counts = [59671.6, 7425.2, 3232.1]", "3 points"},
-      // Values that passed before although they switch a safety check off or make the start fail obscurely.
-      {"15_trip_above_full_scale.toml", "limits.p_trip_kpa", "p_trip_kpa = 150.0",
-       "below [valve_node] full_scale_kpa"},
-      {"16_stroke_guard_wide.toml", "limits.stroke_max_mm", "stroke_max_mm = 23.0", "at most 18.75 mm"},
-      {"17_persistence_long.toml", "limits.persistence_periods", "persistence_periods = 1000",
-       "longer than 100 ms"},
-      {"18_heartbeat_timeout_long.toml", "valve_node.heartbeat_timeout_ms", "heartbeat_timeout_ms = 10000",
-       "out of range [150, 1000]"},
-      {"19_stuck_open_margin_large.toml", "valve_node.stuck_open_margin_kpa",
-       "stuck_open_margin_kpa = 1000.0", "more than a quarter of p_max (12.5 kPa)"},
-      {"20_stuck_periods_off.toml", "sensor[1].stuck_periods", "stuck_periods = 0",
-       "out of range [10, 100000]"},
-      {"21_rate_limit_never_acts.toml", "limits.rate_limit_kpa_per_s", "rate_limit_kpa_per_s = 1e6",
-       "can never act"},
-      {"22_socket_mode_other.toml", "socket.mode", "mode = 0o666", "\"other\" no access"},
-      {"23_calibration_too_long.toml", "sensor[1].calibration_mm", "calibration_mm = [0, 0.025,",
-       "1001 points, more than the limit of 1000"},
-      {"24_plan_too_large.toml", "program.frequency_hz", "frequency_hz = 0.001",
-       "needs 200000 samples (1000 s at 5 ms), above the limit of 100000 samples"},
-      {"25_sensor_slower_than_loop.toml", "sensor[1].integration_time", "integration_time = \"8T\"",
-       "samples every 40 ms"},
-      {"26_regulation_beyond_stroke.toml", "program.target_mm", "target_mm = [100.0]",
-       "100 mm is beyond the stroke (0..20 mm)"},
-      {"27_peristalsis_beyond_stroke.toml", "program.amplitude_mm", "amplitude_mm = 15.0",
-       "offset_mm + amplitude_mm = 25 mm is beyond the stroke (0..20 mm)"},
-      {"28_self_test_timeout_long.toml", "limits.self_test_timeout_s", "self_test_timeout_s = 600.0",
-       "out of range [0.1, 20]"},
-      {"29_calibration_short_of_guard.toml", "sensor[1].calibration_mm", "calibration_mm = [0, 10, 20]",
-       "short of [limits] stroke_max_mm"},
-      {"30_sim_sensor_noise_free.toml", "plant.sensor_noise_counts", "sensor_noise_counts = 0.0",
-       "stuck-sensor"},
-      {"31_stuck_open_window_long.toml", "valve_node.stuck_open_window_periods",
-       "stuck_open_window_periods = 100000", "longer than 1000 ms"},
-      {"32_feedback_timeout_long.toml", "valve_node.feedback_timeout_ms", "feedback_timeout_ms = 10000",
-       "out of range [10, 100]"},
-      {"33_preset_beyond_stroke.toml", "program.name", "name = \"normal\"",
-       "preset 'normal': 15 mm is beyond the stroke (0..10 mm)"},
-      {"39_telemetry_every_zero.toml", "telemetry.every", "every = 0", "out of range [1, 10000]"},
-      {"40_telemetry_compress_unknown.toml", "telemetry.compress", "compress = \"gzip\"", "not one of"},
-      {"41_telemetry_two_rotations.toml", "telemetry.rotate_s", "rotate_s = 3600", "not both"},
-      {"34_recovery_beyond_self_test.toml", "sensor[1].recovery_periods", "recovery_periods = 100",
-       "self-test could never pass"},
-      {"36_stroke_guard_below_stroke.toml", "limits.stroke_max_mm", "stroke_max_mm = 18.0",
-       "at least the model's stroke"},
-      {"37_stroke_guard_below_zero.toml", "limits.stroke_min_mm", "stroke_min_mm = -10.0", "at least -5 mm"},
-      {"38_plant_regulator_slow.toml", "plant.regulator_time_constant_s", "regulator_time_constant_s = 1.0",
-       "healthy valves would read stuck open"},
-  };
   rispa::testing::ScratchDir scratch;
-  for (const Broken& broken : kBroken) {
-    const std::string path = kConfigs + broken.file;
+  const std::vector<std::string> broken_files = broken_configurations();
+  REQUIRE_FALSE(broken_files.empty());
+  for (const std::string& path : broken_files) {
+    const Expectation expected = expectation_of(path);
     std::string err;
     const int code =
         rispa::testing::run({RISPAD_PATH, "--check-config", path}, scratch.file("broken"), nullptr, &err);
-    INFO(broken.file << " -> " << err);
+    INFO(path << " -> " << err);
+    REQUIRE_FALSE(expected.message.empty());  // every broken file says what it must be rejected for
     CHECK(code == 2);
-    const int line = broken.marker[0] == '\0' ? 1 : line_of(path, broken.marker);
+    const int line = expected.line_marker.empty() ? 1 : line_of(path, expected.line_marker);
     CHECK(err.find(path + ":" + std::to_string(line) + ":") != std::string::npos);
-    if (broken.key[0] != '\0') CHECK(err.find("key '" + std::string(broken.key) + "'") != std::string::npos);
-    CHECK(err.find(broken.why) != std::string::npos);
+    if (!expected.key.empty()) CHECK(err.find("key '" + expected.key + "'") != std::string::npos);
+    CHECK(err.find(expected.message) != std::string::npos);
   }
 }
 

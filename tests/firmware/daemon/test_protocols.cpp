@@ -335,15 +335,38 @@ TEST_CASE("protocol: a broken file is refused before anything moves", "[daemon][
 TEST_CASE("protocol: repeat, until = \"end\", rest and from_rest keep the schedule",
           "[daemon][protocol][e2e]") {
   rispa::testing::ScratchDir scratch;
-  const std::string protocol = scratch.write(
-      "repeat.toml",
-      "[[phase]]\nname = \"waves\"\ntype = \"peristalsis\"\nfrequency_hz = 0.2\namplitude_mm = 8\n"
-      "duration_s = 5\nrepeat = 2\n\n"
-      "[[phase]]\nname = \"squeeze\"\ntype = \"regulation\"\ntarget_mm = [6]\ntime_s = 2\n"
-      "shape = \"paced\"\nuntil = \"end\"\nrepeat = 2\n\n"
-      "[[phase]]\nname = \"rest\"\ntype = \"rest\"\nduration_s = 3\n\n"
-      "[[phase]]\nname = \"again\"\ntype = \"regulation\"\ntarget_mm = [4]\ntime_s = 2\n"
-      "shape = \"paced\"\nduration_s = 4\nfrom_rest = true\n");
+  const std::string protocol = scratch.write("repeat.toml", R"(
+[[phase]]
+name = "waves"
+type = "peristalsis"
+frequency_hz = 0.2
+amplitude_mm = 8
+duration_s = 5
+repeat = 2
+
+[[phase]]
+name = "squeeze"
+type = "regulation"
+target_mm = [6]
+time_s = 2
+shape = "paced"
+until = "end"
+repeat = 2
+
+[[phase]]
+name = "rest"
+type = "rest"
+duration_s = 3
+
+[[phase]]
+name = "again"
+type = "regulation"
+target_mm = [4]
+time_s = 2
+shape = "paced"
+duration_s = 4
+from_rest = true
+)");
   const std::string telemetry = scratch.file("run.csv");
   std::string err;
   REQUIRE(rispa::testing::run({RISPAD_PATH, "--config", std::string(RISPA_SOURCE_DIR) + "/config/sim.toml",

@@ -35,20 +35,22 @@ std::string rig_config(const rispa::testing::ScratchDir& scratch, double stiffne
 }
 
 struct Run {
-  int code = 0;
   std::string err;
   rispa::testing::TelemetryCsv csv;
 };
 
+// rispad on `config` running `program` for duration_s of virtual time; it must exit with `expected_code`.
 Run run(const rispa::testing::ScratchDir& scratch, const std::string& config, const std::string& program,
-        double duration_s) {
+        double duration_s, int expected_code = 0) {
   const std::string csv = scratch.file("telemetry.csv");
   std::string err;
   const int code = rispa::testing::run(
       {RISPAD_PATH, "--config", config, "--virtual-time", "--duration", std::to_string(duration_s),
        "--telemetry", csv, "--program", program, "--socket", scratch.file("rispad.sock")},
       scratch.file("rispad"), nullptr, &err);
-  return {code, err, rispa::testing::TelemetryCsv(csv)};
+  INFO(err);
+  REQUIRE(code == expected_code);
+  return {err, rispa::testing::TelemetryCsv(csv)};
 }
 
 // The mean of column prefix+i over the rows with t in [from_s, to_s].
@@ -73,8 +75,6 @@ TEST_CASE(
   rispa::testing::ScratchDir scratch;
   const Run r = run(scratch, rig_config(scratch, 0.85, 1.2, 1.2),
                     R"({"type":"regulation","target_mm":20,"time_s":3})", 8.0);
-  INFO(r.err);
-  REQUIRE(r.code == 0);
   for (std::size_t i = 1; i <= kHcs; ++i) {
     const double held_mm = mean(r.csv, "true" + std::to_string(i), 6.0, 7.9);
     INFO("HCS " << i << " holds " << held_mm << " mm");
@@ -92,7 +92,6 @@ TEST_CASE(
   {
     const Run r = run(scratch, rig_config(scratch, 1.3, 1.0, 1.0, "saturation_warn_s = 2.0"), program, 6.0);
     INFO(r.err);
-    CHECK(r.code == 0);
     CHECK(r.err.find("HCS at its pressure limit for [limits] saturation_warn_s") != std::string::npos);
     CHECK(r.err.find("hcs=1") != std::string::npos);
     // Saturated from the start of the rise: about the run's 6 s (less self-test and the first rise's
@@ -106,9 +105,9 @@ TEST_CASE(
     }
   }
   {
-    const Run r = run(scratch, rig_config(scratch, 1.3, 1.0, 1.0, "saturation_fault_s = 3.0"), program, 6.0);
+    const Run r =
+        run(scratch, rig_config(scratch, 1.3, 1.0, 1.0, "saturation_fault_s = 3.0"), program, 6.0, 1);
     INFO(r.err);
-    CHECK(r.code == 1);
     CHECK(r.err.find("fault pressure_saturated: safe state, all channels vented") != std::string::npos);
     const std::size_t last = r.csv.size() - 1;
     CHECK(r.csv.text(last, "state") == "safe");
@@ -127,8 +126,6 @@ TEST_CASE("telemetry: ref is what the controller tracks, ref_requested the progr
   // A finite-time regulation regulates straight to its target; the program's own reference is a smooth path.
   const Run r = run(scratch, rig_config(scratch, 1.1, 0.9, 1.1),
                     R"({"type":"regulation","target_mm":15,"time_s":3})", 4.0);
-  INFO(r.err);
-  REQUIRE(r.code == 0);
   bool seen_midway = false;
   for (std::size_t row = 0; row < r.csv.size(); ++row) {
     if (r.csv.text(row, "state") != "running") continue;
@@ -146,7 +143,6 @@ TEST_CASE("telemetry: ref is what the controller tracks, ref_requested the progr
   // A peristalsis tracks its wave: the two columns agree.
   const Run wave = run(scratch, rig_config(scratch, 1.1, 0.9, 1.1),
                        R"({"type":"peristalsis","frequency_hz":0.5,"amplitude_mm":10})", 3.0);
-  REQUIRE(wave.code == 0);
   for (std::size_t row = 0; row < wave.csv.size(); ++row) {
     CHECK(wave.csv.number(row, "ref1") == Approx(wave.csv.number(row, "ref_requested1")).margin(1e-9));
   }

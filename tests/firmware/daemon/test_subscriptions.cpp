@@ -11,11 +11,7 @@
 #include "rispa/daemon/subscriptions.hpp"
 #include "subscriber.hpp"
 
-using rispa::daemon::parse_subscription;
-using rispa::daemon::RecordBroadcast;
-using rispa::daemon::SubscriptionOptions;
-using rispa::daemon::SubscriptionServer;
-using rispa::daemon::TelemetryRecord;
+using namespace rispa::daemon;
 using rispa::testing::Subscriber;
 
 namespace {
@@ -48,7 +44,7 @@ void publish(RecordBroadcast& ring, int count,
 TEST_CASE("a subscribe request's rate, fields and status rate", "[daemon][subscribe]") {
   const auto all = parse_subscription(nlohmann::json::parse(R"({"cmd":"subscribe"})"), 50.0);
   CHECK(all.every == 1);
-  CHECK(all.fields == rispa::daemon::subscription_fields());
+  CHECK(all.fields == subscription_fields());
   const auto ten = parse_subscription(
       nlohmann::json::parse(R"({"cmd":"subscribe","rate_hz":10,"fields":["command_kpa","position_mm"]})"),
       50.0);
