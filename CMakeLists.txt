@@ -17,6 +17,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(RISPA_BUILD_TESTS "Build the Catch2 tests and benchmarks" ON)
+# The benchmarks print figures, which mean nothing under a sanitizer; the code they drive is the libraries the
+# tests already run there. scripts/test leaves them out of the ASan+UBSan build (87 CPU s of its 938).
+option(RISPA_BUILD_BENCHES "With RISPA_BUILD_TESTS: build the benchmarks and their smoke tests (ctest -L bench)" ON)
 option(RISPA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # A separate configuration (scripts/fuzz: build-fuzz/, clang): the libFuzzer harnesses of tests/fuzz/
 # and the libraries they link, all instrumented for coverage with ASan+UBSan. No tests, no executables.

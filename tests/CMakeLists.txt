@@ -32,7 +32,9 @@ add_subdirectory(model)
 add_subdirectory(control)
 add_subdirectory(drivers)
 add_subdirectory(firmware)
-add_subdirectory(bench)
+if(RISPA_BUILD_BENCHES)
+  add_subdirectory(bench)
+endif()
 add_subdirectory(web)
 
 # The Python scripts (run-sim, bench, analyze_run, readme_results and their metrics module): pyflakes over
