@@ -2,7 +2,7 @@
 // Runs the rispactl binary against a daemon's socket through sh, as an operator would type it: exit code and
 // output (stdout and stderr, captured in `out_path`) and how long it took. For the tests of
 // daemon_process_tests (RISPACTL_PATH). A rispactl that hangs is killed after kRispactlTimeoutS, exit code
-// 124 (timeout(1)), so a test fails at once rather than at ctest's 25-minute default.
+// 124 (timeout(1)): its test fails after three minutes rather than at ctest's 25-minute default.
 
 #include <sys/wait.h>
 
@@ -21,7 +21,7 @@ struct Ctl {
 };
 
 // Far above the longest command of the tests: the whole identify test, two rigs with a calibration and an
-// identification each, takes at most 27 s in any configuration (tests/long_tests.txt).
+// identification each, took 31 s under ASan+UBSan in the cold run of 2026-12-24 (8852cac).
 inline constexpr int kRispactlTimeoutS = 180;
 
 inline Ctl rispactl(const std::string& socket, const std::string& args, const std::string& out_path) {
