@@ -219,7 +219,10 @@ TEST_CASE("command socket: the operator's stop and disarm get through adversaria
   auto build = std::async(std::launch::async, [&] {
     return builder.request({{"cmd", "program"}, {"type", "trajectory"}, {"file", long_csv}});
   });
-  std::this_thread::sleep_for(100ms);
+  // The stop must land inside the build: after the request is read (a send on a connected socket, well
+  // within this wait) and before the file's check ends. With the 100 ms this waited, plus rispactl's start,
+  // a fast normal build once finished first (the reply was ok, switched).
+  std::this_thread::sleep_for(30ms);
   // Each time includes starting a rispactl process (up to a second for an ASan build on a loaded 2-core
   // machine); a socket the adversaries had blocked would answer only after rispactl's 5 s timeout.
   constexpr auto kOperatorReplyBound = 2000ms;
